@@ -1,0 +1,311 @@
+//! The DEM pipeline: a model (what the scene asked for, fixed during a run) and a state
+//! (everything that evolves), advanced by [`step`]. Only the models the scene names run:
+//! no rolling resistance code when every rolling friction is zero, no wall loop without
+//! walls, no insertion without a pour, and no fluid code in a dry scene.
+
+use std::collections::HashMap;
+
+use crate::dem::contact::{ContactLaw, ContactModel};
+use crate::dem::energy::{energy, Energy};
+use crate::dem::forces::{evaluate_pairs, gather, ForceBuffers, ForceContext};
+use crate::dem::insertion::{PourSpec, PourState};
+use crate::dem::integrator::{kick, kick_drift};
+use crate::dem::material::{Material, PairTable};
+use crate::dem::neighbours::NeighbourList;
+use crate::dem::particles::{ParticleInit, Particles};
+use crate::dem::rolling::{ConstantTorque, Epsd, NoRolling, RollingLaw, RollingModel};
+use crate::dem::walls::Wall;
+use crate::math::{Aabb, Vec3};
+
+/// A constant external force on one particle from a given time on (N).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Load {
+    pub particle: u64,
+    pub force: Vec3,
+    pub from: f64,
+}
+
+/// What the scene fixed for the whole run.
+#[derive(Clone, Debug)]
+pub struct DemModel {
+    pub dt: f64,
+    pub gravity: Vec3,
+    pub domain: Aabb,
+    pub materials: Vec<Material>,
+    pub table: PairTable,
+    pub contact: ContactModel,
+    /// The rolling model that runs (None when every rolling friction is zero).
+    pub rolling: RollingModel,
+    pub walls: Vec<Wall>,
+    /// Verlet skin (m).
+    pub skin: f64,
+    pub loads: Vec<Load>,
+    pub pour: Option<PourSpec>,
+}
+
+impl DemModel {
+    #[allow(clippy::too_many_arguments)]
+    pub fn new(
+        dt: f64,
+        gravity: Vec3,
+        domain: Aabb,
+        materials: Vec<Material>,
+        contact: ContactModel,
+        rolling: RollingModel,
+        walls: Vec<Wall>,
+        skin: f64,
+        loads: Vec<Load>,
+        pour: Option<PourSpec>,
+    ) -> Self {
+        let table = PairTable::new(&materials);
+        let any_rolling = materials.iter().any(|m| m.rolling_friction > 0.0);
+        Self {
+            dt,
+            gravity,
+            domain,
+            table,
+            materials,
+            contact,
+            rolling: if any_rolling {
+                rolling
+            } else {
+                RollingModel::None
+            },
+            walls,
+            skin,
+            loads,
+            pour,
+        }
+    }
+
+    /// The models that run, for `summary.json`.
+    pub fn modules(&self) -> Vec<String> {
+        let mut m = vec![
+            "dem".to_string(),
+            format!("contact:{}", self.contact.name()),
+            "integrator:velocity_verlet".to_string(),
+            "neighbours:verlet_cells".to_string(),
+        ];
+        if self.rolling != RollingModel::None {
+            m.push(format!("rolling:{}", self.rolling.name()));
+        }
+        if !self.walls.is_empty() {
+            m.push("walls".into());
+        }
+        if self.pour.is_some() {
+            m.push("insertion:pour".into());
+        }
+        if !self.loads.is_empty() {
+            m.push("loads".into());
+        }
+        m
+    }
+}
+
+/// Everything that evolves during a run.
+#[derive(Clone, Debug)]
+pub struct DemState {
+    pub particles: Particles,
+    pub neighbours: NeighbourList,
+    pub forces: ForceBuffers,
+    pub time: f64,
+    /// Time of step 0 (non-zero for a resumed run).
+    pub start_time: f64,
+    pub steps: u64,
+    pub removed: u64,
+    pub pour: Option<PourState>,
+    load_index: Vec<Option<usize>>,
+    initialised: bool,
+}
+
+impl DemState {
+    pub fn new(model: &DemModel, initial: &[ParticleInit]) -> Self {
+        let mut particles = Particles::default();
+        for p in initial {
+            particles.push(p, model.materials[p.material].density);
+        }
+        let first_id = initial.iter().map(|p| p.id + 1).max().unwrap_or(0);
+        Self {
+            particles,
+            neighbours: NeighbourList::new(model.skin),
+            forces: ForceBuffers::default(),
+            time: 0.0,
+            start_time: 0.0,
+            steps: 0,
+            removed: 0,
+            pour: model.pour.as_ref().map(|s| PourState::new(s, first_id)),
+            load_index: Vec::new(),
+            initialised: false,
+        }
+    }
+
+    /// Index of each particle id.
+    pub fn index_of(&self) -> HashMap<u64, usize> {
+        self.particles
+            .id
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k))
+            .collect()
+    }
+
+    pub fn energy(&self, model: &DemModel) -> Energy {
+        energy(
+            &self.particles,
+            &model.gravity,
+            &self.neighbours,
+            &self.forces,
+            &model.contact,
+            &model.table,
+            &model.walls,
+        )
+    }
+
+    /// Contacts of the last force evaluation.
+    pub fn contacts(&self, model: &DemModel) -> Vec<ContactRecord> {
+        let p = &self.particles;
+        let mut out = Vec::new();
+        for (k, &(i, j)) in self.neighbours.pairs.iter().enumerate() {
+            let f = &self.forces.pairs[k];
+            if f.overlap > 0.0 {
+                let (i, j) = (i as usize, j as usize);
+                let n = (p.pos[i] - p.pos[j]).normalize();
+                out.push(ContactRecord {
+                    i: p.id[i],
+                    j: Some(p.id[j]),
+                    wall: None,
+                    force: f.force,
+                    normal: n,
+                    point: p.pos[i] - (p.radius[i] - 0.5 * f.overlap) * n,
+                });
+            }
+        }
+        for (k, &(i, w)) in self.neighbours.wall_pairs.iter().enumerate() {
+            let f = &self.forces.walls[k];
+            if f.overlap > 0.0 {
+                let i = i as usize;
+                let (_, n) = model.walls[w as usize]
+                    .distance(&p.pos[i], p.radius[i])
+                    .unwrap_or((0.0, Vec3::z()));
+                out.push(ContactRecord {
+                    i: p.id[i],
+                    j: None,
+                    wall: Some(w as usize),
+                    force: f.force,
+                    normal: n,
+                    point: p.pos[i] - (p.radius[i] - 0.5 * f.overlap) * n,
+                });
+            }
+        }
+        out
+    }
+}
+
+/// One contact for output: force on particle `i`, unit normal (towards i), contact point.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ContactRecord {
+    pub i: u64,
+    pub j: Option<u64>,
+    pub wall: Option<usize>,
+    pub force: Vec3,
+    pub normal: Vec3,
+    pub point: Vec3,
+}
+
+fn rebuild(model: &DemModel, state: &mut DemState) {
+    state
+        .neighbours
+        .rebuild(&mut state.particles, &model.walls, &model.domain);
+    let index = state.index_of();
+    state.load_index = model
+        .loads
+        .iter()
+        .map(|l| index.get(&l.particle).copied())
+        .collect();
+}
+
+fn compute_forces(model: &DemModel, state: &mut DemState) {
+    fn run<L: ContactLaw, R: RollingLaw>(law: &L, rolling: &R, model: &DemModel, s: &mut DemState) {
+        let ctx = ForceContext {
+            law,
+            rolling,
+            table: &model.table,
+            walls: &model.walls,
+            dt: model.dt,
+        };
+        evaluate_pairs(&ctx, &s.particles, &mut s.neighbours, &mut s.forces);
+    }
+    match (&model.contact, model.rolling) {
+        (ContactModel::Hertz(l), RollingModel::None) => run(l, &NoRolling, model, state),
+        (ContactModel::Hertz(l), RollingModel::ConstantTorque) => {
+            run(l, &ConstantTorque, model, state)
+        }
+        (ContactModel::Hertz(l), RollingModel::Epsd) => run(l, &Epsd, model, state),
+        (ContactModel::Hooke(l), RollingModel::None) => run(l, &NoRolling, model, state),
+        (ContactModel::Hooke(l), RollingModel::ConstantTorque) => {
+            run(l, &ConstantTorque, model, state)
+        }
+        (ContactModel::Hooke(l), RollingModel::Epsd) => run(l, &Epsd, model, state),
+    }
+    let p = &mut state.particles;
+    let g = model.gravity;
+    let mass = &p.mass;
+    gather(
+        &state.neighbours,
+        &state.forces,
+        &mut p.force,
+        &mut p.torque,
+        |i| mass[i] * g,
+    );
+    for (load, idx) in model.loads.iter().zip(&state.load_index) {
+        if let Some(i) = idx {
+            if state.time + 1e-12 >= load.from {
+                p.force[*i] += load.force;
+            }
+        }
+    }
+}
+
+/// Brings a fresh state to the start of stepping: lists built, forces evaluated.
+pub fn initialise(model: &DemModel, state: &mut DemState) {
+    if !state.initialised {
+        insert_and_remove(model, state);
+        rebuild(model, state);
+        compute_forces(model, state);
+        state.initialised = true;
+    }
+}
+
+/// Removes particles outside the domain and inserts what a pour owes; true if any changed.
+fn insert_and_remove(model: &DemModel, state: &mut DemState) -> bool {
+    let mut changed = false;
+    let p = &mut state.particles;
+    if p.pos.iter().any(|x| !model.domain.contains(x)) {
+        let keep: Vec<bool> = p.pos.iter().map(|x| model.domain.contains(x)).collect();
+        state.removed += keep.iter().filter(|k| !**k).count() as u64;
+        p.retain(&keep);
+        changed = true;
+    }
+    if let (Some(spec), Some(pour)) = (&model.pour, &mut state.pour) {
+        let density = model.materials[spec.material].density;
+        if pour.insert(spec, state.time, p, density) > 0 {
+            changed = true;
+        }
+    }
+    changed
+}
+
+/// Advances the state by one DEM step of `model.dt`.
+pub fn step(model: &DemModel, state: &mut DemState) {
+    initialise(model, state);
+    kick_drift(&mut state.particles, model.dt);
+    state.steps += 1;
+    // Time from the step count: no drift from summing dt.
+    state.time = state.start_time + state.steps as f64 * model.dt;
+    let changed = insert_and_remove(model, state);
+    if changed || state.neighbours.needs_rebuild(&state.particles) {
+        rebuild(model, state);
+    }
+    compute_forces(model, state);
+    kick(&mut state.particles, model.dt);
+}

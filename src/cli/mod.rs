@@ -1,0 +1,64 @@
+//! The command line. Exit status: 0 success, 1 a failed run or an invalid scene, 2 a usage
+//! error (clap's own exit code for bad arguments).
+
+pub mod bench;
+pub mod check;
+pub mod run;
+pub mod scenes;
+
+use clap::{Parser, Subcommand};
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "bridge",
+    version,
+    about = "Coupled CFD-DEM for geomechanics: sand settling into water, consolidation, sandpiles under water"
+)]
+pub struct Cli {
+    /// Worker threads for the native solver (default: all cores). Results do not depend on it.
+    #[arg(long, global = true)]
+    pub threads: Option<usize>,
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run a scene (a file or a built-in name; the default scene when none is given).
+    Run(run::RunArgs),
+    /// Validate a scene and print what governs its stability.
+    Check(check::CheckArgs),
+    /// List the built-in scenes, or print one as JSON (`bridge scenes show NAME`).
+    Scenes(scenes::ScenesArgs),
+    /// Benchmarks of the native solver (particle-steps per second).
+    Bench(bench::BenchArgs),
+}
+
+pub fn main() -> i32 {
+    let cli = match Cli::try_parse() {
+        Ok(c) => c,
+        Err(e) => {
+            let _ = e.print();
+            return if e.use_stderr() { 2 } else { 0 };
+        }
+    };
+    if let Some(n) = cli.threads {
+        if n == 0 {
+            eprintln!("error: --threads must be at least 1");
+            return 2;
+        }
+        if let Err(e) = rayon::ThreadPoolBuilder::new()
+            .num_threads(n)
+            .build_global()
+        {
+            eprintln!("error: cannot set up {n} threads: {e}");
+            return 1;
+        }
+    }
+    match cli.command {
+        Command::Run(a) => run::main(a),
+        Command::Check(a) => check::main(a),
+        Command::Scenes(a) => scenes::main(a),
+        Command::Bench(a) => bench::main(a),
+    }
+}

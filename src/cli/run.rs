@@ -1,0 +1,96 @@
+//! `bridge run [--native | --external] [SCENE] [--out DIR] [--set PATH=VALUE]...`
+
+use std::io::IsTerminal;
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::output::summary::Status;
+use crate::run::{self, external, Mode, RunOptions};
+use crate::scene::{self, builtin};
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// The built-in solver (default).
+    #[arg(long, conflicts_with = "external")]
+    pub native: bool,
+    /// LIGGGHTS and OpenFOAM, orchestrated by bridge.
+    #[arg(long)]
+    pub external: bool,
+    /// A scene file, or the name of a built-in scene (`bridge scenes`).
+    pub scene: Option<String>,
+    /// Run folder (default: a new folder under runs/).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+    /// Override a scene field by its dotted path, e.g. --set time.end=0.1 (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// Reuse an --out folder that already holds a run.
+    #[arg(long)]
+    pub overwrite: bool,
+}
+
+pub fn main(a: RunArgs) -> i32 {
+    let mode = if a.external {
+        Mode::External
+    } else {
+        Mode::Native
+    };
+    let arg = a.scene.unwrap_or_else(|| builtin::DEFAULT.to_string());
+    let (scene, source) = match scene::prepare(&arg, &a.sets) {
+        Ok(s) => s,
+        Err(e) => {
+            eprint!("error: {e}");
+            return 1;
+        }
+    };
+    if mode == Mode::External {
+        eprintln!("error: {}", external::NOT_YET);
+        return 1;
+    }
+    let out = a.out.unwrap_or_else(|| run::default_out_dir(&scene.name));
+    if let Err(e) = run::prepare_out_dir(&out, a.overwrite) {
+        eprintln!("error: {e}");
+        return 1;
+    }
+    let _ =
+        ctrlc::set_handler(|| run::INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    let opts = RunOptions {
+        out: out.clone(),
+        progress: std::io::stderr().is_terminal(),
+    };
+    let summary = run::native::run(&scene, &source, &opts);
+    match summary.status {
+        Status::Completed => {
+            println!(
+                "{}: completed {} steps ({:.4} s simulated) in {:.2} s; {} particles, {} removed -> {}",
+                summary.scene,
+                summary.dem_steps,
+                summary.simulated_time,
+                summary.wall_seconds,
+                summary.particles,
+                summary.removed,
+                out.display()
+            );
+            0
+        }
+        Status::Interrupted => {
+            eprintln!(
+                "{}: interrupted at t = {:.4} s; outputs so far are in {}",
+                summary.scene,
+                summary.simulated_time,
+                out.display()
+            );
+            1
+        }
+        _ => {
+            eprintln!(
+                "error: {}: run failed: {}; outputs so far are in {}",
+                summary.scene,
+                summary.error.as_deref().unwrap_or("unknown error"),
+                out.display()
+            );
+            1
+        }
+    }
+}

@@ -1,0 +1,85 @@
+//! `vtk/`: one XML unstructured-grid file of particles (vertices) per output, and the
+//! `particles.pvd` time index ParaView opens directly. The index is rewritten after every
+//! frame, so it is valid even if the run is killed.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use vtkio::model::{
+    Attribute, Attributes, ByteOrder, CellType, Cells, DataSet, UnstructuredGridPiece, Version,
+    VertexNumbers, Vtk,
+};
+
+use native_solver::dem::particles::Particles;
+
+pub struct VtkSeries {
+    dir: PathBuf,
+    frames: Vec<(f64, String)>,
+}
+
+impl VtkSeries {
+    pub fn create(run_dir: &Path) -> std::io::Result<Self> {
+        let dir = run_dir.join("vtk");
+        std::fs::create_dir_all(&dir)?;
+        Ok(Self {
+            dir,
+            frames: Vec::new(),
+        })
+    }
+
+    pub fn write_frame(&mut self, time: f64, p: &Particles) -> std::io::Result<()> {
+        let n = p.len();
+        let flat = |v: &[native_solver::Vec3]| -> Vec<f64> {
+            v.iter().flat_map(|x| [x.x, x.y, x.z]).collect()
+        };
+        let piece = UnstructuredGridPiece {
+            points: flat(&p.pos).into(),
+            cells: Cells {
+                cell_verts: VertexNumbers::XML {
+                    connectivity: (0..n as u64).collect(),
+                    offsets: (1..=n as u64).collect(),
+                },
+                types: vec![CellType::Vertex; n],
+            },
+            data: Attributes {
+                point: vec![
+                    Attribute::scalars("id", 1).with_data(p.id.clone()),
+                    Attribute::scalars("diameter", 1)
+                        .with_data(p.radius.iter().map(|r| 2.0 * r).collect::<Vec<f64>>()),
+                    Attribute::scalars("material", 1)
+                        .with_data(p.material.iter().map(|&m| m as u32).collect::<Vec<u32>>()),
+                    Attribute::vectors("velocity").with_data(flat(&p.vel)),
+                    Attribute::vectors("angular_velocity").with_data(flat(&p.omega)),
+                    Attribute::vectors("force").with_data(flat(&p.force)),
+                ],
+                cell: vec![],
+            },
+        };
+        let name = format!("particles_{:06}.vtu", self.frames.len());
+        let vtk = Vtk {
+            version: Version::new((1, 0)),
+            title: format!("bridge particles t = {time}"),
+            byte_order: ByteOrder::LittleEndian,
+            data: DataSet::inline(piece),
+            file_path: None,
+        };
+        vtk.export(self.dir.join(&name))
+            .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?;
+        self.frames.push((time, name));
+        self.write_index()
+    }
+
+    fn write_index(&self) -> std::io::Result<()> {
+        let mut s = String::from(
+            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+        );
+        for (t, f) in &self.frames {
+            let _ = writeln!(
+                s,
+                "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+            );
+        }
+        s.push_str("  </Collection>\n</VTKFile>\n");
+        super::write_atomic(&self.dir.join("particles.pvd"), s.as_bytes())
+    }
+}

@@ -1,0 +1,36 @@
+//! Built-in scenes, shipped inside the binary (`bridge scenes`, `bridge scenes show NAME`).
+
+pub struct Builtin {
+    pub name: &'static str,
+    pub summary: &'static str,
+    pub json: &'static str,
+}
+
+/// The scene `bridge run` uses when given none.
+pub const DEFAULT: &str = "drop";
+
+const BUILTINS: &[Builtin] = &[
+    Builtin {
+        name: "drop",
+        summary: "the paper's settling box without fluid: a 1 mm sphere dropped 45 mm onto the floor (default)",
+        json: include_str!("builtin/drop.json"),
+    },
+    Builtin {
+        name: "hopper",
+        summary: "a small dry sandpile: 600 spheres poured through a conical hopper onto a disc with a ring baffle",
+        json: include_str!("builtin/hopper.json"),
+    },
+    Builtin {
+        name: "column",
+        summary: "ten spheres stacked on a floor with Hooke contacts, settling under gravity",
+        json: include_str!("builtin/column.json"),
+    },
+];
+
+pub fn list() -> &'static [Builtin] {
+    BUILTINS
+}
+
+pub fn get(name: &str) -> Option<&'static str> {
+    BUILTINS.iter().find(|b| b.name == name).map(|b| b.json)
+}

@@ -1,0 +1,199 @@
+//! What governs the stability of a scene: the time-step limits of explicit DEM (Rayleigh
+//! and contact duration) and the overlaps to expect. Shared by `bridge check` and `run`.
+//!
+//! Rules (a step above a limit is an error; `bridge check` prints the largest safe dt):
+//! - Hertz: dt <= 0.5 t_Rayleigh of the smallest particle (LIGGGHTS warns from 0.2; the
+//!   paper's sandpile runs at 0.47), and dt <= t_c / 10 (ten steps per contact) for the
+//!   shortest Hertz contact at the fastest expected impact.
+//! - Hooke: dt <= t_c / 10 for the lightest pair.
+//! - The fastest impact: the largest initial or pour speed plus free fall over the domain
+//!   height along gravity, sqrt(2 |g| H).
+
+use native_solver::dem::material::{damping_beta, Material, PairParams};
+use native_solver::dem::stability as st;
+
+use super::error::SceneError;
+use super::format::*;
+
+pub const RAYLEIGH_LIMIT: f64 = 0.5;
+pub const RAYLEIGH_ADVISED: f64 = 0.2;
+pub const STEPS_PER_CONTACT: f64 = 10.0;
+
+#[derive(Clone, Debug)]
+pub struct Limit {
+    pub name: String,
+    /// The characteristic time (s).
+    pub time: f64,
+    /// The largest dt this criterion allows (s).
+    pub dt_max: f64,
+}
+
+#[derive(Clone, Debug, Default)]
+pub struct Report {
+    pub dt: f64,
+    pub v_max: f64,
+    pub limits: Vec<Limit>,
+    /// (what, overlap in m, overlap / radius).
+    pub overlaps: Vec<(String, f64, f64)>,
+    pub warnings: Vec<String>,
+}
+
+impl Report {
+    pub fn dt_safe(&self) -> f64 {
+        self.limits
+            .iter()
+            .map(|l| l.dt_max)
+            .fold(f64::INFINITY, f64::min)
+    }
+
+    pub fn dt_error(&self) -> Option<SceneError> {
+        let safe = self.dt_safe();
+        if self.dt > safe {
+            let worst = self
+                .limits
+                .iter()
+                .min_by(|a, b| a.dt_max.total_cmp(&b.dt_max))
+                .map(|l| l.name.clone())
+                .unwrap_or_default();
+            Some(SceneError::new(
+                "time.dt",
+                format!(
+                    "{:.3e} s is above the safe limit set by the {worst}; the largest safe value is {:.3e} s",
+                    self.dt, safe
+                ),
+            ))
+        } else {
+            None
+        }
+    }
+}
+
+/// Diameters used by each particle material (smallest first matters).
+fn smallest_diameter_by_material(scene: &Scene) -> Vec<(String, f64)> {
+    let mut out: Vec<(String, f64)> = Vec::new();
+    let mut add = |m: &str, d: f64| {
+        if let Some(e) = out.iter_mut().find(|e| e.0 == m) {
+            e.1 = e.1.min(d);
+        } else {
+            out.push((m.to_string(), d));
+        }
+    };
+    for p in &scene.particles {
+        add(&p.material, p.diameter);
+    }
+    if let Some(pour) = &scene.pour {
+        let d = pour
+            .diameter
+            .or_else(|| pour.size_distribution.as_ref().map(|s| s[0][0]))
+            .unwrap_or(0.0);
+        add(&pour.material, d);
+    }
+    out
+}
+
+fn sphere_mass(m: &Material, d: f64) -> f64 {
+    m.density * std::f64::consts::PI / 6.0 * d * d * d
+}
+
+pub fn analyse(scene: &Scene) -> Report {
+    let mut r = Report {
+        dt: scene.time.dt,
+        ..Default::default()
+    };
+    let g: f64 = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let height = if g > 0.0 {
+        (0..3)
+            .map(|k| (scene.domain.max[k] - scene.domain.min[k]) * scene.gravity[k].abs() / g)
+            .sum::<f64>()
+    } else {
+        0.0
+    };
+    let norm = |v: &V3| v.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut v0 = scene
+        .particles
+        .iter()
+        .map(|p| norm(&p.velocity))
+        .fold(0.0, f64::max);
+    if let Some(p) = &scene.pour {
+        v0 = v0.max(norm(&p.velocity));
+    }
+    r.v_max = (v0 + (2.0 * g * height).sqrt()).max(1e-3);
+
+    let used = smallest_diameter_by_material(scene);
+    let wall_mats: Vec<&str> = {
+        let mut v: Vec<&str> = scene.walls.iter().map(|w| w.material()).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    let mat = |n: &str| scene.materials.get(n);
+    for (name, d) in &used {
+        let Some(m) = mat(name) else { continue };
+        let radius = 0.5 * d;
+        let mass = sphere_mass(m, *d);
+        if scene.contact.model == ContactModelName::Hertz {
+            let t = st::rayleigh_time(radius, m.density, m.shear_modulus(), m.poisson_ratio);
+            r.limits.push(Limit {
+                name: format!("Rayleigh time of a {d:.3e} m '{name}' particle"),
+                time: t,
+                dt_max: RAYLEIGH_LIMIT * t,
+            });
+            if scene.time.dt > RAYLEIGH_ADVISED * t && scene.time.dt <= RAYLEIGH_LIMIT * t {
+                r.warnings.push(format!(
+                    "dt is {:.2} of the Rayleigh time of '{name}' (LIGGGHTS advises at most {RAYLEIGH_ADVISED}); fine for slow, dense flows",
+                    scene.time.dt / t
+                ));
+            }
+        }
+        // Partners: the same material (particle-particle) and every wall material.
+        let mut partners: Vec<(String, &Material, f64, f64)> = Vec::new();
+        for (other, d2) in &used {
+            if let Some(m2) = mat(other) {
+                let m_eff = mass * sphere_mass(m2, *d2) / (mass + sphere_mass(m2, *d2));
+                let r_eff = radius * 0.5 * d2 / (radius + 0.5 * d2);
+                partners.push((format!("'{name}'-'{other}' particles"), m2, m_eff, r_eff));
+            }
+        }
+        for w in &wall_mats {
+            if let Some(mw) = mat(w) {
+                partners.push((
+                    format!("'{name}' particle on a '{w}' wall"),
+                    mw,
+                    mass,
+                    radius,
+                ));
+            }
+        }
+        for (what, m2, m_eff, r_eff) in partners {
+            let pp = PairParams::new(m, m2);
+            let (tc, overlap) = match scene.contact.model {
+                ContactModelName::Hertz => (
+                    st::hertz_contact_time(pp.y_star, r_eff, m_eff, r.v_max),
+                    st::hertz_max_overlap(pp.y_star, r_eff, m_eff, r.v_max),
+                ),
+                ContactModelName::Hooke => {
+                    let kn = scene.contact.normal_stiffness.unwrap_or(f64::NAN);
+                    (
+                        st::hooke_contact_time(kn, m_eff, damping_beta(pp.restitution)),
+                        st::hooke_max_overlap(kn, m_eff, r.v_max),
+                    )
+                }
+            };
+            r.limits.push(Limit {
+                name: format!("contact time of {what} at {:.3} m/s", r.v_max),
+                time: tc,
+                dt_max: tc / STEPS_PER_CONTACT,
+            });
+            let ratio = overlap / radius;
+            if ratio > 0.05 {
+                r.warnings.push(format!(
+                    "{what}: an impact at {:.3} m/s overlaps by {:.1}% of the radius; stiffer contacts or slower impacts keep DEM accurate",
+                    r.v_max,
+                    100.0 * ratio
+                ));
+            }
+            r.overlaps.push((what, overlap, ratio));
+        }
+    }
+    r
+}
