@@ -11,6 +11,7 @@ use native_solver::Vec3;
 
 pub const TRACE_HEADER: &str = "time,id,x,y,z,vx,vy,vz,wx,wy,wz";
 pub const PARTICLES_HEADER: &str = "id,x,y,z,vx,vy,vz,diameter,material";
+pub const ENERGY_HEADER: &str = "time,translational,rotational,gravitational,elastic,total";
 pub const CONTACTS_HEADER: &str = "i,j,wall,fx,fy,fz,nx,ny,nz,px,py,pz";
 
 /// One traced particle at one time.
@@ -103,4 +104,36 @@ pub fn write_contacts(path: &Path, contacts: &[ContactRecord]) -> std::io::Resul
         )?;
     }
     out.flush()
+}
+
+/// `energy.csv`: the energy budget at every output (J).
+pub struct EnergyWriter {
+    out: BufWriter<File>,
+}
+
+impl EnergyWriter {
+    pub fn create(path: &Path) -> std::io::Result<Self> {
+        let mut out = BufWriter::new(File::create(path)?);
+        writeln!(out, "{ENERGY_HEADER}")?;
+        out.flush()?;
+        Ok(Self { out })
+    }
+
+    pub fn append(
+        &mut self,
+        time: f64,
+        e: &native_solver::dem::energy::Energy,
+    ) -> std::io::Result<()> {
+        writeln!(
+            self.out,
+            "{},{},{},{},{},{}",
+            time,
+            e.translational,
+            e.rotational,
+            e.gravitational,
+            e.elastic,
+            e.total()
+        )?;
+        self.out.flush()
+    }
 }

@@ -17,7 +17,7 @@ use native_solver::pipeline::{self, DemModel, DemState, Load};
 use native_solver::Vec3;
 
 use super::{interrupted, Mode, RunOptions};
-use crate::output::csv::{self, ParticleRow, TraceRow, TraceWriter};
+use crate::output::csv::{self, EnergyWriter, ParticleRow, TraceRow, TraceWriter};
 use crate::output::summary::{Status, Summary};
 use crate::output::vtk::VtkSeries;
 use crate::scene::format::*;
@@ -212,12 +212,14 @@ pub fn build_model(scene: &Scene) -> (DemModel, Vec<ParticleInit>, Vec<String>) 
 
 struct Outputs {
     trace: TraceWriter,
+    energy: EnergyWriter,
     trace_ids: Option<Vec<u64>>,
     vtk: Option<VtkSeries>,
 }
 
 impl Outputs {
-    fn write(&mut self, state: &DemState) -> std::io::Result<()> {
+    fn write(&mut self, model: &DemModel, state: &DemState) -> std::io::Result<()> {
+        self.energy.append(state.time, &state.energy(model))?;
         let p = &state.particles;
         let row = |k: usize| TraceRow {
             time: state.time,
@@ -335,6 +337,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         summary.write(out).map_err(io)?;
         let mut outputs = Outputs {
             trace: TraceWriter::create(&out.join("trace.csv")).map_err(io)?,
+            energy: EnergyWriter::create(&out.join("energy.csv")).map_err(io)?,
             trace_ids: match &scene.trace {
                 None => Some(Vec::new()),
                 Some(Trace::All(_)) => None,
@@ -362,18 +365,18 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             ProgressBar::hidden()
         };
         pipeline::initialise(&model, &mut state);
-        outputs.write(&state).map_err(io)?;
+        outputs.write(&model, &state).map_err(io)?;
         let mut status = Status::Completed;
         while state.steps < steps {
             pipeline::step(&model, &mut state);
             if state.steps % every == 0 || state.steps == steps {
                 check_finite(&state)?;
-                outputs.write(&state).map_err(io)?;
+                outputs.write(&model, &state).map_err(io)?;
                 bar.set_position(state.steps);
                 bar.set_prefix(format!("{:.4}", state.time));
             }
             if state.steps % 256 == 0 && interrupted() {
-                outputs.write(&state).map_err(io)?;
+                outputs.write(&model, &state).map_err(io)?;
                 status = Status::Interrupted;
                 break;
             }

@@ -45,6 +45,9 @@ pub struct NeighbourList {
     /// Wall candidates of particle i: `w_start[i]..w_start[i + 1]`.
     pub w_start: Vec<u32>,
     pos_at_build: Vec<Vec3>,
+    /// Particle ids in index order at the last build: histories are keyed by these, since
+    /// removals and insertions change the indices before the next build.
+    ids_at_build: Vec<u64>,
     pub builds: u64,
 }
 
@@ -77,14 +80,15 @@ impl NeighbourList {
         for (k, &(i, j)) in self.pairs.iter().enumerate() {
             let h = self.history[k];
             if !h.is_zero() {
-                kept.insert((particles.id[i as usize], particles.id[j as usize]), h);
+                let ids = &self.ids_at_build;
+                kept.insert((ids[i as usize], ids[j as usize]), h);
             }
         }
         let mut kept_wall: HashMap<(u64, u16), History> = HashMap::new();
         for (k, &(i, w)) in self.wall_pairs.iter().enumerate() {
             let h = self.wall_history[k];
             if !h.is_zero() {
-                kept_wall.insert((particles.id[i as usize], w), h);
+                kept_wall.insert((self.ids_at_build[i as usize], w), h);
             }
         }
 
@@ -197,6 +201,8 @@ impl NeighbourList {
 
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(&particles.pos);
+        self.ids_at_build.clear();
+        self.ids_at_build.extend_from_slice(&particles.id);
         self.builds += 1;
     }
 }

@@ -1,0 +1,115 @@
+//! Helpers for the integration tests: run the `bridge` binary on a scene, read its outputs.
+#![allow(dead_code)]
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+use serde_json::Value;
+
+pub fn bridge() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_bridge"))
+}
+
+pub struct Run {
+    pub dir: tempfile::TempDir,
+    pub output: Output,
+}
+
+impl Run {
+    pub fn out(&self) -> PathBuf {
+        self.dir.path().join("out")
+    }
+    pub fn stderr(&self) -> String {
+        String::from_utf8_lossy(&self.output.stderr).into_owned()
+    }
+    pub fn code(&self) -> i32 {
+        self.output.status.code().unwrap_or(-1)
+    }
+    pub fn summary(&self) -> Value {
+        let text = std::fs::read_to_string(self.out().join("summary.json")).expect("summary.json");
+        serde_json::from_str(&text).expect("summary parses")
+    }
+    pub fn csv(&self, name: &str) -> Csv {
+        Csv::read(&self.out().join(name))
+    }
+}
+
+/// Writes `scene` to a temporary folder and runs `bridge run` on it (extra args appended).
+pub fn run_scene(scene: &Value, extra: &[&str]) -> Run {
+    let dir = tempfile::tempdir().expect("tempdir");
+    let path = dir.path().join("scene.json");
+    std::fs::write(&path, serde_json::to_string_pretty(scene).unwrap()).unwrap();
+    let out = dir.path().join("out");
+    let output = bridge()
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .output()
+        .expect("bridge runs");
+    Run { dir, output }
+}
+
+/// Runs and asserts success.
+pub fn run_ok(scene: &Value, extra: &[&str]) -> Run {
+    let r = run_scene(scene, extra);
+    assert_eq!(r.code(), 0, "bridge run failed: {}", r.stderr());
+    r
+}
+
+pub struct Csv {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Csv {
+    pub fn read(path: &Path) -> Csv {
+        let text =
+            std::fs::read_to_string(path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        Csv { header, rows }
+    }
+    pub fn col(&self, name: &str) -> usize {
+        self.header
+            .iter()
+            .position(|h| h == name)
+            .unwrap_or_else(|| panic!("no column {name}"))
+    }
+    pub fn f(&self, row: usize, name: &str) -> f64 {
+        self.rows[row][self.col(name)].parse().unwrap()
+    }
+    /// Rows of the trace for one particle id.
+    pub fn of_id(&self, id: u64) -> Vec<usize> {
+        let c = self.col("id");
+        (0..self.rows.len())
+            .filter(|&k| self.rows[k][c] == id.to_string())
+            .collect()
+    }
+}
+
+/// Density, E, nu, e, mu, mu_r as a scene material.
+pub fn material(density: f64, e_mod: f64, nu: f64, e: f64, mu: f64, mu_r: f64) -> Value {
+    serde_json::json!({
+        "density": density, "youngs_modulus": e_mod, "poisson_ratio": nu,
+        "restitution": e, "friction": mu, "rolling_friction": mu_r
+    })
+}
+
+/// Least-squares slope of y against x.
+pub fn slope(x: &[f64], y: &[f64]) -> f64 {
+    let n = x.len() as f64;
+    let (mx, my) = (x.iter().sum::<f64>() / n, y.iter().sum::<f64>() / n);
+    let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
+    let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
+    sxy / sxx
+}
