@@ -190,7 +190,7 @@ impl DemState {
                 out.push(ContactRecord {
                     i: p.id[i],
                     j: None,
-                    wall: Some(w as usize),
+                    wall: Some(model.walls[w as usize].source),
                     force: f.force,
                     normal: n,
                     point: p.pos[i] - (p.radius[i] - 0.5 * f.overlap) * n,
@@ -201,7 +201,8 @@ impl DemState {
     }
 }
 
-/// One contact for output: force on particle `i`, unit normal (towards i), contact point.
+/// One contact for output: force on particle `i`, unit normal (towards i), contact point;
+/// `wall` is the index of the wall in the scene's list.
 #[derive(Clone, Debug, PartialEq)]
 pub struct ContactRecord {
     pub i: u64,

@@ -28,6 +28,14 @@ pub fn main(a: CheckArgs) -> i32 {
             return 1;
         }
     };
+    // Problems other than the time step come first: the stability table needs sound input.
+    let validation = scene::validate::validate(&sc);
+    if let Err(e) = &validation {
+        if e.0.iter().any(|x| x.field != "time.dt") {
+            eprint!("error: {e}");
+            return 1;
+        }
+    }
     let report = stability::analyse(&sc);
     println!("scene: {} ({origin})", sc.name);
     println!(
@@ -63,7 +71,7 @@ pub fn main(a: CheckArgs) -> i32 {
     for w in &report.warnings {
         println!("warning: {w}");
     }
-    match scene::validate::validate(&sc) {
+    match validation {
         Ok(()) => {
             println!("OK");
             0

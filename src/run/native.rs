@@ -40,13 +40,14 @@ pub fn build_model(scene: &Scene) -> (DemModel, Vec<ParticleInit>, Vec<String>) 
     let domain = Aabb::new(v3(&scene.domain.min), v3(&scene.domain.max));
 
     let mut walls = Vec::new();
-    for w in &scene.walls {
+    for (source, w) in scene.walls.iter().enumerate() {
         let m = mat(w.material()) as u16;
         let mut push = |geometry, kind| {
             walls.push(Wall {
                 geometry,
                 material: m,
                 kind,
+                source,
             })
         };
         match w {
@@ -376,7 +377,9 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
                 bar.set_prefix(format!("{:.4}", state.time));
             }
             if state.steps % 256 == 0 && interrupted() {
-                outputs.write(&model, &state).map_err(io)?;
+                if state.steps % every != 0 {
+                    outputs.write(&model, &state).map_err(io)?;
+                }
                 status = Status::Interrupted;
                 break;
             }

@@ -21,12 +21,14 @@ pub enum WallGeometry {
     Axisymmetric(Axisymmetric),
 }
 
-/// A wall: geometry, material index, and a label for outputs (`plane`, `cylinder`...).
+/// A wall: geometry, material index, a label (`plane`, `cylinder`...), and the index of
+/// the scene wall it comes from (a `domain` wall gives six planes with one index).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Wall {
     pub geometry: WallGeometry,
     pub material: u16,
     pub kind: &'static str,
+    pub source: usize,
 }
 
 impl Wall {

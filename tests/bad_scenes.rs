@@ -1,0 +1,230 @@
+//! Bad input never panics: each bad scene exits 1 with a message naming the field and the
+//! reason; usage errors exit 2.
+
+mod common;
+use common::*;
+use serde_json::{json, Value};
+
+fn good() -> Value {
+    json!({
+        "name": "good",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [0, 0, 0], "max": [0.02, 0.01, 0.05]},
+        "time": {"dt": 1e-5, "end": 0.01, "output_interval": 0.005},
+        "materials": {"sand": material(3000.0, 5e6, 0.45, 0.3, 0.5, 0.0)},
+        "contact": {"model": "hertz"},
+        "walls": [{"type": "domain", "material": "sand"}],
+        "particles": [
+            {"id": 1, "position": [0.01, 0.005, 0.02], "diameter": 0.001, "material": "sand"},
+            {"id": 2, "position": [0.01, 0.005, 0.03], "diameter": 0.001, "material": "sand"}
+        ],
+        "output": {"vtk": false}
+    })
+}
+
+fn set(v: &mut Value, path: &str, x: Value) {
+    let mut cur = v;
+    let parts: Vec<&str> = path.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        cur = match p.parse::<usize>() {
+            Ok(i) => &mut cur[i],
+            Err(_) => &mut cur[*p],
+        };
+    }
+    let last = parts[parts.len() - 1];
+    match last.parse::<usize>() {
+        Ok(i) => cur[i] = x,
+        Err(_) => cur[last] = x,
+    }
+}
+
+/// Runs `bridge check` and `bridge run` on the scene; both must exit 1 and name `needles`.
+fn rejects(scene: &Value, needles: &[&str]) {
+    let r = run_scene(scene, &[]);
+    let err = r.stderr();
+    assert_eq!(r.code(), 1, "run should exit 1, got {}: {err}", r.code());
+    assert!(!err.contains("panicked"), "panic: {err}");
+    for n in needles {
+        assert!(err.contains(n), "message lacks '{n}': {err}");
+    }
+    let path = r.dir.path().join("scene.json");
+    let out = bridge().arg("check").arg(&path).output().unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "check should exit 1: {err}");
+    for n in needles {
+        assert!(err.contains(n), "check message lacks '{n}': {err}");
+    }
+}
+
+#[test]
+fn the_good_scene_is_good() {
+    let r = run_ok(&good(), &[]);
+    assert_eq!(r.summary()["status"], json!("completed"));
+}
+
+#[test]
+fn unknown_key_suggests_the_closest() {
+    let mut s = good();
+    s["gravty"] = json!([0, 0, -9.81]);
+    rejects(&s, &["gravty", "did you mean 'gravity'"]);
+    let mut s = good();
+    set(&mut s, "materials.sand.densty", json!(3000));
+    rejects(&s, &["materials.sand", "densty", "did you mean 'density'"]);
+    let mut s = good();
+    set(&mut s, "walls.0.materal", json!("sand"));
+    rejects(&s, &["walls[0]", "materal"]);
+}
+
+#[test]
+fn bad_material_values() {
+    for (field, value, needle) in [
+        ("density", json!(-1.0), "materials.sand.density"),
+        ("poisson_ratio", json!(0.5), "materials.sand.poisson_ratio"),
+        ("restitution", json!(0.0), "materials.sand.restitution"),
+        ("restitution", json!(1.2), "(0, 1]"),
+        ("friction", json!(-0.1), "materials.sand.friction"),
+        (
+            "youngs_modulus",
+            json!("hard"),
+            "materials.sand.youngs_modulus",
+        ),
+    ] {
+        let mut s = good();
+        set(&mut s, &format!("materials.sand.{field}"), value);
+        rejects(&s, &[needle]);
+    }
+}
+
+#[test]
+fn particle_outside_the_domain() {
+    let mut s = good();
+    set(&mut s, "particles.1.position", json!([0.01, 0.005, 0.07]));
+    rejects(&s, &["particles[1].position", "outside the domain"]);
+}
+
+#[test]
+fn overlapping_initial_particles() {
+    let mut s = good();
+    set(&mut s, "particles.1.position", json!([0.01, 0.005, 0.0205]));
+    rejects(&s, &["particles[1].position", "overlaps particle 1"]);
+}
+
+#[test]
+fn duplicate_ids_and_unknown_material() {
+    let mut s = good();
+    set(&mut s, "particles.1.id", json!(1));
+    rejects(&s, &["particles[1].id", "used twice"]);
+    let mut s = good();
+    set(&mut s, "particles.0.material", json!("snad"));
+    rejects(&s, &["particles[0].material", "did you mean 'sand'"]);
+}
+
+#[test]
+fn dt_above_the_safe_limit_gives_the_safe_value() {
+    let mut s = good();
+    set(&mut s, "time.dt", json!(1e-3));
+    rejects(&s, &["time.dt", "largest safe value is"]);
+}
+
+#[test]
+fn malformed_json_names_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("broken.json");
+    std::fs::write(
+        &path,
+        "{\n  \"name\": \"x\",\n  \"time\": {\"dt\": 1e-5,,}\n}\n",
+    )
+    .unwrap();
+    let out = bridge()
+        .arg("run")
+        .arg(&path)
+        .arg("--out")
+        .arg(dir.path().join("o"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    assert!(
+        err.contains("malformed JSON") && err.contains("line 3"),
+        "{err}"
+    );
+}
+
+#[test]
+fn contact_model_errors() {
+    let mut s = good();
+    set(&mut s, "contact.model", json!("hertzz"));
+    rejects(&s, &["contact.model", "did you mean 'hertz'"]);
+    let mut s = good();
+    set(&mut s, "contact", json!({"model": "hooke"}));
+    rejects(&s, &["contact.normal_stiffness", "hooke model needs"]);
+    let mut s = good();
+    set(&mut s, "contact.normal_stiffness", json!(100));
+    rejects(&s, &["contact.normal_stiffness", "only the hooke model"]);
+}
+
+#[test]
+fn wall_and_domain_errors() {
+    let mut s = good();
+    set(
+        &mut s,
+        "walls.0",
+        json!({"type": "sphere", "material": "sand"}),
+    );
+    rejects(&s, &["walls[0]", "unknown value 'sphere'"]);
+    let mut s = good();
+    set(
+        &mut s,
+        "walls.0",
+        json!({"type": "disc", "center": [0, 0, 0], "normal": [0, 0, 0], "radius": 0.01, "material": "sand"}),
+    );
+    rejects(&s, &["walls[0].normal", "non-zero"]);
+    let mut s = good();
+    set(&mut s, "domain.max", json!([0.02, 0.01, -0.05]));
+    rejects(&s, &["domain.max[2]"]);
+}
+
+#[test]
+fn missing_fields_loads_and_pours() {
+    let mut s = good();
+    s["time"].as_object_mut().unwrap().remove("dt");
+    rejects(&s, &["time", "missing field `dt`"]);
+    let mut s = good();
+    s["loads"] = json!([{"particle": 7, "force": [0, 0, -1]}]);
+    rejects(&s, &["loads[0].particle", "no particle has id 7"]);
+    let mut s = good();
+    s["pour"] = json!({
+        "region": {"type": "box", "min": [0.0, 0.0, 0.04], "max": [0.02, 0.01, 0.05]},
+        "count": 10, "rate": 100, "material": "sand",
+        "size_distribution": [[0.0008, 0.0], [0.001, 0.7]]
+    });
+    rejects(
+        &s,
+        &["pour.size_distribution[1]", "last fraction must be 1"],
+    );
+}
+
+#[test]
+fn fluid_is_reserved_and_set_errors_are_clear() {
+    let mut s = good();
+    s["fluid"] = json!({"cells": [20, 10, 30]});
+    rejects(&s, &["fluid"]);
+    let r = run_scene(&good(), &["--set", "time.dtt=1e-5"]);
+    assert_eq!(r.code(), 1);
+    assert!(r.stderr().contains("did you mean 'dt'"), "{}", r.stderr());
+}
+
+#[test]
+fn unknown_scene_and_usage_errors() {
+    let out = bridge().args(["run", "no-such-scene"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("neither a scene file nor a built-in"));
+    let out = bridge().args(["run", "--bogus-flag"]).output().unwrap();
+    assert_eq!(out.status.code(), Some(2));
+    let out = bridge()
+        .args(["run", "--external", "drop", "--out", "/tmp/bridge-ext-test"])
+        .output()
+        .unwrap();
+    assert_eq!(out.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("external mode"));
+}
