@@ -256,6 +256,7 @@ fn compute_forces(model: &DemModel, state: &mut DemState) {
         &state.forces,
         &mut p.force,
         &mut p.torque,
+        &mut p.contacts,
         |i| mass[i] * g,
     );
     for (load, idx) in model.loads.iter().zip(&state.load_index) {

@@ -370,14 +370,14 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         let mut status = Status::Completed;
         while state.steps < steps {
             pipeline::step(&model, &mut state);
-            if state.steps % every == 0 || state.steps == steps {
+            if state.steps.is_multiple_of(every) || state.steps == steps {
                 check_finite(&state)?;
                 outputs.write(&model, &state).map_err(io)?;
                 bar.set_position(state.steps);
                 bar.set_prefix(format!("{:.4}", state.time));
             }
-            if state.steps % 256 == 0 && interrupted() {
-                if state.steps % every != 0 {
+            if state.steps.is_multiple_of(256) && interrupted() {
+                if !state.steps.is_multiple_of(every) {
                     outputs.write(&model, &state).map_err(io)?;
                 }
                 status = Status::Interrupted;

@@ -60,7 +60,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         c.err("name", "must not be empty");
     }
     for k in 0..3 {
-        if !(scene.domain.min[k] < scene.domain.max[k]) {
+        if scene.domain.min[k] >= scene.domain.max[k] || scene.domain.max[k].is_nan() {
             c.err(
                 format!("domain.max[{k}]"),
                 format!(
@@ -339,7 +339,7 @@ fn check_distribution(c: &mut Checker, points: &[[f64; 2]]) {
         return;
     }
     for (k, w) in points.windows(2).enumerate() {
-        if !(w[1][0] > w[0][0]) {
+        if w[1][0] <= w[0][0] {
             c.err(
                 format!("pour.size_distribution[{}]", k + 1),
                 "diameters must increase",

@@ -48,6 +48,7 @@ struct Contact<'a> {
     w_i: Vec3,
     w_j: Vec3,
     inv_inertia_sum: f64,
+    share: f64,
     params: &'a super::material::PairParams,
 }
 
@@ -94,6 +95,7 @@ fn kernel<L: ContactLaw, R: RollingLaw>(
         r_roll: c.r_eff,
         w_roll,
         inv_inertia_sum: c.inv_inertia_sum,
+        share: c.share,
         dt,
     };
     let m_roll = rolling.torque(&input, &n, &mut h.roll);
@@ -146,6 +148,7 @@ fn pair_force<L: ContactLaw, R: RollingLaw>(
         w_i: p.omega[i],
         w_j: p.omega[j],
         inv_inertia_sum: p.inv_inertia[i] + p.inv_inertia[j],
+        share: 1.0 / p.contacts[i].max(p.contacts[j]).max(1) as f64,
         params: ctx.table.get(p.material[i], p.material[j]),
     };
     kernel(ctx.law, ctx.rolling, &c, h, ctx.dt)
@@ -179,6 +182,7 @@ fn wall_force<L: ContactLaw, R: RollingLaw>(
         w_i: p.omega[i],
         w_j: Vec3::zeros(),
         inv_inertia_sum: p.inv_inertia[i],
+        share: 1.0 / p.contacts[i].max(1) as f64,
         params: ctx.table.get(p.material[i], wall.material),
     };
     kernel(ctx.law, ctx.rolling, &c, h, ctx.dt)
@@ -225,41 +229,54 @@ pub fn evaluate_pairs<L: ContactLaw, R: RollingLaw>(
 }
 
 /// Phase 2: per particle, the sum of its pair slots (fixed order) plus `body_force(i)`.
+/// Also counts each particle's active contacts into `contacts`.
 pub fn gather(
     nl: &NeighbourList,
     buf: &ForceBuffers,
     force: &mut [Vec3],
     torque: &mut [Vec3],
+    contacts: &mut [u32],
     body_force: impl Fn(usize) -> Vec3 + Sync,
 ) {
-    let one = |i: usize, f: &mut Vec3, t: &mut Vec3| {
+    let one = |i: usize, f: &mut Vec3, t: &mut Vec3, c: &mut u32| {
         let mut fi = body_force(i);
         let mut ti = Vec3::zeros();
+        let mut n = 0;
         for pf in &buf.pairs[nl.i_start[i] as usize..nl.i_start[i + 1] as usize] {
             fi += pf.force;
             ti += pf.torque_i;
+            n += (pf.overlap > 0.0) as u32;
         }
         for &k in &nl.j_pairs[nl.j_start[i] as usize..nl.j_start[i + 1] as usize] {
             let pf = &buf.pairs[k as usize];
             fi -= pf.force;
             ti += pf.torque_j;
+            n += (pf.overlap > 0.0) as u32;
         }
         for pf in &buf.walls[nl.w_start[i] as usize..nl.w_start[i + 1] as usize] {
             fi += pf.force;
             ti += pf.torque_i;
+            n += (pf.overlap > 0.0) as u32;
         }
         *f = fi;
         *t = ti;
+        *c = n;
     };
     #[cfg(feature = "parallel")]
     force
         .par_iter_mut()
         .zip(torque.par_iter_mut())
+        .zip(contacts.par_iter_mut())
         .enumerate()
         .with_min_len(1024)
-        .for_each(|(i, (f, t))| one(i, f, t));
+        .for_each(|(i, ((f, t), c))| one(i, f, t, c));
     #[cfg(not(feature = "parallel"))]
-    for (i, (f, t)) in force.iter_mut().zip(torque.iter_mut()).enumerate() {
-        one(i, f, t);
+    for (i, ((f, t), c)) in force
+        .iter_mut()
+        .zip(torque.iter_mut())
+        .zip(contacts.iter_mut())
+        .enumerate()
+    {
+        one(i, f, t, c);
     }
 }

@@ -73,6 +73,7 @@ impl NeighbourList {
     }
 
     /// Rebuilds the lists, reordering `particles` by cell. Histories follow their pairs.
+    #[allow(clippy::needless_range_loop)] // i indexes several parallel arrays
     pub fn rebuild(&mut self, particles: &mut Particles, walls: &[Wall], domain: &Aabb) {
         let n = particles.len();
         // Keep the histories of active contacts, keyed by ids.

@@ -30,6 +30,9 @@ pub struct Particles {
     /// 1 / (2/5 m r^2), solid sphere.
     pub inv_inertia: Vec<f64>,
     pub material: Vec<u16>,
+    /// Contacts (particle and wall) of the last force evaluation: rolling resistance shares
+    /// its stopping torque among them.
+    pub contacts: Vec<u32>,
 }
 
 impl Particles {
@@ -57,6 +60,7 @@ impl Particles {
         self.inv_mass.push(1.0 / mass);
         self.inv_inertia.push(1.0 / inertia);
         self.material.push(p.material as u16);
+        self.contacts.push(0);
     }
 
     /// Removes the particles whose `keep` flag is false, keeping the order of the rest.
@@ -80,6 +84,7 @@ impl Particles {
         filter(&mut self.inv_mass, keep);
         filter(&mut self.inv_inertia, keep);
         filter(&mut self.material, keep);
+        filter(&mut self.contacts, keep);
     }
 
     /// Reorders every array by `order` (new index k holds old index order[k]).
@@ -99,6 +104,7 @@ impl Particles {
         apply(&mut self.inv_mass, order);
         apply(&mut self.inv_inertia, order);
         apply(&mut self.material, order);
+        apply(&mut self.contacts, order);
     }
 
     pub fn max_radius(&self) -> f64 {

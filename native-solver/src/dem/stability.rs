@@ -4,7 +4,7 @@
 //!   t_R = pi r sqrt(rho / G) / (0.1631 nu + 0.8766).
 //! - Hertz contact duration of an elastic impact at speed v:
 //!   t_c = 2 (delta_max / v) * I, delta_max = (15 m* v^2 / (16 Y* sqrt(R*)))^(2/5),
-//!   I = integral_0^1 du / sqrt(1 - u^(5/2)) = (2/5) B(2/5, 1/2) = 1.471 64.
+//!   I = integral_0^1 du / sqrt(1 - u^(5/2)) = (2/5) B(2/5, 1/2) = 1.471 638.
 //!   Damping lengthens the contact, so this is the shortest duration.
 //! - Hooke contact duration: t_c = pi / (omega_0 sqrt(1 - zeta^2)), omega_0 = sqrt(k_n / m*),
 //!   zeta = -beta.
@@ -12,7 +12,7 @@
 use std::f64::consts::PI;
 
 /// integral_0^1 (1 - u^(5/2))^(-1/2) du = (2/5) Gamma(2/5) Gamma(1/2) / Gamma(9/10).
-pub const HERTZ_DURATION_INTEGRAL: f64 = 1.471_643_5;
+pub const HERTZ_DURATION_INTEGRAL: f64 = 1.471_637_592_162_352;
 
 pub fn rayleigh_time(radius: f64, density: f64, shear_modulus: f64, poisson: f64) -> f64 {
     PI * radius * (density / shear_modulus).sqrt() / (0.1631 * poisson + 0.8766)

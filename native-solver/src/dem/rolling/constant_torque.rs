@@ -3,10 +3,12 @@
 //!
 //! Parameters: mu_r (dimensionless, the materials' `rolling_friction`).
 //! The torque opposes rolling and cannot reverse it within one step: its magnitude is
-//! capped at |w_r| / (dt (1/I_i + 1/I_j)), the torque that stops the relative rolling in
-//! exactly one step. Without the cap the torque flips sign every step at rest (the
-//! known chatter of the model); with it a particle on a slope shallower than
-//! atan(mu_r) stops, as theory says.
+//! capped at |w_r| / (dt (1/I_i + 1/I_j)) / n, the torque that stops the relative rolling in
+//! exactly one step, shared among the n contacts of the busier particle (so that all its
+//! contacts together cannot reverse its rotation either, which would make the cap itself
+//! unstable). Without the cap the torque flips sign every step at rest (the known chatter
+//! of the model); with it a particle on a slope shallower than atan(mu_r) stops, as theory
+//! says.
 
 use super::{RollingInput, RollingLaw};
 use crate::math::Vec3;
@@ -24,7 +26,7 @@ impl RollingLaw for ConstantTorque {
             return Vec3::zeros();
         }
         let full = c.mu_r * c.fn_mag * c.r_roll;
-        let stop = w / (c.dt * c.inv_inertia_sum);
+        let stop = c.share * w / (c.dt * c.inv_inertia_sum);
         -(full.min(stop) / w) * c.w_roll
     }
 }

@@ -33,6 +33,8 @@ pub struct RollingInput {
     pub w_roll: Vec3,
     /// 1/I_i + 1/I_j (1/I_i for a wall).
     pub inv_inertia_sum: f64,
+    /// 1 / (contacts of the busier of the two particles), from the last step.
+    pub share: f64,
     pub dt: f64,
 }
 

@@ -1,0 +1,163 @@
+//! Run outputs: the files and headers of a run folder, thread-count independence (bitwise),
+//! reproducible pouring, scene.json reproducing the run, and a killed run keeping its rows.
+
+mod common;
+use common::*;
+use serde_json::json;
+
+fn hopper_short() -> Vec<&'static str> {
+    vec!["--set", "time.end=0.15", "--set", "pour.count=150"]
+}
+
+fn run_builtin(name: &str, extra: &[&str]) -> Run {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let output = bridge()
+        .arg("run")
+        .arg(name)
+        .arg("--out")
+        .arg(&out)
+        .args(extra)
+        .output()
+        .unwrap();
+    Run { dir, output }
+}
+
+#[test]
+fn a_run_folder_holds_every_output() {
+    let r = run_builtin("hopper", &hopper_short());
+    assert_eq!(r.code(), 0, "{}", r.stderr());
+    let s = r.summary();
+    for key in [
+        "scene",
+        "mode",
+        "status",
+        "error",
+        "wall_seconds",
+        "simulated_time",
+        "dem_steps",
+        "cfd_steps",
+        "exchanges",
+        "particles",
+        "removed",
+        "modules",
+        "metrics",
+    ] {
+        assert!(s.get(key).is_some(), "summary.json lacks {key}");
+    }
+    assert_eq!(s["mode"], json!("native"));
+    assert_eq!(s["status"], json!("completed"));
+    assert_eq!(s["metrics"]["inserted"], json!(150));
+    let modules: Vec<String> = serde_json::from_value(s["modules"].clone()).unwrap();
+    assert!(
+        modules.contains(&"rolling:constant_torque".to_string()),
+        "{modules:?}"
+    );
+    assert!(
+        modules.iter().all(|m| !m.contains("fluid")),
+        "a dry scene runs no fluid code"
+    );
+    assert_eq!(
+        r.csv("trace.csv").header.join(","),
+        "time,id,x,y,z,vx,vy,vz,wx,wy,wz"
+    );
+    assert_eq!(
+        r.csv("particles_final.csv").header.join(","),
+        "id,x,y,z,vx,vy,vz,diameter,material"
+    );
+    assert_eq!(
+        r.csv("contacts_final.csv").header.join(","),
+        "i,j,wall,fx,fy,fz,nx,ny,nz,px,py,pz"
+    );
+    assert_eq!(
+        r.csv("particles_final.csv").rows.len() as u64 + s["removed"].as_u64().unwrap(),
+        150
+    );
+    let pvd = std::fs::read_to_string(r.out().join("vtk/particles.pvd")).unwrap();
+    assert!(pvd.contains("particles_000001.vtu"));
+    assert!(r.out().join("vtk/particles_000001.vtu").exists());
+}
+
+#[test]
+fn results_do_not_depend_on_the_thread_count_and_pour_is_reproducible() {
+    let mut a1 = vec!["--threads", "1"];
+    a1.extend(hopper_short());
+    let mut a2 = vec!["--threads", "2"];
+    a2.extend(hopper_short());
+    let one = run_builtin("hopper", &a1);
+    let two = run_builtin("hopper", &a2);
+    assert_eq!(one.code(), 0, "{}", one.stderr());
+    assert_eq!(two.code(), 0, "{}", two.stderr());
+    let f1 = std::fs::read_to_string(one.out().join("particles_final.csv")).unwrap();
+    let f2 = std::fs::read_to_string(two.out().join("particles_final.csv")).unwrap();
+    assert!(f1.lines().count() > 50);
+    assert_eq!(f1, f2, "1 and 2 threads differ");
+    // A different seed pours differently.
+    let mut a3 = vec!["--set", "pour.seed=2"];
+    a3.extend(hopper_short());
+    let other = run_builtin("hopper", &a3);
+    let f3 = std::fs::read_to_string(other.out().join("particles_final.csv")).unwrap();
+    assert_ne!(f1, f3);
+}
+
+#[test]
+fn scene_json_reproduces_the_run() {
+    let first = run_builtin("drop", &["--set", "time.end=0.12"]);
+    assert_eq!(first.code(), 0, "{}", first.stderr());
+    let scene: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(first.out().join("scene.json")).unwrap())
+            .unwrap();
+    assert_eq!(scene["time"]["end"], json!(0.12));
+    assert_eq!(
+        scene["contact"]["rolling"],
+        json!("constant_torque"),
+        "defaults are filled in"
+    );
+    let again = run_ok(&scene, &[]);
+    assert_eq!(
+        std::fs::read_to_string(first.out().join("trace.csv")).unwrap(),
+        std::fs::read_to_string(again.out().join("trace.csv")).unwrap()
+    );
+}
+
+#[test]
+fn an_existing_run_folder_is_not_overwritten() {
+    let first = run_builtin("drop", &["--set", "time.end=0.01"]);
+    assert_eq!(first.code(), 0);
+    let again = bridge()
+        .args(["run", "drop", "--out"])
+        .arg(first.out())
+        .output()
+        .unwrap();
+    assert_eq!(again.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already holds a run"));
+}
+
+#[test]
+fn a_killed_run_keeps_what_it_computed() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("out");
+    let mut child = bridge()
+        .args(["run", "hopper", "--set", "time.end=1000", "--out"])
+        .arg(&out)
+        .spawn()
+        .unwrap();
+    let trace = out.join("trace.csv");
+    let t0 = std::time::Instant::now();
+    while t0.elapsed().as_secs() < 60 {
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let rows = std::fs::read_to_string(&trace)
+            .map(|t| t.lines().count())
+            .unwrap_or(0);
+        if rows > 100 {
+            break;
+        }
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    let text = std::fs::read_to_string(&trace).unwrap();
+    assert!(text.lines().count() > 100, "trace rows were not flushed");
+    let summary: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(summary["status"], json!("running"));
+}
