@@ -301,9 +301,18 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         c.non_negative(&format!("loads[{k}].from"), l.from);
     }
     if let Some(Trace::Ids(list)) = &scene.trace {
+        // A pour numbers its particles from the largest initial id + 1 on.
+        let first = scene.particles.iter().map(|p| p.id + 1).max().unwrap_or(0);
+        let poured = first..first + scene.pour.as_ref().map_or(0, |p| p.count as u64);
         for (k, id) in list.iter().enumerate() {
-            if !ids.contains(id) && scene.pour.is_none() {
-                c.err(format!("trace[{k}]"), format!("no particle has id {id}"));
+            if !ids.contains(id) && !poured.contains(id) {
+                c.err(
+                    format!("trace[{k}]"),
+                    format!(
+                        "no particle has id {id} (initial particles, or ids {}..{} from the pour)",
+                        poured.start, poured.end
+                    ),
+                );
             }
         }
     }
