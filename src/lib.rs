@@ -5,6 +5,7 @@
 //! - [`output`]: summary.json, CSV and VTK outputs;
 //! - [`cli`]: one module per command.
 
+pub mod analysis;
 pub mod cli;
 pub mod output;
 pub mod run;

@@ -204,11 +204,84 @@ fn missing_fields_loads_and_pours() {
     );
 }
 
-#[test]
-fn fluid_is_reserved_and_set_errors_are_clear() {
+fn wet() -> Value {
     let mut s = good();
-    s["fluid"] = json!({"cells": [20, 10, 30]});
-    rejects(&s, &["fluid"]);
+    s["fluid"] = json!({
+        "cells": [20, 10, 30],
+        "phases": {"water": {"density": 998.2, "viscosity": 1e-3}, "air": {"density": 1.2, "viscosity": 1.8e-5}},
+        "water_level": 0.025
+    });
+    s["coupling"] = json!({"interval": 50});
+    s
+}
+
+#[test]
+fn the_wet_scene_is_good() {
+    let r = run_ok(&wet(), &[]);
+    let m = r.summary()["modules"].clone();
+    assert!(m.as_array().unwrap().iter().any(|x| x == "vof:fct"), "{m}");
+}
+
+#[test]
+fn fluid_errors_name_the_field() {
+    let mut s = wet();
+    s["fluid"]["phases"]["water"]["viscosity"] = json!(-1.0);
+    rejects(&s, &["fluid.phases.water.viscosity", "positive"]);
+    let mut s = wet();
+    s["fluid"].as_object_mut().unwrap().remove("water_level");
+    rejects(&s, &["fluid.water_level", "two phases"]);
+    let mut s = wet();
+    s["fluid"]["cells"] = json!([20, 0, 30]);
+    rejects(&s, &["fluid.cells[1]"]);
+    let mut s = wet();
+    s["fluid"]["probes"] = json!([{"name": "p", "position": [1, 0, 0]}]);
+    rejects(&s, &["fluid.probes[0].position", "inside the domain"]);
+    let mut s = wet();
+    s["fluid"]["boundaries"] = json!({"zmax": "opne"});
+    rejects(&s, &["opne", "open"]);
+    let mut s = wet();
+    s["coupling"]["void_fraction"] = json!("divide");
+    rejects(&s, &["divide", "divided"]);
+    let mut s = wet();
+    s["coupling"]["interval"] = json!(0);
+    rejects(&s, &["coupling.interval"]);
+    let mut s = good();
+    s["coupling"] = json!({"interval": 10});
+    rejects(&s, &["coupling", "needs a 'fluid'"]);
+    let mut s = wet();
+    s["analysis"] = json!({"type": "settling", "particle": 7});
+    rejects(&s, &["analysis.particle", "no particle has id 7"]);
+}
+
+#[test]
+fn unstable_coupling_gives_the_reason_and_a_safe_interval() {
+    // Courant: a 0.5 ms x 1000 fluid step on 1 mm cells at about 1 m/s.
+    let mut s = wet();
+    s["coupling"]["interval"] = json!(1000);
+    rejects(
+        &s,
+        &["coupling.interval", "Courant", "largest safe interval is"],
+    );
+    // Explicit drag held longer than the particle relaxation time: a 0.1 mm particle
+    // in water relaxes in about 2 ms; a 10 ms fluid step is unstable.
+    let mut s = wet();
+    s["particles"] =
+        json!([{"id": 1, "position": [0.01, 0.005, 0.01], "diameter": 1e-4, "material": "sand"}]);
+    s["fluid"]["cells"] = json!([4, 2, 10]);
+    s["time"]["dt"] = json!(1e-6);
+    s["coupling"] = json!({"interval": 10000, "drag_treatment": "explicit"});
+    rejects(
+        &s,
+        &["coupling.interval", "relaxation time", "semi_implicit"],
+    );
+    // The same step with semi-implicit drag is accepted by that criterion.
+    s["coupling"]["drag_treatment"] = json!("semi_implicit");
+    let r = run_scene(&s, &[]);
+    assert!(!r.stderr().contains("relaxation time"), "{}", r.stderr());
+}
+
+#[test]
+fn set_errors_are_clear() {
     let r = run_scene(&good(), &["--set", "time.dtt=1e-5"]);
     assert_eq!(r.code(), 1);
     assert!(r.stderr().contains("did you mean 'dt'"), "{}", r.stderr());

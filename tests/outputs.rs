@@ -57,6 +57,11 @@ fn a_run_folder_holds_every_output() {
         modules.iter().all(|m| !m.contains("fluid")),
         "a dry scene runs no fluid code"
     );
+    for f in ["probes.csv", "fluid.csv", "vtk/fluid.pvd"] {
+        assert!(!r.out().join(f).exists(), "a dry scene wrote {f}");
+    }
+    assert_eq!(s["cfd_steps"], json!(0));
+    assert_eq!(s["exchanges"], json!(0));
     assert_eq!(
         r.csv("trace.csv").header.join(","),
         "time,id,x,y,z,vx,vy,vz,wx,wy,wz"
@@ -160,4 +165,62 @@ fn a_killed_run_keeps_what_it_computed() {
     let summary: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["status"], json!("running"));
+}
+
+#[test]
+fn a_fluid_run_writes_probes_and_fluid_fields() {
+    // The paper's settling case, cut short.
+    let r = run_builtin(
+        "settling",
+        &[
+            "--set",
+            "time.end=0.02",
+            "--set",
+            "time.output_interval=0.005",
+        ],
+    );
+    assert_eq!(r.code(), 0, "{}", r.stderr());
+    let s = r.summary();
+    // 2000 DEM steps, an exchange every 50 from t = 0; each exchange after the first
+    // brings the fluid up to the particles' time.
+    assert_eq!(s["cfd_steps"], json!(39));
+    assert_eq!(s["exchanges"], json!(40));
+    let modules: Vec<String> = serde_json::from_value(s["modules"].clone()).unwrap();
+    for m in [
+        "fluid:locally_averaged_navier_stokes",
+        "vof:fct",
+        "void_fraction:divided",
+        "drag:di_felice_1994",
+        "buoyancy",
+        "two_way",
+    ] {
+        assert!(modules.contains(&m.to_string()), "{m} not in {modules:?}");
+    }
+    let p = r.csv("probes.csv");
+    assert_eq!(
+        p.header.join(","),
+        "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction"
+    );
+    // Three probes at five output times.
+    assert_eq!(p.rows.len(), 3 * 5);
+    // The bottom probe reads water at rest: p = rho_a g (50 - 24.17 mm) + rho_w g (24.17 - 0.83 mm).
+    let k = (0..p.rows.len())
+        .find(|&k| p.rows[k][1] == "bottom")
+        .unwrap();
+    let exact = 1.2 * 9.81 * (0.05 - 0.024166666666666666)
+        + 998.2 * 9.81 * (0.024166666666666666 - 0.05 / 60.0);
+    assert!(
+        (p.f(k, "p") / exact - 1.0).abs() < 1e-3,
+        "{} against {exact}",
+        p.f(k, "p")
+    );
+    assert_eq!(p.f(k, "alpha"), 1.0);
+    let index = std::fs::read_to_string(r.out().join("vtk/fluid.pvd")).unwrap();
+    assert_eq!(index.matches("<DataSet").count(), 5);
+    let frame = std::fs::read_to_string(r.out().join("vtk/fluid_000004.vti")).unwrap();
+    for name in ["\"U\"", "\"p_rgh\"", "\"alpha\"", "\"voidfraction\""] {
+        assert!(frame.contains(name), "{name} missing from the fluid frame");
+    }
+    let fl = r.csv("fluid.csv");
+    assert!(fl.header.join(",").starts_with("time,water_volume"));
 }

@@ -9,6 +9,8 @@
 //! The fluid (`cfd`) and the coupling physics (`coupling`) join in later issues; a dry
 //! scene never touches them.
 
+pub mod cfd;
+pub mod coupling;
 pub mod dem;
 pub mod math;
 pub mod pipeline;

@@ -31,7 +31,10 @@ pub fn main(a: CheckArgs) -> i32 {
     // Problems other than the time step come first: the stability table needs sound input.
     let validation = scene::validate::validate(&sc);
     if let Err(e) = &validation {
-        if e.0.iter().any(|x| x.field != "time.dt") {
+        if e.0
+            .iter()
+            .any(|x| x.field != "time.dt" && x.field != "coupling.interval")
+        {
             eprint!("error: {e}");
             return 1;
         }
@@ -70,6 +73,58 @@ pub fn main(a: CheckArgs) -> i32 {
     println!("largest safe dt: {:.3e} s", report.dt_safe());
     for w in &report.warnings {
         println!("warning: {w}");
+    }
+    if let Some(f) = crate::scene::fluid_stability::analyse(&sc, report.v_max) {
+        let cp = sc.coupling.clone().unwrap_or_default();
+        let fl = sc.fluid.as_ref().expect("fluid");
+        println!(
+            "fluid: {}x{}x{} cells, {}; coupling every {} DEM steps: fluid step {:.3e} s",
+            fl.cells[0],
+            fl.cells[1],
+            fl.cells[2],
+            match (&fl.phases.water, &fl.phases.air) {
+                (Some(_), Some(_)) => "water and air (VOF)",
+                (Some(_), None) => "water",
+                _ => "air",
+            },
+            cp.interval,
+            f.fluid_dt
+        );
+        println!(
+            "  Courant number at {:.3} m/s: {:.3} (at most 1)",
+            report.v_max, f.courant
+        );
+        println!(
+            "  viscous number nu dt_f sum 1/h^2: {:.3} (at most 0.5)",
+            f.viscous_number
+        );
+        if f.relaxation_time.is_finite() {
+            println!(
+                "  particle relaxation time m/beta: {:.3e} s at the terminal speed {:.4} m/s; fluid step / relaxation time = {:.3} ({} drag{})",
+                f.relaxation_time,
+                f.terminal_velocity,
+                f.fluid_dt / f.relaxation_time,
+                match cp.drag_treatment {
+                    crate::scene::format::DragTreatmentName::Explicit => "explicit",
+                    _ => "semi-implicit",
+                },
+                match cp.drag_treatment {
+                    crate::scene::format::DragTreatmentName::Explicit => ": at most 1",
+                    _ => ": stable at any ratio",
+                }
+            );
+        }
+        println!(
+            "  cell size / particle diameter: {:.3}",
+            f.cell_over_diameter
+        );
+        println!(
+            "  void fraction: a lone particle makes {:.4} in its cell; a packed bed about 0.36-0.45; floor {}",
+            f.lone_particle_void_fraction, cp.void_fraction_min
+        );
+        for w in &f.warnings {
+            println!("warning: {w}");
+        }
     }
     match validation {
         Ok(()) => {

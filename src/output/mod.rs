@@ -2,6 +2,7 @@
 //! killed run keeps what it computed.
 
 pub mod csv;
+pub mod fluid;
 pub mod summary;
 pub mod vtk;
 

@@ -70,16 +70,21 @@ impl VtkSeries {
     }
 
     fn write_index(&self) -> std::io::Result<()> {
-        let mut s = String::from(
-            "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
-        );
-        for (t, f) in &self.frames {
-            let _ = writeln!(
-                s,
-                "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>"
-            );
-        }
-        s.push_str("  </Collection>\n</VTKFile>\n");
-        super::write_atomic(&self.dir.join("particles.pvd"), s.as_bytes())
+        write_pvd(&self.dir.join("particles.pvd"), &self.frames)
     }
+}
+
+/// A ParaView time index of `frames` (time, file name relative to the index).
+pub fn write_pvd(path: &Path, frames: &[(f64, String)]) -> std::io::Result<()> {
+    let mut s = String::from(
+        "<?xml version=\"1.0\"?>\n<VTKFile type=\"Collection\" version=\"0.1\" byte_order=\"LittleEndian\">\n  <Collection>\n",
+    );
+    for (t, f) in frames {
+        let _ = writeln!(
+            s,
+            "    <DataSet timestep=\"{t}\" group=\"\" part=\"0\" file=\"{f}\"/>"
+        );
+    }
+    s.push_str("  </Collection>\n</VTKFile>\n");
+    super::write_atomic(path, s.as_bytes())
 }

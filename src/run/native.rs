@@ -7,17 +7,23 @@ use std::time::Instant;
 use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
 use serde_json::{json, Map, Value};
 
+use native_solver::cfd::grid::{Boundary, Grid};
+use native_solver::cfd::{FluidModel, Phase};
+use native_solver::coupling::{CouplingModel, DragTreatment, VoidFractionMethod};
 use native_solver::dem::contact::{ContactModel, HertzMindlin, HookeStiffness};
 use native_solver::dem::insertion::{PourSpec, Region, SizeDistribution};
 use native_solver::dem::particles::ParticleInit;
 use native_solver::dem::rolling::RollingModel;
 use native_solver::dem::walls::{Axisymmetric, Plane, Wall, WallGeometry};
 use native_solver::math::Aabb;
-use native_solver::pipeline::{self, DemModel, DemState, Load};
+use native_solver::pipeline::coupled::{self, CoupledModel, CoupledState, FluidCoupling};
+use native_solver::pipeline::{DemModel, DemState, Load};
 use native_solver::Vec3;
 
 use super::{interrupted, Mode, RunOptions};
+use crate::analysis;
 use crate::output::csv::{self, EnergyWriter, ParticleRow, TraceRow, TraceWriter};
+use crate::output::fluid::{FluidVtk, FluidWriter, ProbeWriter};
 use crate::output::summary::{Status, Summary};
 use crate::output::vtk::VtkSeries;
 use crate::scene::format::*;
@@ -211,14 +217,85 @@ pub fn build_model(scene: &Scene) -> (DemModel, Vec<ParticleInit>, Vec<String>) 
     (model, particles, names)
 }
 
+/// The fluid and coupling of a validated scene (None for a dry scene).
+pub fn build_fluid(scene: &Scene) -> Option<FluidCoupling> {
+    let f = scene.fluid.as_ref()?;
+    let cp = scene.coupling.clone().unwrap_or_default();
+    let domain = Aabb::new(v3(&scene.domain.min), v3(&scene.domain.max));
+    let phase = |p: &Option<PhaseSpec>| {
+        p.map(|p| Phase {
+            density: p.density,
+            viscosity: p.viscosity,
+        })
+    };
+    let faces = f.boundaries.faces().map(|b| match b {
+        BoundaryName::Wall => Boundary::Wall,
+        BoundaryName::Slip => Boundary::Slip,
+        BoundaryName::Open => Boundary::Open,
+    });
+    let fluid = FluidModel {
+        grid: Grid::new(&domain, f.cells),
+        water: phase(&f.phases.water),
+        air: phase(&f.phases.air),
+        boundaries: faces,
+        gravity: v3(&scene.gravity),
+        tolerance: f.pressure_tolerance,
+        max_courant: f.max_courant,
+        compression: f.interface_compression,
+        x_top: domain.max,
+    };
+    let coupling = CouplingModel {
+        interval: cp.interval,
+        void_fraction: match cp.void_fraction {
+            VoidFractionName::Centre => VoidFractionMethod::Centre,
+            VoidFractionName::Divided => VoidFractionMethod::Divided,
+        },
+        drag: crate::scene::fluid_stability::drag_model(cp.drag),
+        buoyancy: cp.buoyancy,
+        treatment: match cp.drag_treatment {
+            DragTreatmentName::Explicit => DragTreatment::Explicit,
+            DragTreatmentName::SemiImplicit => DragTreatment::SemiImplicit,
+        },
+        void_fraction_min: cp.void_fraction_min,
+        two_way: cp.two_way,
+        ddt_void_fraction: cp.void_fraction_ddt,
+    };
+    Some(FluidCoupling {
+        fluid,
+        coupling,
+        water_level: f.water_level,
+    })
+}
+
+struct FluidOutputs {
+    probes: ProbeWriter,
+    totals: FluidWriter,
+    vtk: Option<FluidVtk>,
+}
+
 struct Outputs {
     trace: TraceWriter,
     energy: EnergyWriter,
     trace_ids: Option<Vec<u64>>,
     vtk: Option<VtkSeries>,
+    fluid: Option<FluidOutputs>,
 }
 
 impl Outputs {
+    fn write_coupled(&mut self, model: &CoupledModel, state: &CoupledState) -> std::io::Result<()> {
+        self.write(&model.dem, &state.dem)?;
+        if let (Some(o), Some(f), Some(fs)) = (&mut self.fluid, &model.fluid, &state.fluid) {
+            let t = state.dem.time;
+            o.probes.append(t, &f.fluid, fs)?;
+            let floored = state.void_fraction.as_ref().map_or(0, |v| v.floored);
+            o.totals.append(t, &f.fluid, fs, floored)?;
+            if let Some(v) = &mut o.vtk {
+                v.write_frame(t, &f.fluid, fs)?;
+            }
+        }
+        Ok(())
+    }
+
     fn write(&mut self, model: &DemModel, state: &DemState) -> std::io::Result<()> {
         self.energy.append(state.time, &state.energy(model))?;
         let p = &state.particles;
@@ -251,7 +328,16 @@ impl Outputs {
     }
 }
 
-fn check_finite(state: &DemState) -> Result<(), String> {
+fn check_finite(state: &CoupledState) -> Result<(), String> {
+    if let Some(f) = &state.fluid {
+        if f.u.iter().flatten().any(|x| !x.is_finite()) || f.p.iter().any(|x| !x.is_finite()) {
+            return Err(format!(
+                "the fluid became non-finite at t = {:.6e} s: the run became unstable (`bridge check` gives the safe coupling interval and time step)",
+                state.dem.time
+            ));
+        }
+    }
+    let state = &state.dem;
     let p = &state.particles;
     for k in 0..p.len() {
         if !(p.pos[k].iter().all(|x| x.is_finite()) && p.vel[k].iter().all(|x| x.is_finite())) {
@@ -310,7 +396,8 @@ fn metrics(model: &DemModel, state: &DemState) -> Map<String, Value> {
 /// Returns the final summary (also on failure: its status says what happened).
 pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
     let t0 = Instant::now();
-    let (model, init, names) = build_model(scene);
+    let (dem_model, init, names) = build_model(scene);
+    let model = CoupledModel::new(dem_model, build_fluid(scene));
     let mut summary = Summary {
         scene: scene.name.clone(),
         source: source.to_string(),
@@ -329,13 +416,35 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         threads: rayon::current_num_threads(),
         bridge_version: env!("CARGO_PKG_VERSION").into(),
     };
-    let mut state = DemState::new(&model, &init);
+    let dem_state = DemState::new(&model.dem, &init);
+    let mut state = CoupledState::new(&model, dem_state);
+    let mut analyser = analysis::for_scene(scene, &model);
     let result = (|| -> Result<Status, String> {
         let out = &opts.out;
         let io = |e: std::io::Error| format!("writing outputs in {}: {e}", out.display());
         let scene_json = serde_json::to_string_pretty(scene).expect("scene serialises");
         crate::output::write_atomic(&out.join("scene.json"), scene_json.as_bytes()).map_err(io)?;
         summary.write(out).map_err(io)?;
+        let fluid_outputs = match (&model.fluid, &scene.fluid) {
+            (Some(f), Some(spec)) => {
+                let probes: Vec<(String, Vec3)> = spec
+                    .probes
+                    .iter()
+                    .map(|p| (p.name.clone(), v3(&p.position)))
+                    .collect();
+                Some(FluidOutputs {
+                    probes: ProbeWriter::create(&out.join("probes.csv"), &f.fluid, &probes)
+                        .map_err(io)?,
+                    totals: FluidWriter::create(&out.join("fluid.csv")).map_err(io)?,
+                    vtk: if scene.output.vtk {
+                        Some(FluidVtk::create(out).map_err(io)?)
+                    } else {
+                        None
+                    },
+                })
+            }
+            _ => None,
+        };
         let mut outputs = Outputs {
             trace: TraceWriter::create(&out.join("trace.csv")).map_err(io)?,
             energy: EnergyWriter::create(&out.join("energy.csv")).map_err(io)?,
@@ -349,6 +458,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             } else {
                 None
             },
+            fluid: fluid_outputs,
         };
         let steps = (scene.time.end / scene.time.dt).round() as u64;
         let every = ((scene.time.output_interval / scene.time.dt).round() as u64).max(1);
@@ -365,20 +475,26 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         } else {
             ProgressBar::hidden()
         };
-        pipeline::initialise(&model, &mut state);
-        outputs.write(&model, &state).map_err(io)?;
+        coupled::initialise(&model, &mut state);
+        outputs.write_coupled(&model, &state).map_err(io)?;
+        if let Some(a) = &mut analyser {
+            a.observe(&model, &state);
+        }
         let mut status = Status::Completed;
-        while state.steps < steps {
-            pipeline::step(&model, &mut state);
-            if state.steps.is_multiple_of(every) || state.steps == steps {
+        while state.dem.steps < steps {
+            coupled::step(&model, &mut state);
+            if state.dem.steps.is_multiple_of(every) || state.dem.steps == steps {
                 check_finite(&state)?;
-                outputs.write(&model, &state).map_err(io)?;
-                bar.set_position(state.steps);
-                bar.set_prefix(format!("{:.4}", state.time));
+                outputs.write_coupled(&model, &state).map_err(io)?;
+                if let Some(a) = &mut analyser {
+                    a.observe(&model, &state);
+                }
+                bar.set_position(state.dem.steps);
+                bar.set_prefix(format!("{:.4}", state.dem.time));
             }
-            if state.steps.is_multiple_of(256) && interrupted() {
-                if !state.steps.is_multiple_of(every) {
-                    outputs.write(&model, &state).map_err(io)?;
+            if state.dem.steps.is_multiple_of(256) && interrupted() {
+                if !state.dem.steps.is_multiple_of(every) {
+                    outputs.write_coupled(&model, &state).map_err(io)?;
                 }
                 status = Status::Interrupted;
                 break;
@@ -393,7 +509,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
     };
     summary.error = result.err();
     // Whatever happened, the final state goes to disk.
-    let final_io = write_final(&opts.out, &model, &state, &names);
+    let final_io = write_final(&opts.out, &model.dem, &state.dem, &names);
     if let Err(e) = final_io {
         summary.status = Status::Failed;
         summary
@@ -401,11 +517,27 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             .get_or_insert(format!("writing final outputs: {e}"));
     }
     summary.wall_seconds = t0.elapsed().as_secs_f64();
-    summary.simulated_time = state.time;
-    summary.dem_steps = state.steps;
-    summary.particles = state.particles.len();
-    summary.removed = state.removed;
-    summary.metrics = metrics(&model, &state);
+    summary.simulated_time = state.dem.time;
+    summary.dem_steps = state.dem.steps;
+    summary.cfd_steps = state.fluid.as_ref().map_or(0, |f| f.steps);
+    summary.exchanges = state.exchanges;
+    summary.particles = state.dem.particles.len();
+    summary.removed = state.dem.removed;
+    summary.metrics = metrics(&model.dem, &state.dem);
+    if model.fluid.is_some() {
+        coupled_metrics(&model, &state, &mut summary.metrics);
+    }
+    if let Some(a) = &analyser {
+        for (k, v) in a.metrics(&model, &state) {
+            summary.metrics.insert(k, v);
+        }
+        for (name, text) in a.files() {
+            if let Err(e) = crate::output::write_atomic(&opts.out.join(&name), text.as_bytes()) {
+                summary.status = Status::Failed;
+                summary.error.get_or_insert(format!("writing {name}: {e}"));
+            }
+        }
+    }
     if let Err(e) = summary.write(&opts.out) {
         summary.status = Status::Failed;
         summary
@@ -413,6 +545,26 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             .get_or_insert(format!("writing summary.json: {e}"));
     }
     summary
+}
+
+fn coupled_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, Value>) {
+    let (Some(f), Some(fs)) = (&model.fluid, &state.fluid) else {
+        return;
+    };
+    m.insert("fluid_dt".into(), json!(model.fluid_dt()));
+    m.insert("water_volume".into(), json!(fs.water_volume(&f.fluid)));
+    m.insert("fluid_max_speed".into(), json!(fs.max_speed(&f.fluid)));
+    m.insert(
+        "exchange_balance_error".into(),
+        json!(state.worst_balance_error),
+    );
+    m.insert(
+        "last_pressure_iterations".into(),
+        json!(fs.last.pressure.iterations),
+    );
+    m.insert("seconds_dem".into(), json!(state.timings.dem));
+    m.insert("seconds_fluid".into(), json!(state.timings.fluid));
+    m.insert("seconds_exchange".into(), json!(state.timings.exchange));
 }
 
 fn write_final(

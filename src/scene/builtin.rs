@@ -25,6 +25,16 @@ const BUILTINS: &[Builtin] = &[
         summary: "ten spheres stacked on a floor with Hooke contacts, settling under gravity",
         json: include_str!("builtin/column.json"),
     },
+    Builtin {
+        name: "settling",
+        summary: "the paper's section 3.1: a 1 mm sphere falling through air into water in a 20 x 10 x 30 cell box (VOF, Di Felice drag)",
+        json: include_str!("builtin/settling.json"),
+    },
+    Builtin {
+        name: "consolidation",
+        summary: "the paper's section 3.2: a column of 100 spheres in water settling, then consolidating under a 100 Pa surcharge (Terzaghi)",
+        json: include_str!("builtin/consolidation.json"),
+    },
 ];
 
 pub fn list() -> &'static [Builtin] {

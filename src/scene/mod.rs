@@ -3,6 +3,7 @@
 
 pub mod builtin;
 pub mod error;
+pub mod fluid_stability;
 pub mod format;
 pub mod overrides;
 pub mod stability;

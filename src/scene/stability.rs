@@ -7,7 +7,8 @@
 //!   shortest Hertz contact at the fastest expected impact.
 //! - Hooke: dt <= t_c / 10 for the lightest pair.
 //! - The fastest impact: the largest initial or pour speed plus free fall over the domain
-//!   height along gravity, sqrt(2 |g| H).
+//!   height along gravity, sqrt(2 |g| H), or in a fluid the terminal speed in its lightest
+//!   phase when that is less.
 
 use native_solver::dem::material::{damping_beta, Material, PairParams};
 use native_solver::dem::stability as st;
@@ -117,7 +118,49 @@ pub fn analyse(scene: &Scene) -> Report {
     if let Some(p) = &scene.pour {
         v0 = v0.max(norm(&p.velocity));
     }
-    r.v_max = (v0 + (2.0 * g * height).sqrt()).max(1e-3);
+    let mut fall = (2.0 * g * height).sqrt();
+    // In a fluid a particle cannot fall faster than its terminal speed in the lightest phase.
+    if let Some(f) = &scene.fluid {
+        let drag =
+            super::fluid_stability::drag_model(scene.coupling.clone().unwrap_or_default().drag);
+        if let Some(light) = [f.phases.water, f.phases.air]
+            .iter()
+            .flatten()
+            .min_by(|a, b| a.density.total_cmp(&b.density))
+        {
+            let at = native_solver::coupling::drag::FluidAt {
+                density: light.density,
+                viscosity: light.viscosity,
+                eps: 1.0,
+            };
+            let ut = smallest_diameter_by_material(scene)
+                .iter()
+                .filter_map(|(m, _)| scene.materials.get(m).map(|mat| (mat.density, m)))
+                .flat_map(|(rho, m)| {
+                    let ds: Vec<f64> = scene
+                        .particles
+                        .iter()
+                        .filter(|p| &p.material == m)
+                        .map(|p| p.diameter)
+                        .chain(scene.pour.iter().filter(|p| &p.material == m).map(|p| {
+                            p.diameter
+                                .or_else(|| p.size_distribution.as_ref().map(|s| s[s.len() - 1][0]))
+                                .unwrap_or(0.0)
+                        }))
+                        .collect();
+                    ds.into_iter().map(move |d| {
+                        native_solver::coupling::single_particle::terminal_velocity(
+                            drag, &at, rho, d, g,
+                        )
+                    })
+                })
+                .fold(0.0, f64::max);
+            if ut > 0.0 {
+                fall = fall.min(ut);
+            }
+        }
+    }
+    r.v_max = (v0 + fall).max(1e-3);
 
     let used = smallest_diameter_by_material(scene);
     let wall_mats: Vec<&str> = {

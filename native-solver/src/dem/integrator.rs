@@ -2,6 +2,7 @@
 //! half kick with the forces of the last step, drift, new forces, half kick.
 
 use super::particles::Particles;
+use crate::math::Vec3;
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -84,5 +85,36 @@ pub fn kick(p: &mut Particles, dt: f64) {
     {
         *v += (h * im) * f;
         *w += (h * ii) * t;
+    }
+}
+
+/// The half kicks with a semi-implicit drag beta (u_f - v): each half kick solves
+/// v' = v + dt/2 (F + beta (u_f - v')) / m for v', stable for any beta dt / m.
+/// `drift`: also x += dt v' (the first half of the step).
+pub fn kick_drag(p: &mut Particles, dt: f64, drift: bool) {
+    let h = 0.5 * dt;
+    let Particles {
+        pos,
+        vel,
+        omega,
+        force,
+        torque,
+        inv_mass,
+        inv_inertia,
+        drag_beta,
+        drag_u,
+        ..
+    } = p;
+    let one = |k: usize, x: &mut Vec3, v: &mut Vec3, w: &mut Vec3| {
+        let hb = h * inv_mass[k];
+        let beta = drag_beta[k];
+        *v = (*v + hb * (force[k] + beta * drag_u[k])) / (1.0 + hb * beta);
+        *w += (h * inv_inertia[k]) * torque[k];
+        if drift {
+            *x += dt * *v;
+        }
+    };
+    for k in 0..pos.len() {
+        one(k, &mut pos[k], &mut vel[k], &mut omega[k]);
     }
 }

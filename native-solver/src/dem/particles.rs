@@ -33,6 +33,13 @@ pub struct Particles {
     /// Contacts (particle and wall) of the last force evaluation: rolling resistance shares
     /// its stopping torque among them.
     pub contacts: Vec<u32>,
+    /// Fluid force held between exchanges (N): buoyancy, and drag when explicit. Zero in a
+    /// dry scene.
+    pub fluid_force: Vec<Vec3>,
+    /// Semi-implicit drag: coefficient beta (N s/m) and the fluid velocity (m/s) it pulls
+    /// towards; the integrator applies beta (u_f - v) implicitly in v.
+    pub drag_beta: Vec<f64>,
+    pub drag_u: Vec<Vec3>,
 }
 
 impl Particles {
@@ -61,6 +68,9 @@ impl Particles {
         self.inv_inertia.push(1.0 / inertia);
         self.material.push(p.material as u16);
         self.contacts.push(0);
+        self.fluid_force.push(Vec3::zeros());
+        self.drag_beta.push(0.0);
+        self.drag_u.push(Vec3::zeros());
     }
 
     /// Removes the particles whose `keep` flag is false, keeping the order of the rest.
@@ -85,6 +95,9 @@ impl Particles {
         filter(&mut self.inv_inertia, keep);
         filter(&mut self.material, keep);
         filter(&mut self.contacts, keep);
+        filter(&mut self.fluid_force, keep);
+        filter(&mut self.drag_beta, keep);
+        filter(&mut self.drag_u, keep);
     }
 
     /// Reorders every array by `order` (new index k holds old index order[k]).
@@ -105,6 +118,9 @@ impl Particles {
         apply(&mut self.inv_inertia, order);
         apply(&mut self.material, order);
         apply(&mut self.contacts, order);
+        apply(&mut self.fluid_force, order);
+        apply(&mut self.drag_beta, order);
+        apply(&mut self.drag_u, order);
     }
 
     pub fn max_radius(&self) -> f64 {

@@ -2,6 +2,10 @@
 //! (everything that evolves), advanced by [`step`]. Only the models the scene names run:
 //! no rolling resistance code when every rolling friction is zero, no wall loop without
 //! walls, no insertion without a pour, and no fluid code in a dry scene.
+//!
+//! [`coupled`] wraps the DEM with the fluid and the exchange when the scene has a fluid.
+
+pub mod coupled;
 
 use std::collections::HashMap;
 
@@ -9,7 +13,7 @@ use crate::dem::contact::{ContactLaw, ContactModel};
 use crate::dem::energy::{energy, Energy};
 use crate::dem::forces::{evaluate_pairs, gather, ForceBuffers, ForceContext};
 use crate::dem::insertion::{PourSpec, PourState};
-use crate::dem::integrator::{kick, kick_drift};
+use crate::dem::integrator::{kick, kick_drag, kick_drift};
 use crate::dem::material::{Material, PairTable};
 use crate::dem::neighbours::NeighbourList;
 use crate::dem::particles::{ParticleInit, Particles};
@@ -41,6 +45,8 @@ pub struct DemModel {
     pub skin: f64,
     pub loads: Vec<Load>,
     pub pour: Option<PourSpec>,
+    /// Drag is applied implicitly by the integrator (semi-implicit coupling).
+    pub implicit_drag: bool,
 }
 
 impl DemModel {
@@ -75,6 +81,7 @@ impl DemModel {
             skin,
             loads,
             pour,
+            implicit_drag: false,
         }
     }
 
@@ -251,13 +258,14 @@ fn compute_forces(model: &DemModel, state: &mut DemState) {
     let p = &mut state.particles;
     let g = model.gravity;
     let mass = &p.mass;
+    let fluid = &p.fluid_force;
     gather(
         &state.neighbours,
         &state.forces,
         &mut p.force,
         &mut p.torque,
         &mut p.contacts,
-        |i| mass[i] * g,
+        |i| mass[i] * g + fluid[i],
     );
     for (load, idx) in model.loads.iter().zip(&state.load_index) {
         if let Some(i) = idx {
@@ -300,7 +308,11 @@ fn insert_and_remove(model: &DemModel, state: &mut DemState) -> bool {
 /// Advances the state by one DEM step of `model.dt`.
 pub fn step(model: &DemModel, state: &mut DemState) {
     initialise(model, state);
-    kick_drift(&mut state.particles, model.dt);
+    if model.implicit_drag {
+        kick_drag(&mut state.particles, model.dt, true);
+    } else {
+        kick_drift(&mut state.particles, model.dt);
+    }
     state.steps += 1;
     // Time from the step count: no drift from summing dt.
     state.time = state.start_time + state.steps as f64 * model.dt;
@@ -309,5 +321,19 @@ pub fn step(model: &DemModel, state: &mut DemState) {
         rebuild(model, state);
     }
     compute_forces(model, state);
-    kick(&mut state.particles, model.dt);
+    if model.implicit_drag {
+        kick_drag(&mut state.particles, model.dt, false);
+    } else {
+        kick(&mut state.particles, model.dt);
+    }
+}
+
+/// Sets the fluid force of every particle, keeping the total force of the last
+/// evaluation consistent (the first half kick of the next step uses it).
+pub fn set_fluid_forces(state: &mut DemState, fluid: &[Vec3]) {
+    let p = &mut state.particles;
+    for ((f, old), new) in p.force.iter_mut().zip(&mut p.fluid_force).zip(fluid) {
+        *f += new - *old;
+        *old = *new;
+    }
 }

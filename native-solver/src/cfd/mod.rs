@@ -1,0 +1,462 @@
+//! The fluid: the locally averaged Navier-Stokes equations of the paper (Eqs. 2-3) on a
+//! uniform staggered grid, one phase or air and water (VOF).
+//!
+//! Per fluid step of length dt (split into sub-steps when the Courant number asks for it):
+//! 1. [`momentum`]: a predictor without the pressure gradient, advection upwind and
+//!    explicit, viscosity explicit, the particle drag implicit (coefficient K, CFDEM's Ksl);
+//! 2. [`pressure`]: the projection onto the locally averaged continuity equation
+//!    d(eps)/dt + div(eps U) = 0 (Eq. 2 with incompressible phases), solved by PCG/DIC;
+//! 3. [`vof`]: the water fraction transported by d(eps alpha)/dt + div(eps U alpha) = 0
+//!    with a bounded, conservative flux-corrected scheme.
+//!
+//! Pressure `p` is the full pressure with p = 0 on open faces at the top; `p_rgh` is
+//! p - rho g.(x - x_top), the pressure less the hydrostatic part of the local density.
+
+// Loops over the three axes index several per-axis arrays at once.
+#![allow(clippy::needless_range_loop)]
+
+pub mod grid;
+pub mod momentum;
+pub mod pressure;
+pub mod vof;
+
+use crate::math::Vec3;
+use grid::{Boundaries, Boundary, Grid};
+use pressure::{Operator, SolveStats};
+
+/// One fluid phase.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Phase {
+    /// kg/m^3.
+    pub density: f64,
+    /// Dynamic viscosity, Pa s.
+    pub viscosity: f64,
+}
+
+/// What the scene fixed for the fluid.
+#[derive(Clone, Debug, PartialEq)]
+pub struct FluidModel {
+    pub grid: Grid,
+    /// The phase at alpha = 1.
+    pub water: Option<Phase>,
+    /// The phase at alpha = 0.
+    pub air: Option<Phase>,
+    pub boundaries: Boundaries,
+    pub gravity: Vec3,
+    /// Relative residual of the pressure solve.
+    pub tolerance: f64,
+    /// Largest Courant number of a sub-step.
+    pub max_courant: f64,
+    /// Interface compression of the water fraction (0: central, 1: downwind, limited).
+    pub compression: f64,
+    /// Reference point of the hydrostatic pressure (the top of the domain).
+    pub x_top: Vec3,
+}
+
+impl FluidModel {
+    pub fn two_phase(&self) -> bool {
+        self.water.is_some() && self.air.is_some()
+    }
+
+    /// The single phase of a one-phase fluid, or the water.
+    fn only(&self) -> Phase {
+        self.water.or(self.air).expect("a fluid has a phase")
+    }
+
+    /// Mixture density and viscosity of a water fraction.
+    #[inline]
+    pub fn mixture(&self, alpha: f64) -> (f64, f64) {
+        match (self.water, self.air) {
+            (Some(w), Some(a)) => (
+                alpha * w.density + (1.0 - alpha) * a.density,
+                alpha * w.viscosity + (1.0 - alpha) * a.viscosity,
+            ),
+            _ => {
+                let p = self.only();
+                (p.density, p.viscosity)
+            }
+        }
+    }
+
+    pub fn modules(&self) -> Vec<String> {
+        let mut m = vec![
+            "fluid:locally_averaged_navier_stokes".to_string(),
+            "pressure:pcg_dic".to_string(),
+        ];
+        if self.two_phase() {
+            m.push("vof:fct".into());
+        }
+        m
+    }
+
+    fn any_open(&self) -> bool {
+        self.boundaries.contains(&Boundary::Open)
+    }
+}
+
+/// Cell sources from the particles for one fluid step (all per unit volume).
+#[derive(Clone, Debug, Default)]
+pub struct Sources {
+    /// Implicit drag coefficient K = sum_i w_ij beta_i / V_j (kg/m^3/s).
+    pub k: Vec<f64>,
+    /// sum_i w_ij beta_i U_p,i / V_j (N/m^3).
+    pub k_up: Vec<Vec3>,
+    /// Explicit force density on the particles, sum_i w_ij F_i / V_j (N/m^3): the fluid
+    /// receives minus this.
+    pub f_particles: Vec<Vec3>,
+}
+
+/// Diagnostics of the last fluid step.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct StepStats {
+    pub substeps: usize,
+    pub courant: f64,
+    pub pressure: SolveStats,
+    pub pressure_iterations_total: usize,
+    /// Water volume removed or added by clipping alpha to [0, 1] (m^3), should be round-off.
+    pub alpha_clipped: f64,
+    /// Largest |div(eps U) + d(eps)/dt| V after the projection (m^3/s).
+    pub continuity_error: f64,
+}
+
+/// Everything about the fluid that evolves.
+#[derive(Clone, Debug)]
+pub struct FluidState {
+    /// Face velocities, component a on the faces normal to a.
+    pub u: [Vec<f64>; 3],
+    /// Pressure at cell centres (Pa).
+    pub p: Vec<f64>,
+    /// Water fraction (two-phase only).
+    pub alpha: Option<Vec<f64>>,
+    /// Void fraction the fluid is at (momentum, fluxes, drag).
+    pub eps: Vec<f64>,
+    /// Void fraction whose change drives continuity and water transport: the particle
+    /// volume actually in each cell. The same as `eps` except for the centre method,
+    /// whose `eps` jumps when a centre crosses a face.
+    pub eps_volume: Vec<f64>,
+    pub time: f64,
+    pub steps: u64,
+    pub last: StepStats,
+}
+
+impl FluidState {
+    /// Fluid at rest, water below `water_level` (z), hydrostatic pressure.
+    pub fn new(model: &FluidModel, water_level: Option<f64>) -> Self {
+        let g = &model.grid;
+        let alpha = model.two_phase().then(|| {
+            let level = water_level.unwrap_or(f64::INFINITY);
+            (0..g.cells())
+                .map(|c| {
+                    let k = g.coords(c)[2];
+                    let z0 = g.line(2, k);
+                    ((level - z0) / g.h[2]).clamp(0.0, 1.0)
+                })
+                .collect()
+        });
+        let mut s = Self {
+            u: [
+                vec![0.0; g.faces(0)],
+                vec![0.0; g.faces(1)],
+                vec![0.0; g.faces(2)],
+            ],
+            p: vec![0.0; g.cells()],
+            alpha,
+            eps: vec![1.0; g.cells()],
+            eps_volume: vec![1.0; g.cells()],
+            time: 0.0,
+            steps: 0,
+            last: StepStats::default(),
+        };
+        s.p = hydrostatic(model, &s);
+        s
+    }
+
+    pub fn alpha_at(&self, c: usize) -> f64 {
+        self.alpha.as_ref().map_or(1.0, |a| a[c])
+    }
+
+    pub fn density(&self, model: &FluidModel, c: usize) -> f64 {
+        model.mixture(self.alpha_at(c)).0
+    }
+
+    /// Velocity at a cell centre: the mean of the two faces along each axis.
+    pub fn cell_velocity(&self, grid: &Grid, c: usize) -> Vec3 {
+        let x = grid.coords(c);
+        let mut v = Vec3::zeros();
+        for a in 0..3 {
+            let mut f = x;
+            let lo = self.u[a][grid.fidx(a, f)];
+            f[a] += 1;
+            v[a] = 0.5 * (lo + self.u[a][grid.fidx(a, f)]);
+        }
+        v
+    }
+
+    /// p_rgh of a cell: p - rho g.(x - x_top).
+    pub fn p_rgh(&self, model: &FluidModel, c: usize) -> f64 {
+        let x = model.grid.centre(model.grid.coords(c));
+        self.p[c] - self.density(model, c) * model.gravity.dot(&(x - model.x_top))
+    }
+
+    /// Water volume sum eps alpha V (m^3); the fluid volume for one phase.
+    pub fn water_volume(&self, model: &FluidModel) -> f64 {
+        let v = model.grid.cell_volume();
+        (0..self.eps_volume.len())
+            .map(|c| self.eps_volume[c] * self.alpha_at(c) * v)
+            .sum()
+    }
+
+    /// Kinetic energy of the fluid, sum 1/2 eps rho |U|^2 V (J).
+    pub fn kinetic_energy(&self, model: &FluidModel) -> f64 {
+        let g = &model.grid;
+        let v = g.cell_volume();
+        (0..g.cells())
+            .map(|c| {
+                0.5 * self.eps[c]
+                    * self.density(model, c)
+                    * self.cell_velocity(g, c).norm_squared()
+                    * v
+            })
+            .sum()
+    }
+
+    pub fn max_speed(&self, model: &FluidModel) -> f64 {
+        (0..model.grid.cells())
+            .map(|c| self.cell_velocity(&model.grid, c).norm())
+            .fold(0.0, f64::max)
+    }
+}
+
+/// Hydrostatic pressure for gravity along z with the reference at the top: integrated
+/// face by face with the same face densities the momentum equation uses, so a fluid at
+/// rest starts in discrete balance. Other gravity directions start from zero.
+fn hydrostatic(model: &FluidModel, s: &FluidState) -> Vec<f64> {
+    let g = &model.grid;
+    let mut p = vec![0.0; g.cells()];
+    let gz = model.gravity.z;
+    if model.gravity.x != 0.0 || model.gravity.y != 0.0 {
+        return p;
+    }
+    let n = g.n;
+    for j in 0..n[1] {
+        for i in 0..n[0] {
+            let top = g.idx([i, j, n[2] - 1]);
+            p[top] = -s.density(model, top) * gz * 0.5 * g.h[2];
+            for k in (0..n[2] - 1).rev() {
+                let c = g.idx([i, j, k]);
+                let above = g.idx([i, j, k + 1]);
+                let rho_f = 0.5 * (s.density(model, c) + s.density(model, above));
+                p[c] = p[above] - rho_f * gz * g.h[2];
+            }
+        }
+    }
+    p
+}
+
+/// Advances the fluid by `dt` from void fraction `state.eps` to `eps_new` (and
+/// `state.eps_volume` to `volume_new`, or to `eps_new` when None) with the given particle
+/// sources (empty vectors: no particles).
+pub fn advance(
+    model: &FluidModel,
+    state: &mut FluidState,
+    eps_new: &[f64],
+    volume_new: Option<&[f64]>,
+    src: &Sources,
+    dt: f64,
+) {
+    let volume_new = volume_new.unwrap_or(eps_new);
+    let g = &model.grid;
+    let mut co = 0.0;
+    for a in 0..3 {
+        let umax = state.u[a].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+        co += umax * dt / g.h[a];
+    }
+    let n = ((co / model.max_courant).ceil() as usize).clamp(1, 1000);
+    let eps_old = state.eps.clone();
+    let vol_old = state.eps_volume.clone();
+    let mut stats = StepStats {
+        substeps: n,
+        courant: co / n as f64,
+        ..Default::default()
+    };
+    let h = dt / n as f64;
+    for s in 0..n {
+        let t1 = (s + 1) as f64 / n as f64;
+        let eps1: Vec<f64> = eps_old
+            .iter()
+            .zip(eps_new)
+            .map(|(a, b)| a + (b - a) * t1)
+            .collect();
+        let ev1: Vec<f64> = vol_old
+            .iter()
+            .zip(volume_new)
+            .map(|(a, b)| a + (b - a) * t1)
+            .collect();
+        substep(model, state, &eps1, &ev1, src, h, &mut stats);
+    }
+    state.time += dt;
+    state.steps += 1;
+    state.last = stats;
+}
+
+fn substep(
+    model: &FluidModel,
+    state: &mut FluidState,
+    eps1: &[f64],
+    ev1: &[f64],
+    src: &Sources,
+    dt: f64,
+    stats: &mut StepStats,
+) {
+    let g = &model.grid;
+    let cells = g.cells();
+    let (rho, mu): (Vec<f64>, Vec<f64>) =
+        (0..cells).map(|c| model.mixture(state.alpha_at(c))).unzip();
+    // 1. Predictor.
+    let pred = momentum::predict(model, state, eps1, &rho, &mu, src, dt);
+    // 2. Projection.
+    let mut op = Operator::zeros(cells);
+    let mut b = vec![0.0; cells];
+    let vol = g.cell_volume();
+    for c in 0..cells {
+        b[c] = -(ev1[c] - state.eps_volume[c]) * vol / dt;
+    }
+    let area = [g.h[1] * g.h[2], g.h[0] * g.h[2], g.h[0] * g.h[1]];
+    for a in 0..3 {
+        for f in 0..g.faces(a) {
+            let fc = face_coords(g, a, f);
+            let (lo, hi) = face_cells(g, a, fc);
+            let eps_f = face_mean(eps1, lo, hi);
+            let flux = eps_f * pred.u[a][f] * area[a];
+            let coef = eps_f * pred.b[a][f] * area[a];
+            match (lo, hi) {
+                (Some(l), Some(r)) => {
+                    let c = coef / g.h[a];
+                    op.diag[l] += c;
+                    op.diag[r] += c;
+                    op.up[a][l] = c;
+                    b[l] -= flux;
+                    b[r] += flux;
+                }
+                (Some(l), None) => {
+                    // Face on the max side: outward +a.
+                    b[l] -= flux;
+                    if model.boundaries[2 * a + 1] == Boundary::Open {
+                        let c = coef / (0.5 * g.h[a]);
+                        op.diag[l] += c;
+                        b[l] += c * open_pressure(model, &rho, l, a, true);
+                    }
+                }
+                (None, Some(r)) => {
+                    b[r] += flux;
+                    if model.boundaries[2 * a] == Boundary::Open {
+                        let c = coef / (0.5 * g.h[a]);
+                        op.diag[r] += c;
+                        b[r] += c * open_pressure(model, &rho, r, a, false);
+                    }
+                }
+                (None, None) => {}
+            }
+        }
+    }
+    let singular = !model.any_open();
+    let solve = pressure::solve(
+        g,
+        &mut op,
+        &mut b,
+        &mut state.p,
+        singular,
+        model.tolerance,
+        cells.max(200) * 4,
+    );
+    stats.pressure = solve;
+    stats.pressure_iterations_total += solve.iterations;
+    // Correction.
+    let mut u = pred.u;
+    for (a, ua) in u.iter_mut().enumerate() {
+        for (f, uf) in ua.iter_mut().enumerate() {
+            let fc = face_coords(g, a, f);
+            match face_cells(g, a, fc) {
+                (Some(l), Some(r)) => {
+                    *uf -= pred.b[a][f] * (state.p[r] - state.p[l]) / g.h[a];
+                }
+                (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
+                    let pb = open_pressure(model, &rho, l, a, true);
+                    *uf -= pred.b[a][f] * (pb - state.p[l]) / (0.5 * g.h[a]);
+                }
+                (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
+                    let pb = open_pressure(model, &rho, r, a, false);
+                    *uf -= pred.b[a][f] * (state.p[r] - pb) / (0.5 * g.h[a]);
+                }
+                _ => {}
+            }
+        }
+    }
+    // Volumetric fluxes eps U A and the continuity check.
+    let mut phi: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut div = vec![0.0; cells];
+    for a in 0..3 {
+        phi[a] = (0..g.faces(a))
+            .map(|f| {
+                let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+                let x = face_mean(eps1, lo, hi) * u[a][f] * area[a];
+                if let Some(l) = lo {
+                    div[l] += x;
+                }
+                if let Some(r) = hi {
+                    div[r] -= x;
+                }
+                x
+            })
+            .collect();
+    }
+    let cont = (0..cells)
+        .map(|c| (div[c] + (ev1[c] - state.eps_volume[c]) * vol / dt).abs())
+        .fold(0.0, f64::max);
+    stats.continuity_error = stats.continuity_error.max(cont);
+    // 3. Water fraction.
+    if let Some(alpha) = &mut state.alpha {
+        stats.alpha_clipped += vof::transport(model, alpha, &state.eps_volume, ev1, &phi, dt);
+    }
+    state.u = u;
+    state.eps.copy_from_slice(eps1);
+    state.eps_volume.copy_from_slice(ev1);
+}
+
+/// Pressure on an open face next to `cell`: p_rgh = 0 there.
+fn open_pressure(model: &FluidModel, rho: &[f64], cell: usize, a: usize, max_side: bool) -> f64 {
+    let g = &model.grid;
+    let mut x = g.centre(g.coords(cell));
+    x[a] += if max_side { 0.5 } else { -0.5 } * g.h[a];
+    rho[cell] * model.gravity.dot(&(x - model.x_top))
+}
+
+/// Lattice coordinates of face `f` normal to `a`.
+#[inline]
+pub(crate) fn face_coords(g: &Grid, a: usize, f: usize) -> [usize; 3] {
+    let mut m = g.n;
+    m[a] += 1;
+    [f % m[0], (f / m[0]) % m[1], f / (m[0] * m[1])]
+}
+
+/// The cells below and above a face along its axis (None outside the grid).
+#[inline]
+pub(crate) fn face_cells(g: &Grid, a: usize, fc: [usize; 3]) -> (Option<usize>, Option<usize>) {
+    let lo = (fc[a] > 0).then(|| {
+        let mut c = fc;
+        c[a] -= 1;
+        g.idx(c)
+    });
+    let hi = (fc[a] < g.n[a]).then(|| g.idx(fc));
+    (lo, hi)
+}
+
+#[inline]
+pub(crate) fn face_mean(x: &[f64], lo: Option<usize>, hi: Option<usize>) -> f64 {
+    match (lo, hi) {
+        (Some(l), Some(r)) => 0.5 * (x[l] + x[r]),
+        (Some(l), None) => x[l],
+        (None, Some(r)) => x[r],
+        (None, None) => 0.0,
+    }
+}

@@ -1,0 +1,157 @@
+//! Momentum predictor on the staggered faces (paper Eq. 3 without the pressure gradient):
+//!
+//! (eps rho / dt + K) u* = eps rho / dt u^n - eps rho (U.grad) u + eps mu lap(u)
+//!                         + eps rho g + K U_p - f_p,
+//!
+//! with face values of eps, rho, mu, K, K U_p and f_p the means of the two cells. The
+//! implicit K keeps the drag stable for any fluid step. The face coefficient
+//! b = 1 / (eps rho / dt + K) is what the pressure correction uses: u = u* - b grad p.
+//! Advection is first-order upwind; ghost values at walls give no slip (wall), zero
+//! stress (slip, open).
+
+use super::grid::{Boundary, Grid};
+use super::{face_cells, face_coords, FluidModel, FluidState, Sources};
+
+pub struct Predicted {
+    pub u: [Vec<f64>; 3],
+    pub b: [Vec<f64>; 3],
+}
+
+/// Value of component `a` at lattice face `f` moved by one along axis `d` (sign `s`),
+/// with the ghost rule of the boundary crossed.
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn neighbour(
+    g: &Grid,
+    model: &FluidModel,
+    ua: &[f64],
+    a: usize,
+    f: [usize; 3],
+    d: usize,
+    up: bool,
+    here: f64,
+) -> f64 {
+    let limit = if d == a { g.n[d] } else { g.n[d] - 1 };
+    if up && f[d] < limit {
+        let mut x = f;
+        x[d] += 1;
+        ua[g.fidx(a, x)]
+    } else if !up && f[d] > 0 {
+        let mut x = f;
+        x[d] -= 1;
+        ua[g.fidx(a, x)]
+    } else if d == a {
+        // Beyond a boundary face of the same component: zero gradient.
+        here
+    } else {
+        match model.boundaries[2 * d + up as usize] {
+            Boundary::Wall => -here,
+            Boundary::Slip | Boundary::Open => here,
+        }
+    }
+}
+
+/// Component `b` of the velocity at face `f` of component `a` (the mean of the four
+/// b-faces around it).
+#[inline]
+fn transverse(g: &Grid, u: &[f64], a: usize, b: usize, f: [usize; 3]) -> f64 {
+    let mut s = 0.0;
+    let mut k = 0.0;
+    for side in [0usize, 1] {
+        // Cells on both sides of the a-face.
+        if (side == 0 && f[a] == 0) || (side == 1 && f[a] == g.n[a]) {
+            continue;
+        }
+        let mut c = f;
+        if side == 0 {
+            c[a] -= 1;
+        }
+        let lo = g.fidx(b, c);
+        let mut c2 = c;
+        c2[b] += 1;
+        let hi = g.fidx(b, c2);
+        s += u[lo] + u[hi];
+        k += 2.0;
+    }
+    if k > 0.0 {
+        s / k
+    } else {
+        0.0
+    }
+}
+
+pub fn predict(
+    model: &FluidModel,
+    state: &FluidState,
+    eps: &[f64],
+    rho: &[f64],
+    mu: &[f64],
+    src: &Sources,
+    dt: f64,
+) -> Predicted {
+    let g = &model.grid;
+    let has_k = !src.k.is_empty();
+    let has_f = !src.f_particles.is_empty();
+    let mut out_u: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    let mut out_b: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for a in 0..3 {
+        let ua = &state.u[a];
+        let nf = g.faces(a);
+        let mut un = vec![0.0; nf];
+        let mut bn = vec![0.0; nf];
+        for f in 0..nf {
+            let fc = face_coords(g, a, f);
+            let (lo, hi) = face_cells(g, a, fc);
+            let boundary = lo.is_none() || hi.is_none();
+            if boundary {
+                let side = 2 * a + hi.is_none() as usize;
+                if model.boundaries[side] != Boundary::Open {
+                    continue; // zero normal velocity, no coefficient
+                }
+            }
+            let mean = |x: &[f64]| super::face_mean(x, lo, hi);
+            let (eps_f, rho_f, mu_f) = (mean(eps), mean(rho), mean(mu));
+            let (k_f, kup_f, fp_f) = {
+                let k = if has_k { mean(&src.k) } else { 0.0 };
+                let pick = |v: &Vec<crate::math::Vec3>| match (lo, hi) {
+                    (Some(l), Some(r)) => 0.5 * (v[l][a] + v[r][a]),
+                    (Some(l), None) => v[l][a],
+                    (None, Some(r)) => v[r][a],
+                    (None, None) => 0.0,
+                };
+                let kup = if has_k { pick(&src.k_up) } else { 0.0 };
+                let fp = if has_f { pick(&src.f_particles) } else { 0.0 };
+                (k, kup, fp)
+            };
+            let here = ua[f];
+            let mut adv = 0.0;
+            let mut lap = 0.0;
+            if !boundary {
+                for d in 0..3 {
+                    let vel = if d == a {
+                        here
+                    } else {
+                        transverse(g, &state.u[d], a, d, fc)
+                    };
+                    let plus = neighbour(g, model, ua, a, fc, d, true, here);
+                    let minus = neighbour(g, model, ua, a, fc, d, false, here);
+                    adv += if vel > 0.0 {
+                        vel * (here - minus)
+                    } else {
+                        vel * (plus - here)
+                    } / g.h[d];
+                    lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
+                }
+            }
+            let m = eps_f * rho_f;
+            let diag = m / dt + k_f;
+            let rhs =
+                m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
+            un[f] = rhs / diag;
+            bn[f] = 1.0 / diag;
+        }
+        out_u[a] = un;
+        out_b[a] = bn;
+    }
+    Predicted { u: out_u, b: out_b }
+}

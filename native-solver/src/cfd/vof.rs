@@ -1,0 +1,127 @@
+//! Water fraction transport, d(eps alpha)/dt + div(phi alpha) = 0 with phi = eps U.n A the
+//! volumetric fluxes of the projection, by flux-corrected transport (Zalesak 1979):
+//! an upwind step (bounded, monotone) plus the largest share of an antidiffusive
+//! correction towards a compressive face value that keeps every cell within the bounds
+//! of its neighbourhood and within [0, 1]. The update is in flux form, so the water volume
+//! sum eps alpha V changes only by what crosses open faces. On open faces alpha is taken
+//! from the cell inside (zero gradient) in both directions.
+
+use super::{face_cells, face_coords, FluidModel};
+
+/// Advances `alpha` from void fraction `eps0` to `eps1` over `dt`. Returns the water
+/// volume changed by the final clip to [0, 1] (round-off).
+pub fn transport(
+    model: &FluidModel,
+    alpha: &mut [f64],
+    eps0: &[f64],
+    eps1: &[f64],
+    phi: &[Vec<f64>; 3],
+    dt: f64,
+) -> f64 {
+    let g = &model.grid;
+    let n = alpha.len();
+    let vol = g.cell_volume();
+    let lambda = 0.5 * (1.0 + model.compression.clamp(0.0, 1.0));
+    // Low-order fluxes and antidiffusive fluxes per face, and the upwind update.
+    let mut net_low = vec![0.0; n];
+    let mut anti: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for a in 0..3 {
+        let mut af = vec![0.0; phi[a].len()];
+        for (f, &ph) in phi[a].iter().enumerate() {
+            if ph == 0.0 {
+                continue;
+            }
+            let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+            match (lo, hi) {
+                (Some(l), Some(r)) => {
+                    let (up, dn) = if ph > 0.0 { (l, r) } else { (r, l) };
+                    let low = ph * alpha[up];
+                    let high = ph * (alpha[up] + lambda * (alpha[dn] - alpha[up]));
+                    net_low[l] += low;
+                    net_low[r] -= low;
+                    af[f] = high - low;
+                }
+                (Some(l), None) => net_low[l] += ph * alpha[l],
+                (None, Some(r)) => net_low[r] -= ph * alpha[r],
+                (None, None) => {}
+            }
+        }
+        anti[a] = af;
+    }
+    let td: Vec<f64> = (0..n)
+        .map(|c| (eps0[c] * alpha[c] * vol - dt * net_low[c]) / (eps1[c] * vol))
+        .collect();
+    // Local bounds from the old and upwind values of each cell and its face neighbours.
+    let mut amax: Vec<f64> = (0..n).map(|c| alpha[c].max(td[c])).collect();
+    let mut amin: Vec<f64> = (0..n).map(|c| alpha[c].min(td[c])).collect();
+    let own_max = amax.clone();
+    let own_min = amin.clone();
+    for a in 0..3 {
+        for f in 0..phi[a].len() {
+            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
+                amax[l] = amax[l].max(own_max[r]);
+                amax[r] = amax[r].max(own_max[l]);
+                amin[l] = amin[l].min(own_min[r]);
+                amin[r] = amin[r].min(own_min[l]);
+            }
+        }
+    }
+    // Sums of antidiffusive fluxes into (p) and out of (m) each cell.
+    let mut p_in = vec![0.0; n];
+    let mut p_out = vec![0.0; n];
+    for a in 0..3 {
+        for (f, &x) in anti[a].iter().enumerate() {
+            if x == 0.0 {
+                continue;
+            }
+            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
+                // x > 0 moves water from l to r.
+                if x > 0.0 {
+                    p_out[l] += x;
+                    p_in[r] += x;
+                } else {
+                    p_out[r] -= x;
+                    p_in[l] -= x;
+                }
+            }
+        }
+    }
+    let ratio = |q: f64, p: f64| {
+        if p > 0.0 {
+            (q / p).clamp(0.0, 1.0)
+        } else {
+            1.0
+        }
+    };
+    let r_in: Vec<f64> = (0..n)
+        .map(|c| ratio((amax[c].min(1.0) - td[c]) * eps1[c] * vol / dt, p_in[c]))
+        .collect();
+    let r_out: Vec<f64> = (0..n)
+        .map(|c| ratio((td[c] - amin[c].max(0.0)) * eps1[c] * vol / dt, p_out[c]))
+        .collect();
+    let mut net = vec![0.0; n];
+    for a in 0..3 {
+        for (f, &x) in anti[a].iter().enumerate() {
+            if x == 0.0 {
+                continue;
+            }
+            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
+                let c = if x > 0.0 {
+                    r_in[r].min(r_out[l])
+                } else {
+                    r_in[l].min(r_out[r])
+                };
+                net[l] += c * x;
+                net[r] -= c * x;
+            }
+        }
+    }
+    let mut clipped = 0.0;
+    for c in 0..n {
+        let v = td[c] - dt * net[c] / (eps1[c] * vol);
+        let b = v.clamp(0.0, 1.0);
+        clipped += (b - v) * eps1[c] * vol;
+        alpha[c] = b;
+    }
+    clipped
+}

@@ -1,0 +1,164 @@
+//! The fluid numbers of a scene, for `bridge check` and the checks before a run:
+//! - Courant number of the fluid step at the fastest expected speed (free fall over the
+//!   domain plus the largest initial speed): above 1 is an error (OpenFOAM runs a fixed
+//!   step; the native solver would split every step);
+//! - explicit viscosity: nu dt_f (1/hx^2 + 1/hy^2 + 1/hz^2) <= 1/2;
+//! - particle relaxation time m / beta at the terminal speed in the densest phase against
+//!   the fluid step: explicit drag needs dt_f <= tau_p (the held force overshoots beyond);
+//!   semi-implicit drag is stable at any ratio;
+//! - cell size over particle diameter and the void fraction a lone particle makes.
+//!
+//! Every error names the field to change and gives the largest safe value.
+
+use native_solver::coupling::drag::FluidAt;
+use native_solver::coupling::single_particle::terminal_velocity;
+
+use super::error::SceneError;
+use super::format::*;
+
+#[derive(Clone, Debug, Default)]
+pub struct FluidReport {
+    pub fluid_dt: f64,
+    pub courant: f64,
+    pub viscous_number: f64,
+    /// Shortest particle relaxation time (s) and the terminal speed it was taken at.
+    pub relaxation_time: f64,
+    pub terminal_velocity: f64,
+    pub cell_over_diameter: f64,
+    /// Void fraction of a cell holding one particle wholly (centre method value).
+    pub lone_particle_void_fraction: f64,
+    pub errors: Vec<SceneError>,
+    pub warnings: Vec<String>,
+}
+
+pub fn drag_model(name: DragName) -> native_solver::coupling::DragModel {
+    use native_solver::coupling::DragModel as D;
+    match name {
+        DragName::DiFelice => D::DiFelice,
+        DragName::SchillerNaumann => D::SchillerNaumann,
+        DragName::Stokes => D::Stokes,
+        DragName::None => D::None,
+    }
+}
+
+pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
+    let f = scene.fluid.as_ref()?;
+    let cp = scene.coupling.clone().unwrap_or_default();
+    let mut r = FluidReport::default();
+    let dt_f = cp.interval as f64 * scene.time.dt;
+    r.fluid_dt = dt_f;
+    let h: Vec<f64> = (0..3)
+        .map(|a| (scene.domain.max[a] - scene.domain.min[a]) / f.cells[a].max(1) as f64)
+        .collect();
+    let h_min = h.iter().cloned().fold(f64::INFINITY, f64::min);
+    r.courant = v_max * dt_f / h_min;
+    let safe_interval = |dt_f_max: f64| ((dt_f_max / scene.time.dt).floor() as u64).max(1);
+    if r.courant > 1.0 {
+        r.errors.push(SceneError::new(
+            "coupling.interval",
+            format!(
+                "the fluid step {dt_f:.3e} s gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells (at most 1); the largest safe interval is {}",
+                r.courant,
+                safe_interval(h_min / v_max)
+            ),
+        ));
+    }
+    let phases = [f.phases.water, f.phases.air];
+    let nu_max = phases
+        .iter()
+        .flatten()
+        .map(|p| p.viscosity / p.density)
+        .fold(0.0, f64::max);
+    let inv_h2: f64 = h.iter().map(|x| 1.0 / (x * x)).sum();
+    r.viscous_number = nu_max * dt_f * inv_h2;
+    if r.viscous_number > 0.5 {
+        r.errors.push(SceneError::new(
+            "coupling.interval",
+            format!(
+                "explicit viscosity needs nu dt_f (1/hx^2 + 1/hy^2 + 1/hz^2) <= 0.5, got {:.2}; the largest safe interval is {}",
+                r.viscous_number,
+                safe_interval(0.5 / (nu_max * inv_h2))
+            ),
+        ));
+    }
+    // The densest phase gives the shortest relaxation time.
+    let dense = phases
+        .iter()
+        .flatten()
+        .max_by(|a, b| a.density.total_cmp(&b.density))
+        .copied();
+    let vc = h.iter().product::<f64>();
+    let g = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let mut sizes: Vec<(f64, f64)> = scene
+        .particles
+        .iter()
+        .filter_map(|p| {
+            scene
+                .materials
+                .get(&p.material)
+                .map(|m| (p.diameter, m.density))
+        })
+        .collect();
+    if let Some(p) = &scene.pour {
+        if let Some(m) = scene.materials.get(&p.material) {
+            let d = p
+                .diameter
+                .or_else(|| p.size_distribution.as_ref().map(|s| s[0][0]))
+                .unwrap_or(0.0);
+            sizes.push((d, m.density));
+        }
+    }
+    let drag = drag_model(cp.drag);
+    r.relaxation_time = f64::INFINITY;
+    let mut d_max: f64 = 0.0;
+    let mut eps_lone: f64 = 1.0;
+    for (d, rho_p) in sizes {
+        d_max = d_max.max(d);
+        let vp = std::f64::consts::PI / 6.0 * d * d * d;
+        let eps = (1.0 - vp / vc).max(cp.void_fraction_min);
+        eps_lone = eps_lone.min(eps);
+        let Some(ph) = dense else { continue };
+        let at = FluidAt {
+            density: ph.density,
+            viscosity: ph.viscosity,
+            eps,
+        };
+        let ut = terminal_velocity(drag, &at, rho_p, d, g);
+        let beta = drag.beta(&at, d, if ut.is_finite() { ut } else { 0.0 });
+        if beta > 0.0 {
+            let tau = rho_p * vp / beta;
+            if tau < r.relaxation_time {
+                r.relaxation_time = tau;
+                r.terminal_velocity = ut;
+            }
+        }
+    }
+    r.lone_particle_void_fraction = eps_lone;
+    r.cell_over_diameter = if d_max > 0.0 {
+        h_min / d_max
+    } else {
+        f64::INFINITY
+    };
+    if cp.drag_treatment == DragTreatmentName::Explicit && dt_f > r.relaxation_time {
+        r.errors.push(SceneError::new(
+            "coupling.interval",
+            format!(
+                "explicit drag is unstable when the fluid step ({dt_f:.3e} s) exceeds the particle relaxation time m/beta ({:.3e} s); the largest safe interval is {}, or use \"drag_treatment\": \"semi_implicit\"",
+                r.relaxation_time,
+                safe_interval(r.relaxation_time)
+            ),
+        ));
+    }
+    if r.cell_over_diameter < 1.0 {
+        r.warnings.push(format!(
+            "cells ({h_min:.3e} m) are smaller than the particles ({d_max:.3e} m): the unresolved method is outside its range; cells of 3 diameters or more are advised"
+        ));
+    }
+    if 1.0 - std::f64::consts::PI / 6.0 * d_max.powi(3) / vc < cp.void_fraction_min {
+        r.warnings.push(format!(
+            "one particle fills more of a cell than the void fraction floor {} allows: the floor will cap it",
+            cp.void_fraction_min
+        ));
+    }
+    Some(r)
+}
