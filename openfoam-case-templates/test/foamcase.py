@@ -101,7 +101,7 @@ def read_internal(path):
     if kind == "scalar":
         vals = body.split(None, n)[:n]
         return [float(v) for v in vals]
-    tuples = re.findall(r"\(\s*(\S+)\s+(\S+)\s+(\S+)\s*\)", body)
+    tuples = re.findall(r"\(\s*([^\s()]+)\s+([^\s()]+)\s+([^\s()]+)\s*\)", body)
     return [tuple(float(x) for x in t) for t in tuples[:n]]
 
 

@@ -30,15 +30,21 @@ Description
 
         ddt(eps*rho, U) + div(rhoPhi, U) + eps*divDevRhoReff(U)
       + Ksl*U  (implicit)
-     == Ksl*Us + fExp
-      - grad(p_rgh) - gh*grad(rho) - (1 - eps)*rho*g + surface tension
+     == Ksl*Us
+      + fExp - grad(p_rgh) - gh*grad(rho) - (1 - eps)*rho*g + surface tension
 
-    where the last line is -grad(p) + eps*rho*g in the p_rgh formulation,
-    assembled from face fluxes as in interFoam.
+    where -grad(p_rgh) - gh*grad(rho) - (1 - eps)*rho*g is -grad(p) + eps*rho*g
+    in the p_rgh formulation; the second line is assembled from face values
+    (fExp interpolated to the faces) as gravity in interFoam.
 
 \*---------------------------------------------------------------------------*/
 
     epsBuoy = -(1.0 - epsf)*fvc::interpolate(rho)*(g & mesh.Sf());
+
+    // The explicit force density enters at the faces, like gravity, so that
+    // a hydrostatic fExp (e.g. the buoyancy reaction (1 - eps)*grad(p)) is
+    // balanced by the pressure gradient without spurious currents
+    fExpf = fvc::flux(fExp);
 
     fvVectorMatrix UEqn
     (
@@ -46,7 +52,7 @@ Description
       + voidfraction*turbulence->divDevRhoReff(rho, U)
       + fvm::Sp(Ksl, U)
      ==
-        Ksl*Us + fExp
+        Ksl*Us
     );
 
     UEqn.relax();
@@ -65,6 +71,7 @@ Description
                   - fvc::snGrad(p_rgh)
                 ) * mesh.magSf()
               + epsBuoy
+              + fExpf
             )
         );
     }

@@ -108,6 +108,20 @@ surfaceScalarField epsBuoy
     -(1.0 - epsf)*fvc::interpolate(rho)*(g & mesh.Sf())
 );
 
+// Face flux of the explicit force density, fExp_f & S_f
+surfaceScalarField fExpf
+(
+    IOobject
+    (
+        "fExpf",
+        runTime.timeName(),
+        mesh,
+        IOobject::NO_READ,
+        IOobject::NO_WRITE
+    ),
+    fvc::flux(fExp)
+);
+
 // MULES alpha flux from the previous time step (as interFoam)
 IOobject alphaPhi10Header
 (

@@ -56,7 +56,7 @@ Description
             mixture.surfaceTensionForce()
           - ghf*fvc::snGrad(rho)
         )*rAUf*mesh.magSf()
-      + rAUf*epsBuoy
+      + rAUf*(epsBuoy + fExpf)
     );
 
     phiHbyA += phig;
