@@ -44,10 +44,21 @@ pub fn main(a: RunArgs) -> i32 {
             return 1;
         }
     };
-    if mode == Mode::External {
-        eprintln!("error: {}", external::NOT_YET);
-        return 1;
-    }
+    let exe = if mode == Mode::External {
+        if scene.fluid.is_some() || scene.coupling.is_some() {
+            eprintln!("error: {}", external::NOT_YET);
+            return 1;
+        }
+        match external::liggghts_or_hint() {
+            Ok(exe) => Some(exe),
+            Err(hint) => {
+                eprintln!("error: --external: {hint}");
+                return 1;
+            }
+        }
+    } else {
+        None
+    };
     let out = a.out.unwrap_or_else(|| run::default_out_dir(&scene.name));
     if let Err(e) = run::prepare_out_dir(&out, a.overwrite) {
         eprintln!("error: {e}");
@@ -59,7 +70,10 @@ pub fn main(a: RunArgs) -> i32 {
         out: out.clone(),
         progress: std::io::stderr().is_terminal(),
     };
-    let summary = run::native::run(&scene, &source, &opts);
+    let summary = match &exe {
+        Some(exe) => external::dry::run(&scene, &source, &opts, exe),
+        None => run::native::run(&scene, &source, &opts),
+    };
     match summary.status {
         Status::Completed => {
             println!(

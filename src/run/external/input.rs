@@ -1,0 +1,520 @@
+//! A dry scene as a LIGGGHTS 3.8 input (`liggghts-templates/dry.in`), its data file and the
+//! STL meshes of its cones, discs and rings.
+//!
+//! Atom types: the scene's materials in name order are types 1..M for particles and
+//! M+1..2M for walls. Pair coefficients follow the native mixing rules
+//! ([`native_solver::dem::material::PairParams`]): restitution, friction and rolling friction
+//! are the means of the two materials; LIGGGHTS forms the effective moduli itself.
+
+use std::collections::BTreeMap;
+use std::f64::consts::PI;
+use std::fmt::Write as _;
+
+use native_solver::dem::material::{damping_beta, Material};
+use native_solver::Vec3;
+
+use super::liggghts::{data_file, render, DataAtom};
+use crate::scene::format::*;
+
+pub const TEMPLATE: &str = include_str!("../../../liggghts-templates/dry.in");
+
+/// Everything to write into the LIGGGHTS working folder.
+pub struct Input {
+    pub script: String,
+    pub data: String,
+    /// (file name, ASCII STL).
+    pub meshes: Vec<(String, String)>,
+    /// Material names in type order (type k+1 is `names[k]`).
+    pub names: Vec<String>,
+}
+
+fn v3(a: &V3) -> Vec3 {
+    Vec3::new(a[0], a[1], a[2])
+}
+
+/// The axis (0, 1, 2) and sign of a vector along x, y or z.
+fn axis_of(v: &V3) -> Option<(usize, f64)> {
+    let n = v3(v);
+    let len = n.norm();
+    (0..3)
+        .find(|&k| (n[k].abs() - len).abs() <= 1e-12 * len && len > 0.0)
+        .map(|k| (k, n[k].signum()))
+}
+
+const AXES: [&str; 3] = ["x", "y", "z"];
+
+/// Unit vectors (u, w) completing `a` to an orthonormal basis.
+fn basis(a: Vec3) -> (Vec3, Vec3) {
+    let t = if a.x.abs() < 0.9 {
+        Vec3::x()
+    } else {
+        Vec3::y()
+    };
+    let u = a.cross(&t).normalize();
+    (u, a.cross(&u))
+}
+
+struct Stl {
+    text: String,
+}
+
+impl Stl {
+    fn new() -> Self {
+        Self {
+            text: "solid bridge\n".into(),
+        }
+    }
+    fn tri(&mut self, a: Vec3, b: Vec3, c: Vec3) {
+        let n = (b - a).cross(&(c - a));
+        let n = if n.norm() > 0.0 { n.normalize() } else { n };
+        let _ = writeln!(
+            self.text,
+            " facet normal {:e} {:e} {:e}\n  outer loop",
+            n.x, n.y, n.z
+        );
+        for p in [a, b, c] {
+            let _ = writeln!(self.text, "   vertex {:e} {:e} {:e}", p.x, p.y, p.z);
+        }
+        self.text.push_str("  endloop\n endfacet\n");
+    }
+    fn finish(mut self) -> String {
+        self.text.push_str("endsolid bridge\n");
+        self.text
+    }
+}
+
+/// Segments round a circle for the meshes: chord error below 1e-3 of the radius.
+const SEGMENTS: usize = 72;
+
+/// Lateral surface of a frustum (radius r0 at `c`, r1 at `c + h a`).
+fn frustum(c: Vec3, a: Vec3, r0: f64, r1: f64, h: f64) -> String {
+    let (u, w) = basis(a);
+    let mut s = Stl::new();
+    let at = |r: f64, z: f64, k: usize| {
+        let t = 2.0 * PI * k as f64 / SEGMENTS as f64;
+        c + z * a + r * (t.cos() * u + t.sin() * w)
+    };
+    for k in 0..SEGMENTS {
+        let (p0, p1) = (at(r0, 0.0, k), at(r0, 0.0, k + 1));
+        let (q0, q1) = (at(r1, h, k), at(r1, h, k + 1));
+        if r0 > 0.0 {
+            s.tri(p0, p1, q1);
+        }
+        if r1 > 0.0 {
+            s.tri(p0, q1, q0);
+        }
+    }
+    s.finish()
+}
+
+fn disc(c: Vec3, n: Vec3, r: f64) -> String {
+    let (u, w) = basis(n);
+    let mut s = Stl::new();
+    for k in 0..SEGMENTS {
+        let t0 = 2.0 * PI * k as f64 / SEGMENTS as f64;
+        let t1 = 2.0 * PI * (k + 1) as f64 / SEGMENTS as f64;
+        s.tri(
+            c,
+            c + r * (t0.cos() * u + t0.sin() * w),
+            c + r * (t1.cos() * u + t1.sin() * w),
+        );
+    }
+    s.finish()
+}
+
+fn per_type(values: impl Iterator<Item = f64>) -> String {
+    values.map(|v| format!(" {v:e}")).collect()
+}
+
+/// The input for a dry scene; Err names what external mode cannot express yet.
+pub fn build(scene: &Scene) -> Result<Input, String> {
+    let names: Vec<String> = scene.materials.keys().cloned().collect();
+    let mats: Vec<&Material> = scene.materials.values().collect();
+    let m = names.len();
+    let index: BTreeMap<&str, usize> = names
+        .iter()
+        .enumerate()
+        .map(|(k, n)| (n.as_str(), k))
+        .collect();
+    let ptype = |name: &str| index[name] + 1;
+    let wtype = |name: &str| index[name] + 1 + m;
+    let domain_lo = v3(&scene.domain.min);
+    let domain_hi = v3(&scene.domain.max);
+
+    // Representative particle mass per material (mean over initial particles and the pour),
+    // for the Hooke damping coefficients, which LIGGGHTS takes per type pair.
+    let mut mass_sum = vec![0.0; m];
+    let mut mass_n = vec![0usize; m];
+    let mass = |d: f64, rho: f64| rho * PI / 6.0 * d * d * d;
+    for p in &scene.particles {
+        let k = index[p.material.as_str()];
+        mass_sum[k] += mass(p.diameter, mats[k].density);
+        mass_n[k] += 1;
+    }
+    if let Some(p) = &scene.pour {
+        if p.size_distribution.is_some() {
+            return Err(
+                "external mode does not support pour.size_distribution yet (monosized pours only)"
+                    .into(),
+            );
+        }
+        let k = index[p.material.as_str()];
+        mass_sum[k] += mass(p.diameter.unwrap_or(0.0), mats[k].density);
+        mass_n[k] += 1;
+    }
+    let rep_mass: Vec<f64> = (0..m)
+        .map(|k| {
+            if mass_n[k] > 0 {
+                mass_sum[k] / mass_n[k] as f64
+            } else {
+                f64::NAN
+            }
+        })
+        .collect();
+
+    // Materials of type t (1-based).
+    let mat_of = |t: usize| mats[(t - 1) % m];
+    let nt = 2 * m;
+    let pair_matrix = |f: &dyn Fn(usize, usize) -> f64| -> String {
+        let mut s = format!("peratomtypepair {nt}");
+        for i in 1..=nt {
+            for j in 1..=nt {
+                let _ = write!(s, " {:e}", f(i, j));
+            }
+        }
+        s
+    };
+    let mean = |i: usize, j: usize, g: fn(&Material) -> f64| 0.5 * (g(mat_of(i)) + g(mat_of(j)));
+    let mut materials = String::new();
+    let _ = writeln!(
+        materials,
+        "fix m1 all property/global youngsModulus peratomtype{}",
+        per_type((1..=nt).map(|t| mat_of(t).youngs_modulus))
+    );
+    let _ = writeln!(
+        materials,
+        "fix m2 all property/global poissonsRatio peratomtype{}",
+        per_type((1..=nt).map(|t| mat_of(t).poisson_ratio))
+    );
+    let _ = writeln!(
+        materials,
+        "fix m3 all property/global coefficientRestitution {}",
+        pair_matrix(&|i, j| mean(i, j, |x| x.restitution))
+    );
+    let _ = writeln!(
+        materials,
+        "fix m4 all property/global coefficientFriction {}",
+        pair_matrix(&|i, j| mean(i, j, |x| x.friction))
+    );
+    let any_rolling = mats.iter().any(|x| x.rolling_friction > 0.0);
+    let rolling = if any_rolling {
+        let _ = writeln!(
+            materials,
+            "fix m5 all property/global coefficientRollingFriction {}",
+            pair_matrix(&|i, j| mean(i, j, |x| x.rolling_friction))
+        );
+        match scene.contact.rolling {
+            RollingName::ConstantTorque => " rolling_friction cdt".to_string(),
+            RollingName::Epsd => {
+                let _ = writeln!(
+                    materials,
+                    "fix m6 all property/global coefficientRollingViscousDamping {}",
+                    pair_matrix(&|i, j| mean(i, j, |x| x.rolling_viscous_damping))
+                );
+                " rolling_friction epsd".to_string()
+            }
+        }
+    } else {
+        String::new()
+    };
+    let model = match scene.contact.model {
+        ContactModelName::Hertz => "hertz".to_string(),
+        ContactModelName::Hooke => {
+            // LIGGGHTS takes absolute damping per type pair; bridge's Hooke damping is
+            // gamma = 2 |beta| sqrt(m* k), with m* from the representative masses (exact for
+            // monosized materials) and m* = m for walls.
+            let kn = scene.contact.normal_stiffness.unwrap_or(0.0);
+            let kt = scene.contact.tangential_stiffness.unwrap_or(0.0);
+            let meff = |i: usize, j: usize| -> f64 {
+                let (wi, wj) = (i > m, j > m);
+                let mi = rep_mass[(i - 1) % m];
+                let mj = rep_mass[(j - 1) % m];
+                let v = match (wi, wj) {
+                    (false, false) => mi * mj / (mi + mj),
+                    (false, true) => mi,
+                    (true, false) => mj,
+                    (true, true) => 1.0,
+                };
+                if v.is_finite() {
+                    v
+                } else {
+                    1.0
+                }
+            };
+            let gamma = |i: usize, j: usize, k: f64| {
+                let b = -damping_beta(mean(i, j, |x| x.restitution));
+                2.0 * b * (meff(i, j) * k).sqrt()
+            };
+            let _ = writeln!(
+                materials,
+                "fix m7 all property/global kn {}",
+                pair_matrix(&|_, _| kn)
+            );
+            let _ = writeln!(
+                materials,
+                "fix m8 all property/global kt {}",
+                pair_matrix(&|_, _| kt)
+            );
+            let _ = writeln!(
+                materials,
+                "fix m9 all property/global gamman_abs {}",
+                pair_matrix(&|i, j| gamma(i, j, kn))
+            );
+            let _ = writeln!(
+                materials,
+                "fix m10 all property/global gammat_abs {}",
+                pair_matrix(&|i, j| gamma(i, j, kt))
+            );
+            "hooke/stiffness absolute_damping on".to_string()
+        }
+    };
+    // `model hooke/stiffness absolute_damping on tangential history`: keywords after models.
+    let (model, settings) = match model.split_once(' ') {
+        Some((a, b)) => (a.to_string(), format!(" {b}")),
+        None => (model, String::new()),
+    };
+    let wall_model = format!("model {model} tangential history{rolling}{settings}");
+
+    let g = v3(&scene.gravity);
+    let gravity = if g.norm() > 0.0 {
+        let d = g.normalize();
+        format!(
+            "fix gravi all gravity {:e} vector {:e} {:e} {:e}",
+            g.norm(),
+            d.x,
+            d.y,
+            d.z
+        )
+    } else {
+        "# no gravity".into()
+    };
+
+    let mut walls = String::new();
+    let mut meshes = Vec::new();
+    let mut n_wall = 0;
+    let mut primitive = |walls: &mut String, t: usize, what: String| {
+        n_wall += 1;
+        let _ = writeln!(
+            walls,
+            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what}"
+        );
+    };
+    for (k, w) in scene.walls.iter().enumerate() {
+        let t = wtype(w.material());
+        match w {
+            WallSpec::Plane { point, normal, .. } => {
+                let (ax, _) = axis_of(normal).ok_or_else(|| {
+                    format!("walls[{k}]: external mode supports planes normal to x, y or z only")
+                })?;
+                primitive(&mut walls, t, format!("{}plane {:e}", AXES[ax], point[ax]));
+            }
+            WallSpec::Domain { .. } => {
+                for ax in 0..3 {
+                    primitive(
+                        &mut walls,
+                        t,
+                        format!("{}plane {:e}", AXES[ax], domain_lo[ax]),
+                    );
+                    primitive(
+                        &mut walls,
+                        t,
+                        format!("{}plane {:e}", AXES[ax], domain_hi[ax]),
+                    );
+                }
+            }
+            WallSpec::Cylinder {
+                center,
+                axis,
+                radius,
+                ..
+            } => {
+                // LIGGGHTS' cylinder primitive is infinitely long: the scene's height is not
+                // enforced (particles above it are still held).
+                let (ax, _) = axis_of(axis).ok_or_else(|| {
+                    format!("walls[{k}]: external mode supports cylinders along x, y or z only")
+                })?;
+                let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
+                let (a, b) = (a.min(b), a.max(b));
+                primitive(
+                    &mut walls,
+                    t,
+                    format!(
+                        "{}cylinder {:e} {:e} {:e}",
+                        AXES[ax], radius, center[a], center[b]
+                    ),
+                );
+            }
+            WallSpec::Cone {
+                center,
+                axis,
+                radius_bottom,
+                radius_top,
+                height,
+                ..
+            } => meshes.push((
+                k,
+                t,
+                frustum(
+                    v3(center),
+                    v3(axis).normalize(),
+                    *radius_bottom,
+                    *radius_top,
+                    *height,
+                ),
+            )),
+            WallSpec::Ring {
+                center,
+                axis,
+                radius,
+                height,
+                ..
+            } => meshes.push((
+                k,
+                t,
+                frustum(v3(center), v3(axis).normalize(), *radius, *radius, *height),
+            )),
+            WallSpec::Disc {
+                center,
+                normal,
+                radius,
+                ..
+            } => meshes.push((k, t, disc(v3(center), v3(normal).normalize(), *radius))),
+        }
+    }
+    let mut files = Vec::new();
+    for (k, t, stl) in meshes {
+        let file = format!("wall{k}.stl");
+        let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
+        let _ = writeln!(
+            walls,
+            "fix meshwall{k} all wall/gran {wall_model} mesh n_meshes 1 meshes mesh{k}"
+        );
+        files.push((file, stl));
+    }
+
+    let mut pour = String::new();
+    if let Some(p) = &scene.pour {
+        let t = ptype(&p.material);
+        let d = p.diameter.unwrap_or(0.0);
+        let region = match &p.region {
+            RegionSpec::Box { min, max } => format!(
+                "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
+                min[0], max[0], min[1], max[1], min[2], max[2]
+            ),
+            RegionSpec::Cylinder {
+                center,
+                axis,
+                radius,
+                height,
+            } => {
+                let (ax, sign) = axis_of(axis).ok_or_else(|| {
+                    "pour.region: external mode supports cylinders along x, y or z only".to_string()
+                })?;
+                let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
+                let (a, b) = (a.min(b), a.max(b));
+                let (lo, hi) = if sign > 0.0 {
+                    (center[ax], center[ax] + height)
+                } else {
+                    (center[ax] - height, center[ax])
+                };
+                format!(
+                    "region pour cylinder {} {:e} {:e} {:e} {:e} {:e} units box",
+                    AXES[ax], center[a], center[b], radius, lo, hi
+                )
+            }
+        };
+        let every = ((p.interval / scene.time.dt).round() as u64).max(1);
+        let start = (p.start / scene.time.dt).round() as u64;
+        let v = &p.velocity;
+        let _ = writeln!(pour, "{region}");
+        let _ = writeln!(
+            pour,
+            "fix pts all particletemplate/sphere 15485863 atom_type {t} density constant {:e} radius constant {:e}",
+            mats[t - 1].density,
+            0.5 * d
+        );
+        let _ = writeln!(
+            pour,
+            "fix pdd all particledistribution/discrete 32452843 1 pts 1.0"
+        );
+        let _ = writeln!(
+            pour,
+            "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour ntry_mc {} start {start}",
+            p.count,
+            p.rate,
+            v[0],
+            v[1],
+            v[2],
+            (p.max_attempts * 50).max(1000),
+        );
+    } else {
+        pour.push_str("# none");
+    }
+
+    let mut loads = String::new();
+    for (k, l) in scene.loads.iter().enumerate() {
+        let from = (l.from / scene.time.dt).round() as u64;
+        let _ = writeln!(loads, "group load{k} id {}", l.particle);
+        for (c, f) in ["x", "y", "z"].iter().zip(l.force) {
+            let _ = writeln!(loads, "variable load{k}{c} equal {f:e}*(step>={from})");
+        }
+        let _ = writeln!(
+            loads,
+            "fix load{k} load{k} addforce v_load{k}x v_load{k}y v_load{k}z"
+        );
+    }
+    if loads.is_empty() {
+        loads.push_str("# none");
+    }
+
+    let dmax = scene
+        .particles
+        .iter()
+        .map(|p| p.diameter)
+        .chain(scene.pour.as_ref().and_then(|p| p.diameter))
+        .fold(0.0, f64::max);
+    let script = render(
+        TEMPLATE,
+        &[
+            ("SCENE", scene.name.replace('"', "'")),
+            ("SKIN", format!("{:e}", scene.contact.skin * dmax)),
+            ("MATERIALS", materials.trim_end().to_string()),
+            ("CONTACT", wall_model.clone()),
+            ("DT", format!("{:e}", scene.time.dt)),
+            ("GRAVITY", gravity),
+            ("WALLS", walls.trim_end().to_string()),
+            ("POUR", pour.trim_end().to_string()),
+            ("LOADS", loads.trim_end().to_string()),
+            ("THERMO", "1000".into()),
+        ],
+    )?;
+    let atoms: Vec<DataAtom> = scene
+        .particles
+        .iter()
+        .map(|p| DataAtom {
+            id: p.id,
+            kind: ptype(&p.material),
+            diameter: p.diameter,
+            density: scene.materials[&p.material].density,
+            pos: v3(&p.position),
+            vel: v3(&p.velocity),
+            omega: v3(&p.angular_velocity),
+        })
+        .collect();
+    Ok(Input {
+        script,
+        data: data_file(domain_lo, domain_hi, nt, &atoms),
+        meshes: files,
+        names,
+    })
+}

@@ -1,0 +1,174 @@
+//! Helpers shared by the LIGGGHTS drivers (`bridge bench bed`, `bridge run --external`):
+//! finding the binary, filling templates, writing data files, reading its log.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+use native_solver::Vec3;
+
+/// How to get LIGGGHTS when it is missing.
+pub const INSTALL_HINT: &str = "LIGGGHTS is not installed: run `bridge setup external` \
+(when available) or, on Debian/Ubuntu, `apt-get install liggghts` (as root)";
+
+/// The `liggghts` binary: `$BRIDGE_LIGGGHTS` if set, else the first `liggghts` on PATH.
+pub fn find_liggghts() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("BRIDGE_LIGGGHTS") {
+        let p = PathBuf::from(p);
+        return p.is_file().then_some(p);
+    }
+    find_on_path("liggghts")
+}
+
+pub fn find_on_path(name: &str) -> Option<PathBuf> {
+    let path = std::env::var_os("PATH")?;
+    std::env::split_paths(&path)
+        .map(|d| d.join(name))
+        .find(|p| p.is_file())
+}
+
+/// Fills `{{KEY}}` placeholders; every placeholder must be given, every key must be used.
+pub fn render(template: &str, values: &[(&str, String)]) -> Result<String, String> {
+    let mut out = template.to_string();
+    for (k, v) in values {
+        let key = format!("{{{{{k}}}}}");
+        if !out.contains(&key) {
+            return Err(format!("template has no placeholder {key}"));
+        }
+        out = out.replace(&key, v);
+    }
+    if let Some(at) = out.find("{{") {
+        let rest: String = out[at..].chars().take(40).collect();
+        return Err(format!("template placeholder left unfilled: {rest}"));
+    }
+    Ok(out)
+}
+
+/// One sphere for a LIGGGHTS data file (`atom_style granular`).
+pub struct DataAtom {
+    pub id: u64,
+    /// 1-based atom type.
+    pub kind: usize,
+    pub diameter: f64,
+    pub density: f64,
+    pub pos: Vec3,
+    pub vel: Vec3,
+    pub omega: Vec3,
+}
+
+/// A `read_data` file: box, atoms (id type diameter density x y z) and velocities
+/// (id vx vy vz wx wy wz). Numbers in `{:e}` form: exact, and short (plain `{}` writes
+/// 1e-20 as 22 digits, and LIGGGHTS crashes on long data lines).
+pub fn data_file(lo: Vec3, hi: Vec3, types: usize, atoms: &[DataAtom]) -> String {
+    let mut s = String::with_capacity(160 * atoms.len() + 256);
+    let _ = writeln!(s, "LIGGGHTS data file written by bridge\n");
+    let _ = writeln!(s, "{} atoms\n{types} atom types\n", atoms.len());
+    let _ = writeln!(s, "{:e} {:e} xlo xhi", lo.x, hi.x);
+    let _ = writeln!(s, "{:e} {:e} ylo yhi", lo.y, hi.y);
+    let _ = writeln!(s, "{:e} {:e} zlo zhi\n", lo.z, hi.z);
+    if atoms.is_empty() {
+        return s;
+    }
+    s.push_str("Atoms\n\n");
+    for a in atoms {
+        let _ = writeln!(
+            s,
+            "{} {} {:e} {:e} {:e} {:e} {:e}",
+            a.id, a.kind, a.diameter, a.density, a.pos.x, a.pos.y, a.pos.z
+        );
+    }
+    s.push_str("\nVelocities\n\n");
+    for a in atoms {
+        let _ = writeln!(
+            s,
+            "{} {:e} {:e} {:e} {:e} {:e} {:e}",
+            a.id, a.vel.x, a.vel.y, a.vel.z, a.omega.x, a.omega.y, a.omega.z
+        );
+    }
+    s
+}
+
+/// A `Loop time of T on P procs for N steps with M atoms` line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct LoopTime {
+    pub seconds: f64,
+    pub procs: usize,
+    pub steps: u64,
+    pub atoms: u64,
+}
+
+pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
+    log.lines()
+        .filter_map(|l| {
+            let w: Vec<&str> = l.split_whitespace().collect();
+            if w.len() >= 11 && w[0] == "Loop" && w[1] == "time" && w[2] == "of" {
+                Some(LoopTime {
+                    seconds: w[3].parse().ok()?,
+                    procs: w[5].parse().ok()?,
+                    steps: w[8].parse().ok()?,
+                    atoms: w[11].trim_end_matches(',').parse().ok()?,
+                })
+            } else {
+                None
+            }
+        })
+        .collect()
+}
+
+/// Thermo rows under a header starting with `Step`: (step, the other columns).
+pub fn parse_thermo(log: &str) -> Vec<(u64, Vec<f64>)> {
+    let mut rows = Vec::new();
+    let mut columns = 0;
+    for l in log.lines() {
+        let w: Vec<&str> = l.split_whitespace().collect();
+        if w.first() == Some(&"Step") {
+            columns = w.len();
+            continue;
+        }
+        if columns > 0 && w.len() == columns {
+            let step = w[0].parse::<u64>();
+            let vals: Result<Vec<f64>, _> = w[1..].iter().map(|x| x.parse::<f64>()).collect();
+            if let (Ok(s), Ok(v)) = (step, vals) {
+                rows.push((s, v));
+                continue;
+            }
+        }
+        columns = 0;
+    }
+    rows
+}
+
+/// The last `n` lines of a file (for error messages quoting LIGGGHTS' log).
+pub fn tail_lines(path: &Path, n: usize) -> String {
+    let text = std::fs::read_to_string(path).unwrap_or_default();
+    let lines: Vec<&str> = text.lines().filter(|l| !l.trim().is_empty()).collect();
+    lines[lines.len().saturating_sub(n)..].join("\n")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn loop_time_and_thermo() {
+        let log = "    Step    Atoms         KinEng            rke          cnavg \n\
+                   1000        3  5.1137294e-08              0              0 \n\
+                   2000        3  4.5998021e-08              0              0 \n\
+                   Loop time of 0.000758944 on 1 procs for 2000 steps with 3 atoms, finish time Sat\n";
+        let t = parse_loop_times(log);
+        assert_eq!(t.len(), 1);
+        assert_eq!(t[0].steps, 2000);
+        assert_eq!(t[0].atoms, 3);
+        assert_eq!(t[0].procs, 1);
+        let th = parse_thermo(log);
+        assert_eq!(th.len(), 2);
+        assert_eq!(th[1].0, 2000);
+        assert_eq!(th[1].1[1], 4.5998021e-08);
+    }
+
+    #[test]
+    fn render_checks_placeholders() {
+        assert_eq!(render("a {{X}} b", &[("X", "1".into())]).unwrap(), "a 1 b");
+        assert!(render("a {{X}} {{Y}}", &[("X", "1".into())]).is_err());
+        assert!(render("a", &[("X", "1".into())]).is_err());
+    }
+}
