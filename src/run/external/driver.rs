@@ -6,9 +6,12 @@
 //! runtime for what are two pipes and a timeout). The readers drain both pipes all the time,
 //! so LIGGGHTS never blocks on a full pipe. Any line starting with `ERROR`, the child's exit,
 //! or silence longer than the timeout ends the wait with an error; dropping the driver kills
-//! the child and reaps it, so none is left behind.
+//! the child's process group (LIGGGHTS runs in a group of its own) and reaps the child, so
+//! none is left behind. Being its own group, LIGGGHTS does not get the terminal's Ctrl-C:
+//! bridge stops it after the current chunk and writes its outputs.
 
 use std::io::{BufRead, BufReader, Write};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, ChildStdin, Command, Stdio};
 use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
@@ -65,6 +68,7 @@ impl Driver {
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
+            .process_group(0)
             .spawn()
             .map_err(|e| format!("cannot start LIGGGHTS ({}): {e}", exe.display()))?;
         let (tx, rx) = channel();
@@ -199,9 +203,14 @@ impl Driver {
         self.kill();
     }
 
+    /// Kills LIGGGHTS and whatever it started (its own process group: mpirun's ranks too).
     fn kill(&mut self) {
         self.stdin.take();
         if let Ok(None) = self.child.try_wait() {
+            let _ = Command::new("kill")
+                .args(["-KILL", "--", &format!("-{}", self.child.id())])
+                .stderr(Stdio::null())
+                .status();
             let _ = self.child.kill();
         }
         let _ = self.child.wait();

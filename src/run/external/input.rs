@@ -498,6 +498,14 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("THERMO", "1000".into()),
         ],
     )?;
+    // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
+    // to provoke a LIGGGHTS error).
+    let mut script = script;
+    if let Ok(extra) = std::env::var("BRIDGE_LIGGGHTS_EXTRA") {
+        script.push_str("# From $BRIDGE_LIGGGHTS_EXTRA\n");
+        script.push_str(&extra);
+        script.push('\n');
+    }
     let atoms: Vec<DataAtom> = scene
         .particles
         .iter()
