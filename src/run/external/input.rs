@@ -283,7 +283,10 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         Some((a, b)) => (a.to_string(), format!(" {b}")),
         None => (model, String::new()),
     };
-    let wall_model = format!("model {model} tangential history{rolling}{settings}");
+    // Model settings (absolute_damping) follow the models in pair_style, and the geometry
+    // in fix wall/gran.
+    let pair_model = format!("model {model} tangential history{rolling}{settings}");
+    let wall_model = format!("model {model} tangential history{rolling}");
 
     let g = v3(&scene.gravity);
     let gravity = if g.norm() > 0.0 {
@@ -306,7 +309,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         n_wall += 1;
         let _ = writeln!(
             walls,
-            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what}"
+            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what}{settings}"
         );
     };
     for (k, w) in scene.walls.iter().enumerate() {
@@ -397,7 +400,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
         let _ = writeln!(
             walls,
-            "fix meshwall{k} all wall/gran {wall_model} mesh n_meshes 1 meshes mesh{k}"
+            "fix meshwall{k} all wall/gran {wall_model} mesh n_meshes 1 meshes mesh{k}{settings}"
         );
         files.push((file, stl));
     }
@@ -489,7 +492,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("SCENE", scene.name.replace('"', "'")),
             ("SKIN", format!("{:e}", scene.contact.skin * dmax)),
             ("MATERIALS", materials.trim_end().to_string()),
-            ("CONTACT", wall_model.clone()),
+            ("CONTACT", pair_model),
             ("DT", format!("{:e}", scene.time.dt)),
             ("GRAVITY", gravity),
             ("WALLS", walls.trim_end().to_string()),
