@@ -394,15 +394,22 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             } => meshes.push((k, t, disc(v3(center), v3(normal).normalize(), *radius))),
         }
     }
+    // LIGGGHTS takes all mesh walls in one fix wall/gran.
     let mut files = Vec::new();
+    let mut mesh_ids = Vec::new();
     for (k, t, stl) in meshes {
         let file = format!("wall{k}.stl");
         let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
+        mesh_ids.push(format!("mesh{k}"));
+        files.push((file, stl));
+    }
+    if !mesh_ids.is_empty() {
         let _ = writeln!(
             walls,
-            "fix meshwall{k} all wall/gran {wall_model} mesh n_meshes 1 meshes mesh{k}{settings}"
+            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {}{settings}",
+            mesh_ids.len(),
+            mesh_ids.join(" ")
         );
-        files.push((file, stl));
     }
 
     let mut pour = String::new();
@@ -437,7 +444,9 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             }
         };
         let every = ((p.interval / scene.time.dt).round() as u64).max(1);
-        let start = (p.start / scene.time.dt).round() as u64;
+        if p.start > 0.0 {
+            return Err("external mode does not support pour.start > 0 yet".into());
+        }
         let v = &p.velocity;
         let _ = writeln!(pour, "{region}");
         let _ = writeln!(
@@ -452,13 +461,12 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         );
         let _ = writeln!(
             pour,
-            "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour ntry_mc {} start {start}",
+            "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
             p.count,
             p.rate,
             v[0],
             v[1],
             v[2],
-            (p.max_attempts * 50).max(1000),
         );
     } else {
         pour.push_str("# none");
