@@ -2,7 +2,7 @@
 
 use native_solver::cfd::grid::{Boundary, Grid};
 use native_solver::cfd::{self, FluidModel, FluidState, Phase, Sources};
-use native_solver::coupling::exchange::{self, ParticleView};
+use native_solver::coupling::exchange::{self, NativeFluid, ParticleView};
 use native_solver::coupling::void_fraction::overlap::sphere_box_volume;
 use native_solver::coupling::void_fraction::{self, VoidFractionMethod};
 use native_solver::coupling::{CouplingModel, DragModel, DragTreatment};
@@ -252,9 +252,13 @@ fn weights_sum_to_one_and_the_exchange_balances() {
                 vel: &vel,
                 radius: &rad,
             };
-            let forces = exchange::particle_forces(&cp, &m, &fs, &vf, &view);
+            let nf = NativeFluid {
+                state: &fs,
+                grid: &m.grid,
+            };
+            let forces = exchange::particle_forces(&cp, &m, &nf, &vf, &view);
             let src = exchange::cell_sources(&cp, &m, &vf, &forces, &vel);
-            let b = exchange::balance(&m, &fs, &src, &forces);
+            let b = exchange::balance(&m, &nf, &src, &forces);
             let exact =
                 treatment == DragTreatment::Explicit || method == VoidFractionMethod::Centre;
             if exact {

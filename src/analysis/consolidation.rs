@@ -24,14 +24,18 @@
 use serde_json::{json, Value};
 
 use native_solver::coupling::drag::FluidAt;
-use native_solver::dem::contact::ContactModel;
-use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
+use native_solver::pipeline::coupled::FluidCoupling;
 
 use super::terzaghi;
-use super::Analyser;
+use super::{Analyser, Context, Snapshot};
 use crate::scene::format::Scene;
 
 pub struct Consolidation {
+    fluid: FluidCoupling,
+    kn: Option<f64>,
+    /// Particles and their diameter (the last observation).
+    n: usize,
+    d: f64,
     id: u64,
     surcharge: f64,
     load: f64,
@@ -44,11 +48,15 @@ pub struct Consolidation {
 }
 
 impl Consolidation {
-    pub fn new(scene: &Scene, model: &CoupledModel, id: u64, surcharge: f64) -> Option<Self> {
-        model.fluid.as_ref()?;
+    pub fn new(scene: &Scene, ctx: &Context, id: u64, surcharge: f64) -> Option<Self> {
+        let fluid = ctx.fluid?.clone();
         let load = scene.loads.iter().find(|l| l.particle == id)?;
         let f = load.force.iter().map(|x| x * x).sum::<f64>().sqrt();
         Some(Self {
+            fluid,
+            kn: ctx.kn,
+            n: scene.particles.len(),
+            d: scene.particles.first().map_or(0.0, |p| p.diameter),
             id,
             surcharge,
             load: f,
@@ -61,37 +69,38 @@ impl Consolidation {
 }
 
 impl Analyser for Consolidation {
-    fn observe(&mut self, model: &CoupledModel, state: &CoupledState) {
-        let (Some(fs), Some(f)) = (&state.fluid, &model.fluid) else {
+    fn observe(&mut self, s: &Snapshot) {
+        let Some(pressure) = s.p else {
             return;
         };
         if self.hydrostatic.is_empty() {
-            self.hydrostatic = fs.p.clone();
+            self.hydrostatic = pressure.to_vec();
         }
-        let p = &state.dem.particles;
-        let Some(k) = p.id.iter().position(|&i| i == self.id) else {
+        let Some(k) = s.ids.iter().position(|&i| i == self.id) else {
             return;
         };
-        let g = &f.fluid.grid;
+        self.n = s.ids.len();
+        self.d = 2.0 * s.radius[k];
+        let g = &self.fluid.fluid.grid;
         let bottom = g.idx([g.n[0] / 2, g.n[1] / 2, 0]);
-        let excess = fs.p[bottom] - self.hydrostatic[bottom];
-        let beta = if state.forces.beta.is_empty() {
+        let excess = pressure[bottom] - self.hydrostatic[bottom];
+        let beta = if s.beta.is_empty() {
             0.0
         } else {
-            state.forces.beta.iter().sum::<f64>() / state.forces.beta.len() as f64
+            s.beta.iter().sum::<f64>() / s.beta.len() as f64
         };
-        let t = state.dem.time;
-        self.samples.push((t, p.pos[k].z, excess, beta));
+        let t = s.time;
+        self.samples.push((t, s.pos[k].z, excess, beta));
         if self.at_load.is_none() && t + 1e-12 >= self.t_load {
             // Column void fraction: the mean over the cells below the top particle.
-            if let Some(vf) = &state.void_fraction {
-                let top = p.pos[k].z + p.radius[k];
+            if let Some(eps_cells) = s.eps {
+                let top = s.pos[k].z + s.radius[k];
                 let cells: Vec<f64> = (0..g.cells())
                     .filter(|&c| g.centre(g.coords(c)).z < top)
-                    .map(|c| vf.eps[c])
+                    .map(|c| eps_cells[c])
                     .collect();
                 let eps = cells.iter().sum::<f64>() / cells.len().max(1) as f64;
-                let n = p.len() as f64;
+                let n = s.ids.len() as f64;
                 let floor = g.origin.z;
                 let height = top - floor;
                 self.at_load = Some((eps, height / n, height));
@@ -99,14 +108,11 @@ impl Analyser for Consolidation {
         }
     }
 
-    fn metrics(&self, model: &CoupledModel, state: &CoupledState) -> Vec<(String, Value)> {
+    fn metrics(&self) -> Vec<(String, Value)> {
         let mut m = Vec::new();
-        let Some(f) = &model.fluid else { return m };
-        let n = state.dem.particles.len() as f64;
-        let kn = match &model.dem.contact {
-            ContactModel::Hooke(h) => Some(h.kn),
-            _ => None,
-        };
+        let f = &self.fluid;
+        let n = self.n as f64;
+        let kn = self.kn;
         let before: Vec<&(f64, f64, f64, f64)> = self
             .samples
             .iter()
@@ -128,7 +134,7 @@ impl Analyser for Consolidation {
             return m;
         };
         let water = f.fluid.water.or(f.fluid.air).expect("a phase");
-        let d = 2.0 * state.dem.particles.radius.first().copied().unwrap_or(0.0);
+        let d = self.d;
         let after: Vec<&(f64, f64, f64, f64)> =
             self.samples.iter().filter(|x| x.0 > self.t_load).collect();
         let beta_run = after.iter().map(|x| x.3).sum::<f64>() / after.len().max(1) as f64;

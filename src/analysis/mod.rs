@@ -7,32 +7,55 @@ pub mod consolidation;
 pub mod settling;
 pub mod terzaghi;
 
-use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
+use native_solver::pipeline::coupled::FluidCoupling;
+use native_solver::Vec3;
 use serde_json::Value;
 
 use crate::scene::format::{Analysis, Scene};
 
+/// What an analysis sees of a run at one output time (either mode).
+pub struct Snapshot<'a> {
+    pub time: f64,
+    pub ids: &'a [u64],
+    pub pos: &'a [Vec3],
+    pub vel: &'a [Vec3],
+    pub radius: &'a [f64],
+    /// Drag coefficients of the last exchange (any order).
+    pub beta: &'a [f64],
+    /// Cell pressure and void fraction of the fluid.
+    pub p: Option<&'a [f64]>,
+    pub eps: Option<&'a [f64]>,
+}
+
+/// The fixed facts of the run an analysis needs.
+pub struct Context<'a> {
+    pub fluid: Option<&'a FluidCoupling>,
+    pub gravity: Vec3,
+    /// Hooke normal stiffness (N/m), when the contact law is Hooke.
+    pub kn: Option<f64>,
+}
+
 pub trait Analyser {
     /// Called at the start and at every output time.
-    fn observe(&mut self, model: &CoupledModel, state: &CoupledState);
+    fn observe(&mut self, s: &Snapshot);
     /// Metrics at the end of the run.
-    fn metrics(&self, model: &CoupledModel, state: &CoupledState) -> Vec<(String, Value)>;
+    fn metrics(&self) -> Vec<(String, Value)>;
     /// Files for the run folder (name, contents): analytical references.
     fn files(&self) -> Vec<(String, String)> {
         Vec::new()
     }
 }
 
-pub fn for_scene(scene: &Scene, model: &CoupledModel) -> Option<Box<dyn Analyser>> {
+pub fn for_scene(scene: &Scene, ctx: &Context) -> Option<Box<dyn Analyser>> {
     match scene.analysis.as_ref()? {
         Analysis::Settling { particle } => {
-            Some(Box::new(settling::Settling::new(scene, model, *particle)?))
+            Some(Box::new(settling::Settling::new(scene, ctx, *particle)?))
         }
         Analysis::Consolidation {
             particle,
             surcharge,
         } => Some(Box::new(consolidation::Consolidation::new(
-            scene, model, *particle, *surcharge,
+            scene, ctx, *particle, *surcharge,
         )?)),
     }
 }

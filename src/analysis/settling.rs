@@ -28,10 +28,9 @@ use native_solver::coupling::drag::FluidAt;
 use native_solver::coupling::single_particle::{self, Sample, Surroundings};
 use native_solver::coupling::void_fraction::lone_particle_eps;
 use native_solver::coupling::CouplingModel;
-use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
 use native_solver::Vec3;
 
-use super::{crossing_time, Analyser};
+use super::{crossing_time, Analyser, Context, Snapshot};
 use crate::scene::format::Scene;
 
 pub struct Settling {
@@ -78,12 +77,12 @@ impl Surroundings for Around<'_> {
 }
 
 impl Settling {
-    pub fn new(scene: &Scene, model: &CoupledModel, id: u64) -> Option<Self> {
-        let f = model.fluid.as_ref()?;
+    pub fn new(scene: &Scene, ctx: &Context, id: u64) -> Option<Self> {
+        let f = ctx.fluid?;
         let p = scene.particles.iter().find(|p| p.id == id)?;
         let rho_p = scene.materials.get(&p.material)?.density;
         let d = p.diameter;
-        let g = model.dem.gravity.norm();
+        let g = ctx.gravity.norm();
         let around = Around {
             fluid: &f.fluid,
             coupling: &f.coupling,
@@ -142,14 +141,13 @@ impl Settling {
 }
 
 impl Analyser for Settling {
-    fn observe(&mut self, _model: &CoupledModel, state: &CoupledState) {
-        let p = &state.dem.particles;
-        if let Some(k) = p.id.iter().position(|&i| i == self.id) {
-            self.samples.push((state.dem.time, p.pos[k].z, p.vel[k].z));
+    fn observe(&mut self, s: &Snapshot) {
+        if let Some(k) = s.ids.iter().position(|&i| i == self.id) {
+            self.samples.push((s.time, s.pos[k].z, s.vel[k].z));
         }
     }
 
-    fn metrics(&self, _model: &CoupledModel, _state: &CoupledState) -> Vec<(String, Value)> {
+    fn metrics(&self) -> Vec<(String, Value)> {
         let zs: Vec<(f64, f64)> = self.samples.iter().map(|s| (s.0, s.1)).collect();
         let zr: Vec<(f64, f64)> = self.reference.iter().map(|s| (s.t, s.z)).collect();
         let sim = self.window_speed(&zs);

@@ -418,7 +418,18 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
     };
     let dem_state = DemState::new(&model.dem, &init);
     let mut state = CoupledState::new(&model, dem_state);
-    let mut analyser = analysis::for_scene(scene, &model);
+    let kn = match &model.dem.contact {
+        ContactModel::Hooke(h) => Some(h.kn),
+        _ => None,
+    };
+    let mut analyser = analysis::for_scene(
+        scene,
+        &analysis::Context {
+            fluid: model.fluid.as_ref(),
+            gravity: model.dem.gravity,
+            kn,
+        },
+    );
     let result = (|| -> Result<Status, String> {
         let out = &opts.out;
         let io = |e: std::io::Error| format!("writing outputs in {}: {e}", out.display());
@@ -478,7 +489,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         coupled::initialise(&model, &mut state);
         outputs.write_coupled(&model, &state).map_err(io)?;
         if let Some(a) = &mut analyser {
-            a.observe(&model, &state);
+            a.observe(&snapshot(&state));
         }
         let mut status = Status::Completed;
         while state.dem.steps < steps {
@@ -487,7 +498,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
                 check_finite(&state)?;
                 outputs.write_coupled(&model, &state).map_err(io)?;
                 if let Some(a) = &mut analyser {
-                    a.observe(&model, &state);
+                    a.observe(&snapshot(&state));
                 }
                 bar.set_position(state.dem.steps);
                 bar.set_prefix(format!("{:.4}", state.dem.time));
@@ -528,7 +539,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         coupled_metrics(&model, &state, &mut summary.metrics);
     }
     if let Some(a) = &analyser {
-        for (k, v) in a.metrics(&model, &state) {
+        for (k, v) in a.metrics() {
             summary.metrics.insert(k, v);
         }
         for (name, text) in a.files() {
@@ -545,6 +556,20 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             .get_or_insert(format!("writing summary.json: {e}"));
     }
     summary
+}
+
+fn snapshot(state: &CoupledState) -> analysis::Snapshot<'_> {
+    let p = &state.dem.particles;
+    analysis::Snapshot {
+        time: state.dem.time,
+        ids: &p.id,
+        pos: &p.pos,
+        vel: &p.vel,
+        radius: &p.radius,
+        beta: &state.forces.beta,
+        p: state.fluid.as_ref().map(|f| f.p.as_slice()),
+        eps: state.void_fraction.as_ref().map(|v| v.eps.as_slice()),
+    }
 }
 
 fn coupled_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, Value>) {

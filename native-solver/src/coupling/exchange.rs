@@ -7,8 +7,51 @@ use super::buoyancy::buoyancy;
 use super::drag::FluidAt;
 use super::void_fraction::VoidFraction;
 use super::{CouplingModel, DragTreatment};
+use crate::cfd::grid::Grid;
 use crate::cfd::{FluidModel, FluidState, Sources};
 use crate::math::Vec3;
+
+/// The cell values of a fluid an exchange reads: the native solver's state, or the fields
+/// OpenFOAM hands back in external mode.
+pub trait CellFluid {
+    /// Cell-centred (interstitial) velocity.
+    fn velocity(&self, cell: usize) -> Vec3;
+    /// Water fraction (1 for a water-only fluid).
+    fn alpha(&self, cell: usize) -> f64;
+}
+
+/// The native fluid seen cell by cell.
+pub struct NativeFluid<'a> {
+    pub state: &'a FluidState,
+    pub grid: &'a Grid,
+}
+
+impl CellFluid for NativeFluid<'_> {
+    fn velocity(&self, cell: usize) -> Vec3 {
+        self.state.cell_velocity(self.grid, cell)
+    }
+    fn alpha(&self, cell: usize) -> f64 {
+        self.state.alpha_at(cell)
+    }
+}
+
+/// Cell-centred fields (external mode).
+#[derive(Clone, Debug, Default)]
+pub struct CellFields {
+    pub u: Vec<Vec3>,
+    pub p: Vec<f64>,
+    pub p_rgh: Vec<f64>,
+    pub alpha: Vec<f64>,
+}
+
+impl CellFluid for CellFields {
+    fn velocity(&self, cell: usize) -> Vec3 {
+        self.u[cell]
+    }
+    fn alpha(&self, cell: usize) -> f64 {
+        self.alpha[cell]
+    }
+}
 
 /// Per particle (in the current particle order): what the fluid does to it.
 #[derive(Clone, Debug, Default)]
@@ -33,7 +76,7 @@ pub struct ParticleView<'a> {
 pub fn particle_forces(
     coupling: &CouplingModel,
     fluid: &FluidModel,
-    state: &FluidState,
+    state: &dyn CellFluid,
     vf: &VoidFraction,
     p: &ParticleView,
 ) -> ParticleForces {
@@ -46,13 +89,13 @@ pub fn particle_forces(
     };
     for k in 0..n {
         let c = vf.weights.centre_cell[k] as usize;
-        let (rho, mu) = fluid.mixture(state.alpha_at(c));
+        let (rho, mu) = fluid.mixture(state.alpha(c));
         let at = FluidAt {
             density: rho,
             viscosity: mu,
             eps: vf.eps[c],
         };
-        let uf = state.cell_velocity(&fluid.grid, c);
+        let uf = state.velocity(c);
         let rel = uf - p.vel[k];
         let d = 2.0 * p.radius[k];
         let beta = coupling.drag.beta(&at, d, rel.norm());
@@ -135,7 +178,7 @@ impl Balance {
 /// reads the velocity of the cells it is spread over (centre method, or uniform flow).
 pub fn balance(
     fluid: &FluidModel,
-    state: &FluidState,
+    state: &dyn CellFluid,
     src: &Sources,
     forces: &ParticleForces,
 ) -> Balance {
@@ -147,7 +190,7 @@ pub fn balance(
     for c in 0..src.f_particles.len() {
         let mut f = src.f_particles[c];
         if !src.k.is_empty() {
-            f += src.k[c] * state.cell_velocity(&fluid.grid, c) - src.k_up[c];
+            f += src.k[c] * state.velocity(c) - src.k_up[c];
         }
         b.from_cells += f * v;
     }

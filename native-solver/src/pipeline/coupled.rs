@@ -17,7 +17,7 @@ use std::time::Instant;
 
 use super::{initialise as dem_initialise, set_fluid_forces, step as dem_step, DemModel, DemState};
 use crate::cfd::{self, FluidModel, FluidState};
-use crate::coupling::exchange::{self, Balance, ParticleForces, ParticleView};
+use crate::coupling::exchange::{self, Balance, NativeFluid, ParticleForces, ParticleView};
 use crate::coupling::void_fraction::{self, VoidFraction};
 use crate::coupling::{CouplingModel, DragModel, DragTreatment, VoidFractionMethod};
 use crate::math::Vec3;
@@ -149,7 +149,16 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         &p.radius,
         f.coupling.void_fraction_min,
     );
-    let before = exchange::particle_forces(&f.coupling, &f.fluid, fluid_state, &vf, &view);
+    let before = exchange::particle_forces(
+        &f.coupling,
+        &f.fluid,
+        &NativeFluid {
+            state: fluid_state,
+            grid: &f.fluid.grid,
+        },
+        &vf,
+        &view,
+    );
     let fluid_eps = if f.coupling.two_way {
         vf.eps.clone()
     } else {
@@ -176,7 +185,11 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         let t1 = Instant::now();
         let sources = exchange::cell_sources(&f.coupling, &f.fluid, &vf, &before, &p.vel);
         if f.coupling.two_way {
-            state.balance = exchange::balance(&f.fluid, fluid_state, &sources, &before);
+            let nf = NativeFluid {
+                state: fluid_state,
+                grid: &f.fluid.grid,
+            };
+            state.balance = exchange::balance(&f.fluid, &nf, &sources, &before);
             state.worst_balance_error = state
                 .worst_balance_error
                 .max(state.balance.relative_error());
@@ -199,9 +212,16 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
     let t2 = Instant::now();
     let handed = match f.coupling.treatment {
         DragTreatment::Explicit => before,
-        DragTreatment::SemiImplicit => {
-            exchange::particle_forces(&f.coupling, &f.fluid, fluid_state, &vf, &view)
-        }
+        DragTreatment::SemiImplicit => exchange::particle_forces(
+            &f.coupling,
+            &f.fluid,
+            &NativeFluid {
+                state: fluid_state,
+                grid: &f.fluid.grid,
+            },
+            &vf,
+            &view,
+        ),
     };
     let semi = model.dem.implicit_drag;
     let fluid_force: Vec<Vec3> = (0..handed.beta.len())
