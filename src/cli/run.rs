@@ -45,14 +45,21 @@ pub fn main(a: RunArgs) -> i32 {
         }
     };
     let exe = if mode == Mode::External {
-        if scene.fluid.is_some() || scene.coupling.is_some() {
-            eprintln!("error: {}", external::NOT_YET);
-            return 1;
-        }
         match external::liggghts_or_hint() {
             Ok(exe) => Some(exe),
             Err(hint) => {
                 eprintln!("error: --external: {hint}");
+                return 1;
+            }
+        }
+    } else {
+        None
+    };
+    let foam = if mode == Mode::External && scene.fluid.is_some() {
+        match external::openfoam::find_setup() {
+            Some(f) => Some(f),
+            None => {
+                eprintln!("error: --external: {}", external::openfoam::INSTALL_HINT);
                 return 1;
             }
         }
@@ -70,9 +77,10 @@ pub fn main(a: RunArgs) -> i32 {
         out: out.clone(),
         progress: std::io::stderr().is_terminal(),
     };
-    let summary = match &exe {
-        Some(exe) => external::dry::run(&scene, &source, &opts, exe),
-        None => run::native::run(&scene, &source, &opts),
+    let summary = match (&exe, &foam) {
+        (Some(exe), Some(foam)) => external::coupled::run(&scene, &source, &opts, exe, foam),
+        (Some(exe), None) => external::dry::run(&scene, &source, &opts, exe),
+        _ => run::native::run(&scene, &source, &opts),
     };
     match summary.status {
         Status::Completed => {

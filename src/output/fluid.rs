@@ -11,6 +11,7 @@ use vtkio::model::{
 };
 
 use native_solver::cfd::{FluidModel, FluidState};
+use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
@@ -49,9 +50,9 @@ impl ProbeWriter {
         })
     }
 
-    pub fn append(&mut self, time: f64, model: &FluidModel, s: &FluidState) -> std::io::Result<()> {
+    pub fn append(&mut self, time: f64, f: &CellFields, eps: &[f64]) -> std::io::Result<()> {
         for p in &self.probes {
-            let u = s.cell_velocity(&model.grid, p.cell);
+            let u = f.u[p.cell];
             writeln!(
                 self.out,
                 "{},{},{},{},{},{},{},{},{}",
@@ -60,10 +61,10 @@ impl ProbeWriter {
                 u.x,
                 u.y,
                 u.z,
-                s.p[p.cell],
-                s.p_rgh(model, p.cell),
-                s.alpha_at(p.cell),
-                s.eps[p.cell]
+                f.p[p.cell],
+                f.p_rgh[p.cell],
+                f.alpha[p.cell],
+                eps[p.cell]
             )?;
         }
         self.out.flush()
@@ -128,17 +129,13 @@ impl FluidVtk {
         &mut self,
         time: f64,
         model: &FluidModel,
-        s: &FluidState,
+        f: &CellFields,
+        eps: &[f64],
     ) -> std::io::Result<()> {
         let g = &model.grid;
-        let n = g.cells();
-        let mut u = Vec::with_capacity(3 * n);
-        for c in 0..n {
-            let v = s.cell_velocity(g, c);
-            u.extend([v.x, v.y, v.z]);
-        }
-        let p_rgh: Vec<f64> = (0..n).map(|c| s.p_rgh(model, c)).collect();
-        let alpha: Vec<f64> = (0..n).map(|c| s.alpha_at(c)).collect();
+        let u: Vec<f64> = f.u.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
+        let p_rgh = f.p_rgh.clone();
+        let alpha = f.alpha.clone();
         let extent = Extent::Ranges([0..=g.n[0] as i32, 0..=g.n[1] as i32, 0..=g.n[2] as i32]);
         let piece = ImageDataPiece {
             extent: extent.clone(),
@@ -146,10 +143,10 @@ impl FluidVtk {
                 point: vec![],
                 cell: vec![
                     Attribute::vectors("U").with_data(u),
-                    Attribute::scalars("p", 1).with_data(s.p.clone()),
+                    Attribute::scalars("p", 1).with_data(f.p.clone()),
                     Attribute::scalars("p_rgh", 1).with_data(p_rgh),
                     Attribute::scalars("alpha", 1).with_data(alpha),
-                    Attribute::scalars("voidfraction", 1).with_data(s.eps.clone()),
+                    Attribute::scalars("voidfraction", 1).with_data(eps.to_vec()),
                 ],
             },
         };
@@ -171,5 +168,16 @@ impl FluidVtk {
             .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?;
         self.frames.push((time, name));
         super::vtk::write_pvd(&self.dir.join("fluid.pvd"), &self.frames)
+    }
+}
+
+/// The native fluid's cell-centred fields.
+pub fn native_cells(model: &FluidModel, s: &FluidState) -> CellFields {
+    let n = model.grid.cells();
+    CellFields {
+        u: (0..n).map(|c| s.cell_velocity(&model.grid, c)).collect(),
+        p: s.p.clone(),
+        p_rgh: (0..n).map(|c| s.p_rgh(model, c)).collect(),
+        alpha: (0..n).map(|c| s.alpha_at(c)).collect(),
     }
 }

@@ -286,11 +286,12 @@ impl Outputs {
         self.write(&model.dem, &state.dem)?;
         if let (Some(o), Some(f), Some(fs)) = (&mut self.fluid, &model.fluid, &state.fluid) {
             let t = state.dem.time;
-            o.probes.append(t, &f.fluid, fs)?;
+            let cells = crate::output::fluid::native_cells(&f.fluid, fs);
+            o.probes.append(t, &cells, &fs.eps)?;
             let floored = state.void_fraction.as_ref().map_or(0, |v| v.floored);
             o.totals.append(t, &f.fluid, fs, floored)?;
             if let Some(v) = &mut o.vtk {
-                v.write_frame(t, &f.fluid, fs)?;
+                v.write_frame(t, &f.fluid, &cells, &fs.eps)?;
             }
         }
         Ok(())

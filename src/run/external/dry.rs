@@ -30,7 +30,7 @@ pub struct Atom {
 }
 
 pub const DUMP_COLUMNS: &str = "id type x y z vx vy vz omegax omegay omegaz radius";
-const DUMP_FORMAT: &str = "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g";
+pub const DUMP_FORMAT: &str = "%d %d %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g %.17g";
 
 /// Reads a `write_dump ... custom` file with [`DUMP_COLUMNS`]: (timestep, atoms).
 pub fn read_dump(path: &Path) -> Result<(u64, Vec<Atom>), String> {
@@ -55,7 +55,7 @@ pub fn read_dump(path: &Path) -> Result<(u64, Vec<Atom>), String> {
                     return Err(format!("dump {}: bad row '{row}'", path.display()));
                 }
                 atoms.push(Atom {
-                    id: v[0] as u64,
+                    id: (v[0] as u64).saturating_sub(super::input::ID_OFFSET),
                     kind: v[1] as usize,
                     pos: Vec3::new(v[2], v[3], v[4]),
                     vel: Vec3::new(v[5], v[6], v[7]),
@@ -68,7 +68,7 @@ pub fn read_dump(path: &Path) -> Result<(u64, Vec<Atom>), String> {
     Ok((step, atoms))
 }
 
-fn modules(scene: &Scene) -> Vec<String> {
+pub(crate) fn modules(scene: &Scene) -> Vec<String> {
     let mut m = vec![
         "dem".to_string(),
         "engine:liggghts".to_string(),
@@ -102,10 +102,10 @@ fn modules(scene: &Scene) -> Vec<String> {
     m
 }
 
-struct State {
-    time: f64,
-    steps: u64,
-    atoms: Vec<Atom>,
+pub(crate) struct State {
+    pub time: f64,
+    pub steps: u64,
+    pub atoms: Vec<Atom>,
 }
 
 /// Runs a validated dry scene on LIGGGHTS (`exe`), writing every output into `opts.out`.
@@ -163,7 +163,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
         } else {
             None
         };
-        let density: Vec<f64> = scene.materials.values().map(|m| m.density).collect();
+        let density: Vec<f64> = names.iter().map(|n| scene.materials[n].density).collect();
         let m = density.len();
         let dt = scene.time.dt;
         let steps = (scene.time.end / dt).round() as u64;
@@ -268,7 +268,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
         Err(_) => Status::Failed,
     };
     summary.error = result.err();
-    let density: Vec<f64> = scene.materials.values().map(|m| m.density).collect();
+    let density: Vec<f64> = names.iter().map(|n| scene.materials[n].density).collect();
     if let Err(e) = write_final(&opts.out, &state, &names, &density) {
         summary.status = Status::Failed;
         summary
@@ -317,7 +317,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
     summary
 }
 
-fn write_final(
+pub(crate) fn write_final(
     out: &Path,
     state: &State,
     names: &[String],

@@ -1,8 +1,8 @@
 //! A dry scene as a LIGGGHTS 3.8 input (`liggghts-templates/dry.in`), its data file and the
 //! STL meshes of its cones, discs and rings.
 //!
-//! Atom types: the scene's materials in name order are types 1..M for particles and
-//! M+1..2M for walls. Pair coefficients follow the native mixing rules
+//! Atom types: the scene's materials (those of particles first, then by name) are types
+//! 1..M for particles and M+1..2M for walls (`Input::names` gives the order). Pair coefficients follow the native mixing rules
 //! ([`native_solver::dem::material::PairParams`]): restitution, friction and rolling friction
 //! are the means of the two materials; LIGGGHTS forms the effective moduli itself.
 
@@ -15,6 +15,9 @@ use native_solver::Vec3;
 
 use super::liggghts::{data_file, render, DataAtom};
 use crate::scene::format::*;
+
+/// LIGGGHTS atom ids start at 1; scene ids may start at 0. Atom id = scene id + ID_OFFSET.
+pub const ID_OFFSET: u64 = 1;
 
 pub const TEMPLATE: &str = include_str!("../../../liggghts-templates/dry.in");
 
@@ -128,8 +131,16 @@ fn per_type(values: impl Iterator<Item = f64>) -> String {
 
 /// The input for a dry scene; Err names what external mode cannot express yet.
 pub fn build(scene: &Scene) -> Result<Input, String> {
-    let names: Vec<String> = scene.materials.keys().cloned().collect();
-    let mats: Vec<&Material> = scene.materials.values().collect();
+    // Materials of particles first: LIGGGHTS wants an atom of type 1.
+    let used: std::collections::HashSet<&str> = scene
+        .particles
+        .iter()
+        .map(|p| p.material.as_str())
+        .chain(scene.pour.iter().map(|p| p.material.as_str()))
+        .collect();
+    let mut names: Vec<String> = scene.materials.keys().cloned().collect();
+    names.sort_by_key(|n| (!used.contains(n.as_str()), n.clone()));
+    let mats: Vec<&Material> = names.iter().map(|n| &scene.materials[n]).collect();
     let m = names.len();
     let index: BTreeMap<&str, usize> = names
         .iter()
@@ -475,7 +486,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let mut loads = String::new();
     for (k, l) in scene.loads.iter().enumerate() {
         let from = (l.from / scene.time.dt).round() as u64;
-        let _ = writeln!(loads, "group load{k} id {}", l.particle);
+        let _ = writeln!(loads, "group load{k} id {}", l.particle + ID_OFFSET);
         for (c, f) in ["x", "y", "z"].iter().zip(l.force) {
             let _ = writeln!(loads, "variable load{k}{c} equal {f:e}*(step>={from})");
         }
@@ -521,7 +532,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         .particles
         .iter()
         .map(|p| DataAtom {
-            id: p.id,
+            id: p.id + ID_OFFSET,
             kind: ptype(&p.material),
             diameter: p.diameter,
             density: scene.materials[&p.material].density,

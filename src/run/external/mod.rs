@@ -5,10 +5,12 @@
 //! stdin ([`driver`]) with an input generated from the scene ([`input`]). Scenes with a fluid
 //! still stop with [`NOT_YET`].
 
+pub mod coupled;
 pub mod driver;
 pub mod dry;
 pub mod input;
 pub mod liggghts;
+pub mod openfoam;
 
 pub const NOT_YET: &str =
     "external mode (LIGGGHTS + OpenFOAM) is not available in this build yet: \
