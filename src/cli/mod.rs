@@ -5,6 +5,7 @@ pub mod bench;
 pub mod check;
 pub mod run;
 pub mod scenes;
+pub mod setup;
 
 use clap::{Parser, Subcommand};
 
@@ -32,6 +33,8 @@ pub enum Command {
     Scenes(scenes::ScenesArgs),
     /// Benchmarks of the native solver (particle-steps per second).
     Bench(bench::BenchArgs),
+    /// Install and build what external mode needs (`bridge setup external`), or check it.
+    Setup(setup::SetupArgs),
 }
 
 pub fn main() -> i32 {
@@ -60,5 +63,6 @@ pub fn main() -> i32 {
         Command::Check(a) => check::main(a),
         Command::Scenes(a) => scenes::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::Setup(a) => setup::main(a),
     }
 }

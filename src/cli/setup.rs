@@ -1,0 +1,85 @@
+//! `bridge setup external`: installs LIGGGHTS and OpenFOAM from Debian's packages, fetches
+//! OpenFOAM's headers and wmake from Debian's source package of the same version (through a
+//! private source list; the system's apt setup is left untouched) and builds the coupled
+//! solver bridgeInterFoam into the cache (`$BRIDGE_CACHE`, default ~/.cache/bridge).
+//! Idempotent: a second call finds everything and returns in well under a second.
+//! `bridge setup --check` reports what is found and what is missing, and installs nothing.
+//!
+//! The script and the solver sources are built into the binary (from
+//! openfoam-case-templates/), so `bridge setup` works from any folder.
+
+use std::path::PathBuf;
+use std::process::Command;
+
+use clap::{Args, ValueEnum};
+
+use crate::run::external::openfoam::{cache_dir, SETUP_FILES};
+
+#[derive(Clone, Copy, Debug, ValueEnum)]
+pub enum What {
+    /// LIGGGHTS, OpenFOAM and the coupled solver bridgeInterFoam.
+    External,
+}
+
+#[derive(Args, Debug)]
+pub struct SetupArgs {
+    /// What to set up.
+    pub what: Option<What>,
+    /// Report what is found and what is missing; install nothing (exit 1 if anything is missing).
+    #[arg(long)]
+    pub check: bool,
+}
+
+/// Writes the embedded setup script and solver sources into the cache; returns the script.
+fn unpack() -> Result<PathBuf, String> {
+    let dir = cache_dir().join("bridge-sources");
+    for (path, text) in SETUP_FILES {
+        let p = dir.join(path);
+        std::fs::create_dir_all(p.parent().expect("a folder"))
+            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        // Rewrite only on change, so the script's source stamp stays meaningful.
+        if std::fs::read_to_string(&p).ok().as_deref() != Some(*text) {
+            std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+        }
+    }
+    Ok(dir.join("setup/setup-openfoam.sh"))
+}
+
+pub fn main(a: SetupArgs) -> i32 {
+    if a.what.is_none() && !a.check {
+        eprintln!("error: say what to set up: `bridge setup external` (or `bridge setup --check`)");
+        return 2;
+    }
+    let script = match unpack() {
+        Ok(s) => s,
+        Err(e) => {
+            eprintln!("error: bridge setup: {e}");
+            return 1;
+        }
+    };
+    let mut cmd = Command::new("bash");
+    cmd.arg(&script);
+    if a.check {
+        cmd.arg("--check");
+    }
+    match cmd.status() {
+        Ok(s) if s.success() => {
+            if !a.check {
+                println!("external mode is ready: bridge run --external SCENE");
+            }
+            0
+        }
+        Ok(s) => {
+            if a.check {
+                eprintln!("missing parts: run `bridge setup external` to install them");
+            } else {
+                eprintln!("error: bridge setup external failed ({s}); its messages are above");
+            }
+            1
+        }
+        Err(e) => {
+            eprintln!("error: cannot run bash for {}: {e}", script.display());
+            1
+        }
+    }
+}

@@ -1,0 +1,354 @@
+//! External mode with a fluid (LIGGGHTS + bridgeInterFoam) against the native solver, the
+//! OpenFOAM solver against stock interFoam, and the faults of either engine.
+//!
+//! These need `bridge setup external`. They skip (with a printed line) when it has not been
+//! run, and fail instead when `BRIDGE_REQUIRE_EXTERNAL=1` (as `.ci/run` sets).
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Stdio};
+use std::time::{Duration, Instant};
+
+use common::bridge;
+use serde_json::Value;
+
+/// True when external mode is set up; false (after printing why) when the test must skip.
+fn need_external(test: &str) -> bool {
+    let out = bridge().args(["setup", "--check"]).output().unwrap();
+    if out.status.success() {
+        return true;
+    }
+    let why = String::from_utf8_lossy(&out.stdout);
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1:\n{why}");
+    }
+    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
+    false
+}
+
+fn run(mode: &str, scene: &str, sets: &[&str], out: &Path) -> Value {
+    let mut c = bridge();
+    c.arg("run").arg(mode).arg(scene).arg("--out").arg(out);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let r = c.output().unwrap();
+    assert!(
+        r.status.success(),
+        "{mode} {scene}: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+fn metric(s: &Value, k: &str) -> f64 {
+    s["metrics"][k]
+        .as_f64()
+        .unwrap_or_else(|| panic!("{k} missing: {}", s["metrics"]))
+}
+
+#[test]
+fn settling_external_agrees_with_native() {
+    if !need_external("settling_external_agrees_with_native") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    // The particle reaches the bottom of the steady window at about 0.19 s.
+    let sets = ["time.end=0.22", "output.vtk=false"];
+    let n = run("--native", "settling", &sets, &dir.path().join("n"));
+    let e = run("--external", "settling", &sets, &dir.path().join("e"));
+    assert_eq!(e["mode"], "external");
+    let (vn, ve) = (
+        metric(&n, "terminal_velocity"),
+        metric(&e, "terminal_velocity"),
+    );
+    // Two engines, the same coupling code: the fluid solvers differ (MAC + FCT against
+    // OpenFOAM's collocated PIMPLE + MULES); 3% is the bound (measured 0.6%).
+    assert!(
+        (ve / vn - 1.0).abs() < 0.03,
+        "terminal velocity: external {ve}, native {vn}"
+    );
+    let (tn, te) = (
+        metric(&n, "water_entry_time"),
+        metric(&e, "water_entry_time"),
+    );
+    assert!(
+        (te / tn - 1.0).abs() < 0.01,
+        "water entry: external {te}, native {tn}"
+    );
+    // Both engines ran: their logs are in the run folder, and the fluid advanced.
+    for f in [
+        "liggghts.log",
+        "openfoam.log",
+        "probes.csv",
+        "trace.csv",
+        "particles_final.csv",
+    ] {
+        assert!(dir.path().join("e").join(f).exists(), "{f} missing");
+    }
+    assert!(e["cfd_steps"].as_u64().unwrap() > 400);
+    assert!(metric(&e, "seconds_openfoam") > 0.0 && metric(&e, "seconds_liggghts") > 0.0);
+}
+
+#[test]
+fn consolidation_external_agrees_with_native() {
+    if !need_external("consolidation_external_agrees_with_native") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sets = ["time.end=0.25"];
+    let n = run("--native", "consolidation", &sets, &dir.path().join("n"));
+    let e = run("--external", "consolidation", &sets, &dir.path().join("e"));
+    let (sn, se) = (
+        metric(&n, "final_settlement"),
+        metric(&e, "final_settlement"),
+    );
+    assert!(
+        (se / sn - 1.0).abs() < 0.02,
+        "settlement: external {se}, native {sn}"
+    );
+    assert!((se / metric(&e, "settlement_reference") - 1.0).abs() < 0.02);
+    // The pore pressure built up by OpenFOAM's fluid matches the native one.
+    let (pn, pe) = (
+        metric(&n, "peak_excess_pore_pressure"),
+        metric(&e, "peak_excess_pore_pressure"),
+    );
+    assert!(
+        (pe / pn - 1.0).abs() < 0.05,
+        "peak pore pressure: external {pe}, native {pn}"
+    );
+    assert!(metric(&e, "terzaghi_rms") < 0.05);
+}
+
+#[test]
+fn bridge_interfoam_with_void_fraction_one_matches_stock_interfoam() {
+    if !need_external("bridge_interfoam_with_void_fraction_one_matches_stock_interfoam") {
+        return;
+    }
+    // The dam break of openfoam-case-templates/test: stock interFoam against
+    // bridgeInterFoam stepped through the FIFOs with eps = 1 and no particle sources.
+    let dir = tempfile::tempdir().unwrap();
+    let script =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("openfoam-case-templates/test/test_dambreak.py");
+    let out = Command::new("python3")
+        .arg(&script)
+        .env("BRIDGE_FOAM_TEST_DIR", dir.path())
+        .output()
+        .expect("python3 runs");
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert!(
+        out.status.success(),
+        "{text}\n{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    // The script prints the largest differences; without the continuity correction they
+    // are round-off (measured 3e-13 for alpha, 5e-12 m/s for U).
+    assert!(text.contains("max"), "{text}");
+}
+
+/// Processes whose command line mentions `dir`.
+fn processes_mentioning(dir: &Path) -> Vec<String> {
+    let d = dir.to_string_lossy().to_string();
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        let cwd = std::fs::read_link(e.path().join("cwd")).unwrap_or_default();
+        if (cmd.contains(&d) || cwd.starts_with(dir)) && !cmd.contains("external_fluid") {
+            found.push(format!("{} {cmd}", e.file_name().to_string_lossy()));
+        }
+    }
+    found
+}
+
+fn foam_pid(dir: &Path) -> Option<u32> {
+    let d = dir.to_string_lossy().to_string();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if cmd.contains("bridgeInterFoam") && cmd.contains(&d) {
+            return e.file_name().to_string_lossy().parse().ok();
+        }
+    }
+    None
+}
+
+/// Starts an external settling run, waits until OpenFOAM steps, applies `signal` to it,
+/// and returns (exit status, seconds from the signal to bridge's exit, summary, stderr).
+fn fault(signal: &str, timeout: &str) -> (i32, f64, Value, String, PathBuf, tempfile::TempDir) {
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::fs::canonicalize(dir.path()).unwrap().join("run");
+    let child = bridge()
+        .args([
+            "run",
+            "--external",
+            "settling",
+            "--set",
+            "output.vtk=false",
+            "--out",
+        ])
+        .arg(&out)
+        .env("BRIDGE_EXTERNAL_TIMEOUT", timeout)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    // Wait for a few fluid steps (probes.csv rows).
+    let t0 = Instant::now();
+    let pid = loop {
+        let rows = std::fs::read_to_string(out.join("probes.csv"))
+            .map(|s| s.lines().count())
+            .unwrap_or(0);
+        if rows > 30 {
+            if let Some(p) = foam_pid(&out) {
+                break p;
+            }
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    };
+    Command::new("kill")
+        .arg(signal)
+        .arg(pid.to_string())
+        .status()
+        .unwrap();
+    let t1 = Instant::now();
+    let r = child.wait_with_output().unwrap();
+    let secs = t1.elapsed().as_secs_f64();
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    if signal == "-STOP" {
+        let _ = Command::new("kill")
+            .arg("-KILL")
+            .arg(pid.to_string())
+            .status();
+    }
+    (
+        r.status.code().unwrap_or(-1),
+        secs,
+        s,
+        String::from_utf8_lossy(&r.stderr).into_owned(),
+        out,
+        dir,
+    )
+}
+
+#[test]
+fn a_killed_openfoam_ends_the_run_quickly_and_keeps_the_outputs() {
+    if !need_external("a_killed_openfoam_ends_the_run_quickly_and_keeps_the_outputs") {
+        return;
+    }
+    let (code, secs, s, err, out, _keep) = fault("-KILL", "60");
+    assert_eq!(code, 1, "{err}");
+    assert!(secs < 15.0, "took {secs} s");
+    assert_eq!(s["status"], "failed");
+    let e = s["error"].as_str().unwrap();
+    assert!(
+        e.contains("OpenFOAM") && e.contains("exited unexpectedly"),
+        "{e}"
+    );
+    // The outputs so far stay on disk.
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.lines().count() > 10);
+    assert!(out.join("particles_final.csv").exists());
+    let left = processes_mentioning(&out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
+
+#[test]
+fn a_hung_openfoam_is_stopped_after_the_timeout() {
+    if !need_external("a_hung_openfoam_is_stopped_after_the_timeout") {
+        return;
+    }
+    // SIGSTOP: the solver neither answers nor exits.
+    let (code, secs, s, err, out, _keep) = fault("-STOP", "3");
+    assert_eq!(code, 1, "{err}");
+    assert!(secs < 15.0, "took {secs} s");
+    let e = s["error"].as_str().unwrap();
+    assert!(e.contains("OpenFOAM") && e.contains("silent"), "{e}");
+    let left = processes_mentioning(&out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
+
+#[test]
+fn a_liggghts_input_error_in_a_fluid_run_names_liggghts() {
+    if !need_external("a_liggghts_input_error_in_a_fluid_run_names_liggghts") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::fs::canonicalize(dir.path()).unwrap().join("run");
+    let t0 = Instant::now();
+    let r = bridge()
+        .args(["run", "--external", "settling", "--out"])
+        .arg(&out)
+        .env("BRIDGE_LIGGGHTS_EXTRA", "fix nonsense all no_such_fix")
+        .output()
+        .unwrap();
+    assert!(t0.elapsed() < Duration::from_secs(15));
+    assert_eq!(r.status.code(), Some(1));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "failed");
+    let e = s["error"].as_str().unwrap();
+    assert!(e.contains("LIGGGHTS") && e.contains("ERROR"), "{e}");
+    let left = processes_mentioning(&out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
+
+#[test]
+fn an_interrupted_external_run_leaves_no_engine_behind() {
+    if !need_external("an_interrupted_external_run_leaves_no_engine_behind") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = std::fs::canonicalize(dir.path()).unwrap().join("run");
+    let child = bridge()
+        .args([
+            "run",
+            "--external",
+            "settling",
+            "--set",
+            "output.vtk=false",
+            "--out",
+        ])
+        .arg(&out)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    while std::fs::read_to_string(out.join("probes.csv"))
+        .map(|s| s.lines().count())
+        .unwrap_or(0)
+        < 30
+    {
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+    Command::new("kill")
+        .arg("-INT")
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    let t1 = Instant::now();
+    let r = child.wait_with_output().unwrap();
+    assert!(t1.elapsed() < Duration::from_secs(15));
+    assert_eq!(r.status.code(), Some(1));
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(
+        s["status"],
+        "interrupted",
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let left = processes_mentioning(&out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
