@@ -37,6 +37,21 @@ pub struct BenchArgs {
 
 #[derive(Subcommand, Debug)]
 pub enum Which {
+    /// Fluid cell-steps per second, native against interFoam on the same meshes.
+    Fluid {
+        /// Fluid steps on the settling mesh.
+        #[arg(long, default_value_t = 200)]
+        steps: usize,
+        /// Fluid steps on the 100^3 box.
+        #[arg(long, default_value_t = 5)]
+        big_steps: usize,
+    },
+    /// Wall time of coupled scenes, native against external.
+    Coupled {
+        /// Scenes to run in both modes.
+        #[arg(long, value_delimiter = ',', default_value = "settling,consolidation")]
+        scenes: Vec<String>,
+    },
     /// The settled 15,000-sphere bed (default).
     Bed {
         /// Number of spheres.
@@ -498,15 +513,25 @@ fn time_liggghts(
 }
 
 pub fn main(a: BenchArgs) -> i32 {
-    let Which::Bed {
+    match &a.which {
+        Some(Which::Fluid { steps, big_steps }) => {
+            return super::bench_fluid::fluid(*steps, (*big_steps).max(2))
+        }
+        Some(Which::Coupled { scenes }) => return super::bench_fluid::coupled(scenes),
+        _ => {}
+    }
+    let Some(Which::Bed {
         particles,
         steps,
         threads,
-    } = a.which.unwrap_or(Which::Bed {
+    }) = a.which.or(Some(Which::Bed {
         particles: 15_000,
         steps: 4_000,
         threads: vec![1, 2],
-    });
+    }))
+    else {
+        return 2;
+    };
     let (bed, radius) = settled_bed(particles);
     let stiff = model(70e9, 5e-7, radius, 0.5e-3);
     let top = bed.iter().map(|p| p.position.z).fold(0.0, f64::max) + 0.5 * D;

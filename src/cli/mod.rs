@@ -2,6 +2,7 @@
 //! error (clap's own exit code for bad arguments).
 
 pub mod bench;
+pub mod bench_fluid;
 pub mod check;
 pub mod run;
 pub mod scenes;
