@@ -352,3 +352,31 @@ fn an_interrupted_external_run_leaves_no_engine_behind() {
     let left = processes_mentioning(&out);
     assert!(left.is_empty(), "processes left: {left:?}");
 }
+
+#[test]
+fn external_without_the_openfoam_setup_says_how_to_install() {
+    let dir = tempfile::tempdir().unwrap();
+    let t0 = Instant::now();
+    let r = bridge()
+        .args(["run", "--external", "settling", "--out"])
+        .arg(dir.path().join("run"))
+        .env("BRIDGE_CACHE", dir.path().join("empty-cache"))
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&r.stderr);
+    if err.contains("liggghts") && err.contains("apt-get install liggghts") {
+        // No LIGGGHTS either: that message comes first, and says how to install.
+        assert_eq!(r.status.code(), Some(1));
+        return;
+    }
+    assert_eq!(r.status.code(), Some(1), "{err}");
+    assert!(err.contains("bridge setup external"), "{err}");
+    assert!(t0.elapsed() < Duration::from_secs(5), "did not fail at once");
+    let check = bridge()
+        .args(["setup", "--check"])
+        .env("BRIDGE_CACHE", dir.path().join("empty-cache"))
+        .output()
+        .unwrap();
+    assert_eq!(check.status.code(), Some(1));
+    assert!(String::from_utf8_lossy(&check.stdout).contains("missing"));
+}

@@ -186,3 +186,31 @@ fn the_papers_settling_case_slows_at_the_surface_and_bounces() {
         );
     }
 }
+
+#[test]
+fn semi_implicit_drag_is_stable_with_a_fluid_step_far_beyond_the_relaxation_time() {
+    // A 0.1 mm particle in water relaxes in tau = rho_p d^2 / (18 mu) = 1.7 ms; the fluid
+    // step is 20 ms, 12 tau. Explicit drag is refused at this interval (bad_scenes tests
+    // that); semi-implicit drag must run and settle at the lone-particle speed.
+    for two_way in [false, true] {
+        let scene = column(
+            json!({"density": 998.2, "viscosity": 9.982e-4}),
+            1e-4,
+            [4, 4, 25],
+            [0.0032, 0.0032, 0.02],
+            2.2,
+            2e-6,
+            10_000,
+            two_way,
+            "divided",
+        );
+        let s = run_ok(&scene, &[]).summary();
+        let (v, r) = (metric(&s, "terminal_velocity"), metric(&s, "terminal_velocity_reference"));
+        // One-way: the drag is exact at the held fluid velocity (fluid at rest): 1%.
+        // Two-way: the self-induced error, which at Re ~ 1 scales as d / h (cells of 8 d
+        // here; 10.6% was measured with 5 d), within 10%.
+        let tol = if two_way { 0.10 } else { 0.01 };
+        assert!((v / r - 1.0).abs() < tol, "two_way {two_way}: {v} against {r}");
+        assert!(s["metrics"]["fluid_dt"].as_f64().unwrap() > 10.0 * 1.6e-3);
+    }
+}
