@@ -253,3 +253,36 @@ fn external_without_liggghts_says_how_to_install() {
     assert!(stderr.contains("bridge setup external"), "{stderr}");
     assert!(stderr.contains("apt-get install liggghts"), "{stderr}");
 }
+
+#[test]
+fn external_contacts_match_native() {
+    if !need_liggghts("external_contacts_match_native") {
+        return;
+    }
+    // The Hooke column at rest: every contact force is the weight above it, in both modes.
+    let dir = tempfile::tempdir().unwrap();
+    let mut rows = Vec::new();
+    for mode in ["--native", "--external"] {
+        let out = dir.path().join(mode.trim_start_matches('-'));
+        let r = bridge()
+            .args(["run", mode, "column", "--out"])
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        rows.push(Csv::read(&out.join("contacts_final.csv")));
+    }
+    assert_eq!(rows[0].header, rows[1].header);
+    assert_eq!(
+        rows[0].rows.len(),
+        rows[1].rows.len(),
+        "contact counts differ"
+    );
+    for (a, b) in rows[0].rows.iter().zip(&rows[1].rows) {
+        assert_eq!(a[0..3], b[0..3], "contact pairs differ");
+        let fa: f64 = a[5].parse().unwrap();
+        let fb: f64 = b[5].parse().unwrap();
+        // The same Hooke law and integrator in both codes: round-off apart (measured 1e-8).
+        assert!((fa - fb).abs() <= 1e-6 * fa.abs(), "fz {fa} against {fb}");
+    }
+}

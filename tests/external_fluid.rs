@@ -371,7 +371,10 @@ fn external_without_the_openfoam_setup_says_how_to_install() {
     }
     assert_eq!(r.status.code(), Some(1), "{err}");
     assert!(err.contains("bridge setup external"), "{err}");
-    assert!(t0.elapsed() < Duration::from_secs(5), "did not fail at once");
+    assert!(
+        t0.elapsed() < Duration::from_secs(5),
+        "did not fail at once"
+    );
     let check = bridge()
         .args(["setup", "--check"])
         .env("BRIDGE_CACHE", dir.path().join("empty-cache"))

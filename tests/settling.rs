@@ -205,12 +205,18 @@ fn semi_implicit_drag_is_stable_with_a_fluid_step_far_beyond_the_relaxation_time
             "divided",
         );
         let s = run_ok(&scene, &[]).summary();
-        let (v, r) = (metric(&s, "terminal_velocity"), metric(&s, "terminal_velocity_reference"));
+        let (v, r) = (
+            metric(&s, "terminal_velocity"),
+            metric(&s, "terminal_velocity_reference"),
+        );
         // One-way: the drag is exact at the held fluid velocity (fluid at rest): 1%.
         // Two-way: the self-induced error, which at Re ~ 1 scales as d / h (cells of 8 d
         // here; 10.6% was measured with 5 d), within 10%.
         let tol = if two_way { 0.10 } else { 0.01 };
-        assert!((v / r - 1.0).abs() < tol, "two_way {two_way}: {v} against {r}");
+        assert!(
+            (v / r - 1.0).abs() < tol,
+            "two_way {two_way}: {v} against {r}"
+        );
         assert!(s["metrics"]["fluid_dt"].as_f64().unwrap() > 10.0 * 1.6e-3);
     }
 }

@@ -170,7 +170,9 @@ fn interfoam(setup: &FoamSetup, c: &Case, steps: usize) -> Result<f64, String> {
             let body: String = a.iter().map(|x| format!("{x}\n")).collect();
             let path = case.join("0/alpha.water");
             let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
-            let start = text.find("internalField").ok_or("alpha.water has no internalField")?;
+            let start = text
+                .find("internalField")
+                .ok_or("alpha.water has no internalField")?;
             let stop = start + text[start..].find(';').ok_or("bad alpha.water")?;
             let new = format!(
                 "{}internalField   nonuniform List<scalar>\n{}\n(\n{body});{}",

@@ -457,6 +457,9 @@ pub fn run(
             summary.simulated_time = state.time;
         }
         summary.exchanges = exchanges;
+        let contacts = super::contacts::final_contacts(&mut lg, &work, scene, &inp, &state.atoms)?;
+        crate::output::csv::write_contacts(&out.join("contacts_final.csv"), &contacts)
+            .map_err(io)?;
         lg.finish();
         of.finish();
         Ok(status)

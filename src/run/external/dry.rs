@@ -260,6 +260,9 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
             summary.dem_steps = state.steps;
             summary.simulated_time = state.time;
         }
+        let contacts = super::contacts::final_contacts(&mut lg, &work, scene, &inp, &state.atoms)?;
+        crate::output::csv::write_contacts(&out.join("contacts_final.csv"), &contacts)
+            .map_err(io)?;
         lg.finish();
         Ok(status)
     })();

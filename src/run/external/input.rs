@@ -23,6 +23,8 @@ pub const TEMPLATE: &str = include_str!("../../../liggghts-templates/dry.in");
 
 /// Everything to write into the LIGGGHTS working folder.
 pub struct Input {
+    /// Wall fixes (id) and the scene walls each stands for.
+    pub wall_fixes: Vec<(String, Vec<usize>)>,
     pub script: String,
     pub data: String,
     /// (file name, ASCII STL).
@@ -316,12 +318,15 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let mut walls = String::new();
     let mut meshes = Vec::new();
     let mut n_wall = 0;
-    let mut primitive = |walls: &mut String, t: usize, what: String| {
+    let mut wall_fixes: Vec<(String, Vec<usize>)> = Vec::new();
+    // `store_force yes`: the wall force on each atom, for contacts_final.csv.
+    let mut primitive = |walls: &mut String, t: usize, what: String, source: usize| {
         n_wall += 1;
         let _ = writeln!(
             walls,
-            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what}{settings}"
+            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what} store_force yes{settings}"
         );
+        wall_fixes.push((format!("wall{n_wall}"), vec![source]));
     };
     for (k, w) in scene.walls.iter().enumerate() {
         let t = wtype(w.material());
@@ -330,7 +335,12 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                 let (ax, _) = axis_of(normal).ok_or_else(|| {
                     format!("walls[{k}]: external mode supports planes normal to x, y or z only")
                 })?;
-                primitive(&mut walls, t, format!("{}plane {:e}", AXES[ax], point[ax]));
+                primitive(
+                    &mut walls,
+                    t,
+                    format!("{}plane {:e}", AXES[ax], point[ax]),
+                    k,
+                );
             }
             WallSpec::Domain { .. } => {
                 for ax in 0..3 {
@@ -338,11 +348,13 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                         &mut walls,
                         t,
                         format!("{}plane {:e}", AXES[ax], domain_lo[ax]),
+                        k,
                     );
                     primitive(
                         &mut walls,
                         t,
                         format!("{}plane {:e}", AXES[ax], domain_hi[ax]),
+                        k,
                     );
                 }
             }
@@ -366,6 +378,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                         "{}cylinder {:e} {:e} {:e}",
                         AXES[ax], radius, center[a], center[b]
                     ),
+                    k,
                 );
             }
             WallSpec::Cone {
@@ -408,6 +421,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     // LIGGGHTS takes all mesh walls in one fix wall/gran.
     let mut files = Vec::new();
     let mut mesh_ids = Vec::new();
+    let mesh_sources: Vec<usize> = meshes.iter().map(|m| m.0).collect();
     for (k, t, stl) in meshes {
         let file = format!("wall{k}.stl");
         let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
@@ -417,10 +431,11 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     if !mesh_ids.is_empty() {
         let _ = writeln!(
             walls,
-            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {}{settings}",
+            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {} store_force yes{settings}",
             mesh_ids.len(),
             mesh_ids.join(" ")
         );
+        wall_fixes.push(("meshwalls".into(), mesh_sources));
     }
 
     let mut pour = String::new();
@@ -523,6 +538,8 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
     // to provoke a LIGGGHTS error).
     let mut script = script;
+    // Pair contacts for contacts_final.csv (must exist before the first run).
+    script.push_str("compute bridge_pairs all pair/gran/local pos id force\n");
     if let Ok(extra) = std::env::var("BRIDGE_LIGGGHTS_EXTRA") {
         script.push_str("# From $BRIDGE_LIGGGHTS_EXTRA\n");
         script.push_str(&extra);
@@ -542,6 +559,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         })
         .collect();
     Ok(Input {
+        wall_fixes,
         script,
         data: data_file(domain_lo, domain_hi, nt, &atoms),
         meshes: files,

@@ -5,6 +5,7 @@
 //! stdin ([`driver`]) with an input generated from the scene ([`input`]). Scenes with a fluid
 //! still stop with [`NOT_YET`].
 
+pub mod contacts;
 pub mod coupled;
 pub mod driver;
 pub mod dry;

@@ -1,0 +1,132 @@
+//! contacts_final.csv in external mode: particle pairs from LIGGGHTS' `compute
+//! pair/gran/local` (positions, ids, force on the first atom), wall contacts from the
+//! per-atom wall forces every `fix wall/gran` stores (`store_force yes`). The wall a force
+//! comes from, its normal and the contact point are taken from the scene's wall geometry
+//! (the native walls), so the rows read like the native mode's.
+
+use std::collections::HashMap;
+use std::path::Path;
+
+use native_solver::pipeline::ContactRecord;
+use native_solver::Vec3;
+
+use super::driver::Driver;
+use super::dry::Atom;
+use super::input::{Input, ID_OFFSET};
+use crate::scene::format::Scene;
+
+fn numbers(text: &str) -> Vec<Vec<f64>> {
+    let mut rows = Vec::new();
+    let mut body = false;
+    for l in text.lines() {
+        if l.starts_with("ITEM: ENTRIES") || l.starts_with("ITEM: ATOMS") {
+            body = true;
+            continue;
+        }
+        if l.starts_with("ITEM:") {
+            body = false;
+            continue;
+        }
+        if body {
+            if let Ok(v) = l
+                .split_whitespace()
+                .map(|x| x.parse::<f64>())
+                .collect::<Result<Vec<f64>, _>>()
+            {
+                rows.push(v);
+            }
+        }
+    }
+    rows
+}
+
+/// Asks LIGGGHTS for the contacts of its current state.
+pub fn final_contacts(
+    lg: &mut Driver,
+    work: &Path,
+    scene: &Scene,
+    inp: &Input,
+    atoms: &[Atom],
+) -> Result<Vec<ContactRecord>, String> {
+    let cols: Vec<String> = (1..=12).map(|k| format!("c_bridge_pairs[{k}]")).collect();
+    let fmt = ["%.17g"; 12].join(" ");
+    let mut cmd = format!(
+        "write_dump all local pairs.final.txt {} modify format \"{fmt}\"\n",
+        cols.join(" ")
+    );
+    for (fix, _) in &inp.wall_fixes {
+        cmd.push_str(&format!(
+            "write_dump all custom walls.{fix}.txt id f_force_{fix}[1] f_force_{fix}[2] f_force_{fix}[3] modify sort id format \"%d %.17g %.17g %.17g\"\n"
+        ));
+    }
+    lg.command(&cmd, "@bridge contacts")?;
+    let by_id: HashMap<u64, &Atom> = atoms.iter().map(|a| (a.id, a)).collect();
+    let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
+        let p = work.join(name);
+        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+        let _ = std::fs::remove_file(&p);
+        Ok(numbers(&text))
+    };
+    let mut out = Vec::new();
+    for r in read("pairs.final.txt")? {
+        if r.len() < 12 {
+            continue;
+        }
+        let (i, j) = (
+            (r[6] as u64).saturating_sub(ID_OFFSET),
+            (r[7] as u64).saturating_sub(ID_OFFSET),
+        );
+        let (xi, xj) = (Vec3::new(r[0], r[1], r[2]), Vec3::new(r[3], r[4], r[5]));
+        let force = Vec3::new(r[9], r[10], r[11]);
+        if force.norm() == 0.0 {
+            continue;
+        }
+        let d = xi - xj;
+        let n = d.normalize();
+        let (ri, rj) = (
+            by_id.get(&i).map_or(0.0, |a| a.radius),
+            by_id.get(&j).map_or(0.0, |a| a.radius),
+        );
+        let overlap = ri + rj - d.norm();
+        out.push(ContactRecord {
+            i,
+            j: Some(j),
+            wall: None,
+            force,
+            normal: n,
+            point: xi - (ri - 0.5 * overlap) * n,
+        });
+    }
+    let (model, _, _) = crate::run::native::build_model(scene);
+    for (fix, sources) in &inp.wall_fixes {
+        for r in read(&format!("walls.{fix}.txt"))? {
+            if r.len() < 4 {
+                continue;
+            }
+            let force = Vec3::new(r[1], r[2], r[3]);
+            if force.norm() == 0.0 {
+                continue;
+            }
+            let id = (r[0] as u64).saturating_sub(ID_OFFSET);
+            let Some(a) = by_id.get(&id) else { continue };
+            // The wall of this fix the particle touches: centre distance closest to r.
+            let best = model
+                .walls
+                .iter()
+                .filter(|w| sources.contains(&w.source))
+                .filter_map(|w| w.distance(&a.pos, a.radius).map(|(d, n)| (d, n, w.source)))
+                .min_by(|x, y| (x.0 - a.radius).abs().total_cmp(&(y.0 - a.radius).abs()));
+            let (d, normal, source) = best.unwrap_or((a.radius, force.normalize(), sources[0]));
+            let overlap = a.radius - d;
+            out.push(ContactRecord {
+                i: id,
+                j: None,
+                wall: Some(source),
+                force,
+                normal,
+                point: a.pos - (a.radius - 0.5 * overlap) * normal,
+            });
+        }
+    }
+    Ok(out)
+}
