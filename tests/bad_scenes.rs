@@ -294,10 +294,10 @@ fn unknown_scene_and_usage_errors() {
     assert!(String::from_utf8_lossy(&out.stderr).contains("neither a scene file nor a built-in"));
     let out = bridge().args(["run", "--bogus-flag"]).output().unwrap();
     assert_eq!(out.status.code(), Some(2));
+    // The two modes exclude each other.
     let out = bridge()
-        .args(["run", "--external", "drop", "--out", "/tmp/bridge-ext-test"])
+        .args(["run", "--external", "--native", "drop"])
         .output()
         .unwrap();
-    assert_eq!(out.status.code(), Some(1));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("external mode"));
+    assert_eq!(out.status.code(), Some(2));
 }
