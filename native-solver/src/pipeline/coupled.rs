@@ -159,27 +159,27 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         &vf,
         &view,
     );
-    let fluid_eps = if f.coupling.two_way {
-        vf.eps.clone()
-    } else {
+    // The centre method's void fraction jumps when a centre crosses a face: a particle
+    // moving a micrometre would ask the fluid to move a whole particle volume in one step.
+    // The fluid's own void fraction field is the volume the particles occupy (divided);
+    // the centre method governs what the particles read and how their forces are spread.
+    let fluid_eps = if !f.coupling.two_way {
         vec![1.0; vf.eps.len()]
+    } else if f.coupling.void_fraction == VoidFractionMethod::Centre {
+        void_fraction::compute(
+            VoidFractionMethod::Divided,
+            &f.fluid.grid,
+            &p.pos,
+            &p.radius,
+            f.coupling.void_fraction_min,
+        )
+        .eps
+    } else {
+        vf.eps.clone()
     };
-    // The centre method's void fraction jumps when a centre crosses a face; the fluid's
-    // continuity takes the volume the particles really sweep (the divided volumes).
-    let swept = (f.coupling.two_way && f.coupling.void_fraction == VoidFractionMethod::Centre)
-        .then(|| {
-            void_fraction::compute(
-                VoidFractionMethod::Divided,
-                &f.fluid.grid,
-                &p.pos,
-                &p.radius,
-                f.coupling.void_fraction_min,
-            )
-            .eps
-        });
     state.timings.exchange += t0.elapsed().as_secs_f64();
     if state.exchanges == 0 {
-        fluid_state.eps_volume = swept.clone().unwrap_or_else(|| fluid_eps.clone());
+        fluid_state.eps_volume = fluid_eps.clone();
         fluid_state.eps = fluid_eps;
     } else {
         let t1 = Instant::now();
@@ -195,18 +195,10 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
                 .max(state.balance.relative_error());
         }
         let dt = f.coupling.interval as f64 * model.dem.dt;
-        let volume = swept.as_deref().unwrap_or(&fluid_eps);
         if !f.coupling.ddt_void_fraction {
-            fluid_state.eps_volume.copy_from_slice(volume);
+            fluid_state.eps_volume.copy_from_slice(&fluid_eps);
         }
-        cfd::advance(
-            &f.fluid,
-            fluid_state,
-            &fluid_eps,
-            Some(volume),
-            &sources,
-            dt,
-        );
+        cfd::advance(&f.fluid, fluid_state, &fluid_eps, None, &sources, dt);
         state.timings.fluid += t1.elapsed().as_secs_f64();
     }
     let t2 = Instant::now();

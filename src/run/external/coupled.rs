@@ -24,7 +24,7 @@ use serde_json::{json, Map};
 use native_solver::cfd::FluidState;
 use native_solver::coupling::exchange::{self, CellFields, ParticleForces, ParticleView};
 use native_solver::coupling::void_fraction::{self, VoidFraction};
-use native_solver::coupling::DragTreatment;
+use native_solver::coupling::{DragTreatment, VoidFractionMethod};
 use native_solver::dem::particles::{ParticleInit, Particles};
 use native_solver::Vec3;
 
@@ -214,11 +214,25 @@ pub fn run(
             &rad,
             fc.coupling.void_fraction_min,
         );
-        let eps0 = if fc.coupling.two_way {
-            vf0.eps.clone()
-        } else {
-            vec![1.0; grid.cells()]
+        // The fluid's void fraction field, as in the native pipeline: the occupied volume
+        // (divided) even with the centre method, whose jumps stay on the particle side.
+        let fluid_field = |pos: &[Vec3], rad: &[f64], vf: &VoidFraction| -> Vec<f64> {
+            if !fc.coupling.two_way {
+                vec![1.0; grid.cells()]
+            } else if fc.coupling.void_fraction == VoidFractionMethod::Centre {
+                void_fraction::compute(
+                    VoidFractionMethod::Divided,
+                    &grid,
+                    pos,
+                    rad,
+                    fc.coupling.void_fraction_min,
+                )
+                .eps
+            } else {
+                vf.eps.clone()
+            }
         };
+        let eps0 = fluid_field(&pos, &rad, &vf0);
         let foam_log = std::fs::canonicalize(out).map_err(io)?.join("openfoam.log");
         let mut of = FoamDriver::start(foam, &case, &foam_log, &eps0)?;
         // Outputs.
@@ -369,11 +383,7 @@ pub fn run(
                     } else {
                         src.f_particles.iter().map(|f| -f).collect()
                     };
-                    fluid_eps = if fc.coupling.two_way {
-                        vf.eps.clone()
-                    } else {
-                        vec![1.0; n]
-                    };
+                    fluid_eps = fluid_field(&pos, &rad, &vf);
                     timing.exchange += te.elapsed().as_secs_f64();
                     let tf = Instant::now();
                     fields = of.step(exchanges, &fluid_eps, &ksl, &us, &f_exp)?;
@@ -481,6 +491,12 @@ pub fn run(
     summary.dem_steps = state.steps;
     summary.cfd_steps = cfd_steps;
     summary.particles = state.atoms.len();
+    let present: std::collections::HashSet<u64> = state.atoms.iter().map(|a| a.id).collect();
+    summary.removed = scene
+        .particles
+        .iter()
+        .filter(|p| !present.contains(&p.id))
+        .count() as u64;
     let mm = &mut summary.metrics;
     let water_volume: f64 = match &last_vf {
         Some(vf) if fc.coupling.two_way => (0..grid.cells())
