@@ -171,7 +171,7 @@ fn the_papers_settling_case_slows_at_the_surface_and_bounces() {
         // Cells as large as the particle: the self-induced error of the unresolved method
         // is largest here. Spread over the four cells it straddles (divided) it stays
         // below 10%; held in one cell (centre) the particle drags that cell's water along
-        // and settles much faster (measured 76%): reported, not bounded.
+        // and settles much faster (measured 79%): reported, not bounded.
         if method == "divided" {
             assert!((v / rf - 1.0).abs() < 0.10, "{method}: {v} against {rf}");
         } else {
