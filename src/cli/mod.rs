@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod replay;
 pub mod run;
 pub mod scenes;
 
@@ -32,6 +33,8 @@ pub enum Command {
     Scenes(scenes::ScenesArgs),
     /// Benchmarks of the native solver (particle-steps per second).
     Bench(bench::BenchArgs),
+    /// Regenerate a run's CSV and VTK outputs from its recording (run.mcap).
+    Replay(replay::ReplayArgs),
 }
 
 pub fn main() -> i32 {
@@ -60,5 +63,6 @@ pub fn main() -> i32 {
         Command::Check(a) => check::main(a),
         Command::Scenes(a) => scenes::main(a),
         Command::Bench(a) => bench::main(a),
+        Command::Replay(a) => replay::main(a),
     }
 }

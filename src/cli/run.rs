@@ -5,6 +5,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
+use crate::output::record::{FieldsEvery, RecordOptions};
 use crate::output::summary::Status;
 use crate::run::{self, external, Mode, RunOptions};
 use crate::scene::{self, builtin};
@@ -28,6 +29,15 @@ pub struct RunArgs {
     /// Reuse an --out folder that already holds a run.
     #[arg(long)]
     pub overwrite: bool,
+    /// Record the run into run.mcap (the default; docs/recording.md).
+    #[arg(long, overrides_with = "no_record")]
+    pub record: bool,
+    /// Do not write run.mcap.
+    #[arg(long, overrides_with = "record")]
+    pub no_record: bool,
+    /// When run.mcap holds the fluid fields.
+    #[arg(long, value_enum, default_value = "output", value_name = "WHEN")]
+    pub record_fields: FieldsEvery,
 }
 
 pub fn main(a: RunArgs) -> i32 {
@@ -72,7 +82,12 @@ pub fn main(a: RunArgs) -> i32 {
     };
     let summary = match &exe {
         Some(exe) => external::dry::run(&scene, &source, &opts, exe),
-        None => run::native::run(&scene, &source, &opts),
+        None => {
+            let record = (!a.no_record).then_some(RecordOptions {
+                fields: a.record_fields,
+            });
+            run::native::run_recorded(&scene, &source, &opts, record)
+        }
     };
     match summary.status {
         Status::Completed => {

@@ -24,6 +24,7 @@ use super::{interrupted, Mode, RunOptions};
 use crate::analysis;
 use crate::output::csv::{self, EnergyWriter, ParticleRow, TraceRow, TraceWriter};
 use crate::output::fluid::{FluidVtk, FluidWriter, ProbeWriter};
+use crate::output::record::{self, RecordOptions, Recorder};
 use crate::output::summary::{Status, Summary};
 use crate::output::vtk::VtkSeries;
 use crate::scene::format::*;
@@ -395,6 +396,16 @@ fn metrics(model: &DemModel, state: &DemState) -> Map<String, Value> {
 /// Runs a validated scene natively, writing every output into `opts.out`.
 /// Returns the final summary (also on failure: its status says what happened).
 pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
+    run_recorded(scene, source, opts, None)
+}
+
+/// [`run`], recording into `run.mcap` when `record` is given ([`crate::output::record`]).
+pub fn run_recorded(
+    scene: &Scene,
+    source: &str,
+    opts: &RunOptions,
+    record: Option<RecordOptions>,
+) -> Summary {
     let t0 = Instant::now();
     let (dem_model, init, names) = build_model(scene);
     let model = CoupledModel::new(dem_model, build_fluid(scene));
@@ -475,17 +486,38 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
         } else {
             ProgressBar::hidden()
         };
+        // Recording (run.mcap): the hooks are the `rec` lines below.
+        let mut rec = match record {
+            Some(r) => {
+                let info = record::run_info(scene, source, &model, &names, r.fields);
+                Some(Recorder::create(&out.join("run.mcap"), &info, &scene_json, r).map_err(io)?)
+            }
+            None => None,
+        };
         coupled::initialise(&model, &mut state);
         outputs.write_coupled(&model, &state).map_err(io)?;
+        if let Some(r) = &mut rec {
+            r.after_step(&model, &state).map_err(io)?;
+            r.output(&model, &state).map_err(io)?;
+        }
         if let Some(a) = &mut analyser {
             a.observe(&model, &state);
         }
         let mut status = Status::Completed;
         while state.dem.steps < steps {
+            if let Some(r) = &mut rec {
+                r.before_step(&model, &state);
+            }
             coupled::step(&model, &mut state);
+            if let Some(r) = &mut rec {
+                r.after_step(&model, &state).map_err(io)?;
+            }
             if state.dem.steps.is_multiple_of(every) || state.dem.steps == steps {
                 check_finite(&state)?;
                 outputs.write_coupled(&model, &state).map_err(io)?;
+                if let Some(r) = &mut rec {
+                    r.output(&model, &state).map_err(io)?;
+                }
                 if let Some(a) = &mut analyser {
                     a.observe(&model, &state);
                 }
@@ -495,12 +527,18 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions) -> Summary {
             if state.dem.steps.is_multiple_of(256) && interrupted() {
                 if !state.dem.steps.is_multiple_of(every) {
                     outputs.write_coupled(&model, &state).map_err(io)?;
+                    if let Some(r) = &mut rec {
+                        r.output(&model, &state).map_err(io)?;
+                    }
                 }
                 status = Status::Interrupted;
                 break;
             }
         }
         bar.finish_and_clear();
+        if let Some(r) = rec {
+            r.finish().map_err(io)?;
+        }
         Ok(status)
     })();
     summary.status = match &result {
