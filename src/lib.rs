@@ -8,5 +8,6 @@
 pub mod analysis;
 pub mod cli;
 pub mod output;
+pub mod report;
 pub mod run;
 pub mod scene;

@@ -3,6 +3,7 @@
 
 pub mod bench;
 pub mod check;
+pub mod compare;
 pub mod replay;
 pub mod run;
 pub mod scenes;
@@ -35,6 +36,8 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Regenerate a run's CSV and VTK outputs from its recording (run.mcap).
     Replay(replay::ReplayArgs),
+    /// Compare two runs of a scene, or a run with its analytical solution (report.html).
+    Compare(compare::CompareArgs),
 }
 
 pub fn main() -> i32 {
@@ -64,5 +67,6 @@ pub fn main() -> i32 {
         Command::Scenes(a) => scenes::main(a),
         Command::Bench(a) => bench::main(a),
         Command::Replay(a) => replay::main(a),
+        Command::Compare(a) => compare::main(a),
     }
 }

@@ -1,0 +1,253 @@
+//! Reports on runs: [`compare`] (two runs, or a run against its analytical solution) and
+//! [`sweep`] (a grid of settings, error against cost). Both write a self-contained
+//! `report.html` (inline SVG plots made with plotters), `report.md` (with the plots beside it
+//! as SVG files) and a JSON file of the numbers.
+
+pub mod compare;
+pub mod plot;
+// sweep: next
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde_json::Value;
+
+/// A CSV file read as text cells.
+pub struct Table {
+    pub header: Vec<String>,
+    pub rows: Vec<Vec<String>>,
+}
+
+impl Table {
+    pub fn read(path: &Path) -> Result<Table, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
+        let mut lines = text.lines();
+        let header = lines
+            .next()
+            .unwrap_or("")
+            .split(',')
+            .map(String::from)
+            .collect();
+        let rows = lines
+            .filter(|l| !l.is_empty())
+            .map(|l| l.split(',').map(String::from).collect())
+            .collect();
+        Ok(Table { header, rows })
+    }
+
+    pub fn col(&self, name: &str) -> Option<usize> {
+        self.header.iter().position(|h| h == name)
+    }
+
+    pub fn num(&self, row: usize, col: usize) -> f64 {
+        self.rows[row]
+            .get(col)
+            .and_then(|s| s.parse().ok())
+            .unwrap_or(f64::NAN)
+    }
+}
+
+/// A run folder: its summary, scene and the CSV outputs that comparisons use.
+pub struct RunDir {
+    pub dir: PathBuf,
+    pub summary: Value,
+    pub scene: Value,
+    /// (id -> columns -> samples (t, value))
+    pub trace: BTreeMap<u64, BTreeMap<String, Vec<(f64, f64)>>>,
+    /// (probe -> field -> samples)
+    pub probes: BTreeMap<String, BTreeMap<String, Vec<(f64, f64)>>>,
+}
+
+pub const TRACE_FIELDS: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
+pub const PROBE_FIELDS: [&str; 7] = ["ux", "uy", "uz", "p", "p_rgh", "alpha", "voidfraction"];
+
+impl RunDir {
+    pub fn open(dir: &Path) -> Result<RunDir, String> {
+        let json = |name: &str| -> Result<Value, String> {
+            let p = dir.join(name);
+            let text = std::fs::read_to_string(&p)
+                .map_err(|e| format!("{} is not a run folder: {e}", dir.display()))?;
+            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+        };
+        let summary = json("summary.json")?;
+        let scene = json("scene.json")?;
+        let mut trace: BTreeMap<u64, BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
+        if let Ok(t) = Table::read(&dir.join("trace.csv")) {
+            let (Some(ct), Some(ci)) = (t.col("time"), t.col("id")) else {
+                return Err(format!("{}: trace.csv has no time/id", dir.display()));
+            };
+            let cols: Vec<(usize, &str)> = TRACE_FIELDS
+                .iter()
+                .filter_map(|f| t.col(f).map(|c| (c, *f)))
+                .collect();
+            for r in 0..t.rows.len() {
+                let id: u64 = t.rows[r][ci].parse().unwrap_or(u64::MAX);
+                let time = t.num(r, ct);
+                let e = trace.entry(id).or_default();
+                for &(c, f) in &cols {
+                    e.entry(f.to_string())
+                        .or_default()
+                        .push((time, t.num(r, c)));
+                }
+            }
+        }
+        let mut probes: BTreeMap<String, BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
+        if let Ok(t) = Table::read(&dir.join("probes.csv")) {
+            if let (Some(ct), Some(cp)) = (t.col("time"), t.col("probe")) {
+                let cols: Vec<(usize, &str)> = PROBE_FIELDS
+                    .iter()
+                    .filter_map(|f| t.col(f).map(|c| (c, *f)))
+                    .collect();
+                for r in 0..t.rows.len() {
+                    let e = probes.entry(t.rows[r][cp].clone()).or_default();
+                    for &(c, f) in &cols {
+                        e.entry(f.to_string())
+                            .or_default()
+                            .push((t.num(r, ct), t.num(r, c)));
+                    }
+                }
+            }
+        }
+        Ok(RunDir {
+            dir: dir.to_path_buf(),
+            summary,
+            scene,
+            trace,
+            probes,
+        })
+    }
+
+    pub fn metric(&self, name: &str) -> Option<f64> {
+        self.summary["metrics"][name].as_f64()
+    }
+
+    pub fn name(&self) -> String {
+        self.summary["scene"].as_str().unwrap_or("?").to_string()
+    }
+}
+
+/// Linear interpolation of samples sorted by x; None outside their range.
+pub fn interpolate(s: &[(f64, f64)], x: f64) -> Option<f64> {
+    let (first, last) = (s.first()?, s.last()?);
+    let slack = 1e-9 * (last.0 - first.0).abs().max(1e-300);
+    if x < first.0 - slack || x > last.0 + slack {
+        return None;
+    }
+    let k = s.partition_point(|p| p.0 < x);
+    if k < s.len() && s[k].0 == x {
+        return Some(s[k].1);
+    }
+    if k == 0 {
+        return Some(first.1);
+    }
+    if k == s.len() {
+        return Some(last.1);
+    }
+    let (a, b) = (s[k - 1], s[k]);
+    Some(a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0))
+}
+
+/// `*` matches any run of characters.
+pub fn glob(pattern: &str, name: &str) -> bool {
+    fn m(p: &[u8], n: &[u8]) -> bool {
+        match p.split_first() {
+            None => n.is_empty(),
+            Some((b'*', rest)) => (0..=n.len()).any(|k| m(rest, &n[k..])),
+            Some((c, rest)) => n.first() == Some(c) && m(rest, &n[1..]),
+        }
+    }
+    m(pattern.as_bytes(), name.as_bytes())
+}
+
+pub fn html_escape(s: &str) -> String {
+    s.replace('&', "&amp;")
+        .replace('<', "&lt;")
+        .replace('>', "&gt;")
+}
+
+/// A number for tables: 4 significant digits.
+pub fn fmt(x: f64) -> String {
+    if !x.is_finite() {
+        return format!("{x}");
+    }
+    if x == 0.0 {
+        return "0".into();
+    }
+    let a = x.abs();
+    if (1e-3..1e5).contains(&a) {
+        let digits = (3 - a.log10().floor() as i32).max(0) as usize;
+        format!("{x:.digits$}")
+    } else {
+        format!("{x:.3e}")
+    }
+}
+
+/// Writes report.html (plots inline), report.md and the plots as SVG files beside them.
+/// `sections`: (heading, markdown-ish table rows as cells) ; `plots`: (file stem, title, svg).
+pub struct Report {
+    pub title: String,
+    pub intro: Vec<String>,
+    pub tables: Vec<(String, Vec<String>, Vec<Vec<String>>)>,
+    pub plots: Vec<(String, String, String)>,
+}
+
+impl Report {
+    pub fn write(&self, out: &Path) -> std::io::Result<()> {
+        std::fs::create_dir_all(out)?;
+        let mut html = format!(
+            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:right}}th{{background:#eee}}td:first-child{{text-align:left}}.fail{{color:#b00;font-weight:bold}}figure{{margin:1em 0}}</style></head><body>\n<h1>{t}</h1>\n",
+            t = html_escape(&self.title)
+        );
+        let mut md = format!("# {}\n\n", self.title);
+        for p in &self.intro {
+            html.push_str(&format!("<p>{}</p>\n", html_escape(p)));
+            md.push_str(&format!("{p}\n\n"));
+        }
+        for (heading, head, rows) in &self.tables {
+            html.push_str(&format!(
+                "<h2>{}</h2>\n<table><tr>{}</tr>\n",
+                html_escape(heading),
+                head.iter()
+                    .map(|h| format!("<th>{}</th>", html_escape(h)))
+                    .collect::<String>()
+            ));
+            md.push_str(&format!(
+                "## {heading}\n\n| {} |\n|{}\n",
+                head.join(" | "),
+                "---|".repeat(head.len())
+            ));
+            for r in rows {
+                html.push_str("<tr>");
+                for c in r {
+                    let class = if c.contains("FAIL") {
+                        " class=\"fail\""
+                    } else {
+                        ""
+                    };
+                    html.push_str(&format!("<td{class}>{}</td>", html_escape(c)));
+                }
+                html.push_str("</tr>\n");
+                md.push_str(&format!("| {} |\n", r.join(" | ")));
+            }
+            html.push_str("</table>\n");
+            md.push('\n');
+        }
+        if !self.plots.is_empty() {
+            html.push_str("<h2>Plots</h2>\n");
+            md.push_str("## Plots\n\n");
+        }
+        for (stem, title, svg) in &self.plots {
+            html.push_str(&format!(
+                "<figure>{svg}<figcaption>{}</figcaption></figure>\n",
+                html_escape(title)
+            ));
+            let file = format!("{stem}.svg");
+            std::fs::write(out.join(&file), svg)?;
+            md.push_str(&format!("![{title}]({file})\n\n"));
+        }
+        html.push_str("</body></html>\n");
+        crate::output::write_atomic(&out.join("report.html"), html.as_bytes())?;
+        crate::output::write_atomic(&out.join("report.md"), md.as_bytes())
+    }
+}
