@@ -7,6 +7,7 @@ pub mod compare;
 pub mod replay;
 pub mod run;
 pub mod scenes;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -38,6 +39,8 @@ pub enum Command {
     Replay(replay::ReplayArgs),
     /// Compare two runs of a scene, or a run with its analytical solution (report.html).
     Compare(compare::CompareArgs),
+    /// Run a grid of settings and plot error against cost (Pareto front).
+    Sweep(sweep::SweepArgs),
 }
 
 pub fn main() -> i32 {
@@ -68,5 +71,6 @@ pub fn main() -> i32 {
         Command::Bench(a) => bench::main(a),
         Command::Replay(a) => replay::main(a),
         Command::Compare(a) => compare::main(a),
+        Command::Sweep(a) => sweep::main(a),
     }
 }

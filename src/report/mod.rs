@@ -5,7 +5,7 @@
 
 pub mod compare;
 pub mod plot;
-// sweep: next
+pub mod sweep;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

@@ -1,0 +1,66 @@
+//! `bridge sweep SCENE --vary PATH=v1,v2 [--vary ...] [--set PATH=VALUE]... [--mode M]
+//! [--reference analytic|finest] [--jobs N] --out DIR`
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use crate::report::sweep::{self, Reference, SweepMode, SweepOptions, Vary};
+
+#[derive(Args, Debug)]
+pub struct SweepArgs {
+    /// A scene file or built-in name.
+    pub scene: String,
+    /// A scene path and its values, e.g. coupling.interval=10,50 (repeatable: the grid is
+    /// every combination). Values are read as with --set; commas inside [...] stay.
+    #[arg(long = "vary", value_name = "PATH=V1,V2,...", required = true)]
+    pub vary: Vec<Vary>,
+    /// A fixed override for every run (repeatable).
+    #[arg(long = "set", value_name = "PATH=VALUE")]
+    pub sets: Vec<String>,
+    /// Which mode runs the grid.
+    #[arg(long, value_enum, default_value = "native")]
+    pub mode: SweepMode,
+    /// What the error is measured against.
+    #[arg(long, value_enum, default_value = "analytic")]
+    pub reference: Reference,
+    /// Runs at a time (each gets cores / N solver threads; timings are cleanest with 1).
+    #[arg(long, default_value_t = 1)]
+    pub jobs: usize,
+    /// Where sweep.csv, sweep.json, report.html, report.md and runs/ go.
+    #[arg(long)]
+    pub out: PathBuf,
+}
+
+pub fn main(a: SweepArgs) -> i32 {
+    let o = SweepOptions {
+        scene: a.scene,
+        vary: a.vary,
+        sets: a.sets,
+        mode: a.mode,
+        reference: a.reference,
+        jobs: a.jobs,
+        out: a.out,
+    };
+    match sweep::sweep(&o) {
+        Ok(points) => {
+            let front: Vec<&str> = points
+                .iter()
+                .filter(|p| p.pareto)
+                .map(|p| p.label.as_str())
+                .collect();
+            let failed = points.iter().filter(|p| p.status != "ran").count();
+            println!(
+                "{} runs ({failed} failed); Pareto-optimal: {} -> {}",
+                points.len(),
+                front.join("; "),
+                o.out.join("report.html").display()
+            );
+            i32::from(failed > 0)
+        }
+        Err(e) => {
+            eprintln!("error: sweep: {e}");
+            1
+        }
+    }
+}

@@ -1,0 +1,480 @@
+//! `bridge sweep`: runs a grid of settings of one scene, measures each run's wall time and
+//! its error against a reference, and marks the Pareto-optimal settings (no other run is
+//! both as fast and as accurate, and better in one).
+//!
+//! Every grid point is a `bridge run` of its own (a child process of the same binary, with
+//! `--set PATH=VALUE` for each varied path, `--no-record` and `output.vtk=false`, so the wall
+//! time is the solver's, not the outputs'). Cost: the run's `wall_seconds` (summary.json).
+//! Error:
+//! - `--reference analytic` (default): settling, |terminal_velocity /
+//!   terminal_velocity_reference - 1|; consolidation, `terzaghi_rms` (RMS of U - U_Terzaghi
+//!   over 0 <= Tv <= 2);
+//! - `--reference finest`: against the most expensive run of the grid (largest wall time),
+//!   the largest `rms_rel` of the `trace.*` quantities of [`super::compare::runs`].
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+
+use serde::Serialize;
+use serde_json::{json, Value};
+
+use super::plot;
+use super::{fmt, Report, RunDir};
+
+#[derive(Clone, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum SweepMode {
+    Native,
+    External,
+    Both,
+}
+
+#[derive(Clone, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Reference {
+    Analytic,
+    Finest,
+}
+
+/// `--vary PATH=v1,v2,...`: values split at the commas outside brackets, so
+/// `fluid.cells=[20,10,30],[10,5,15]` has two values.
+#[derive(Clone, Debug, Serialize)]
+pub struct Vary {
+    pub path: String,
+    pub values: Vec<String>,
+}
+
+impl std::str::FromStr for Vary {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, String> {
+        let (path, list) = s
+            .split_once('=')
+            .ok_or_else(|| format!("'{s}' is not PATH=v1,v2,..."))?;
+        let mut values = Vec::new();
+        let (mut depth, mut cur) = (0i32, String::new());
+        for c in list.chars() {
+            match c {
+                '[' | '{' => depth += 1,
+                ']' | '}' => depth -= 1,
+                _ => {}
+            }
+            if c == ',' && depth == 0 {
+                values.push(std::mem::take(&mut cur));
+            } else {
+                cur.push(c);
+            }
+        }
+        values.push(cur);
+        let values: Vec<String> = values.into_iter().map(|v| v.trim().to_string()).collect();
+        if path.trim().is_empty() || values.iter().any(|v| v.is_empty()) {
+            return Err(format!("'{s}': an empty path or value"));
+        }
+        Ok(Vary {
+            path: path.trim().into(),
+            values,
+        })
+    }
+}
+
+#[derive(Clone, Debug, Serialize)]
+pub struct Point {
+    pub label: String,
+    pub mode: String,
+    pub settings: Vec<(String, String)>,
+    pub dir: PathBuf,
+    pub status: String,
+    pub error_message: Option<String>,
+    pub wall_seconds: f64,
+    pub error: f64,
+    pub pareto: bool,
+    pub metrics: Value,
+}
+
+pub struct SweepOptions {
+    pub scene: String,
+    pub vary: Vec<Vary>,
+    pub sets: Vec<String>,
+    pub mode: SweepMode,
+    pub reference: Reference,
+    pub jobs: usize,
+    pub out: PathBuf,
+}
+
+/// Every combination of the varied values, the first path slowest.
+pub fn grid(vary: &[Vary]) -> Vec<Vec<(String, String)>> {
+    let mut g: Vec<Vec<(String, String)>> = vec![Vec::new()];
+    for v in vary {
+        g = g
+            .into_iter()
+            .flat_map(|p| {
+                v.values.iter().map(move |x| {
+                    let mut q = p.clone();
+                    q.push((v.path.clone(), x.clone()));
+                    q
+                })
+            })
+            .collect();
+    }
+    g
+}
+
+fn label(settings: &[(String, String)]) -> String {
+    settings
+        .iter()
+        .map(|(p, v)| format!("{}={v}", p.rsplit('.').next().unwrap_or(p)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+fn safe(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_ascii_alphanumeric() || c == '-' || c == '.' {
+                c
+            } else {
+                '_'
+            }
+        })
+        .collect()
+}
+
+/// The indices of the Pareto-optimal points among `(cost, error)` (finite ones only).
+pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
+    (0..points.len())
+        .filter(|&i| {
+            let (ci, ei) = points[i];
+            ci.is_finite()
+                && ei.is_finite()
+                && !points.iter().enumerate().any(|(j, &(cj, ej))| {
+                    j != i
+                        && cj.is_finite()
+                        && ej.is_finite()
+                        && cj <= ci
+                        && ej <= ei
+                        && (cj < ci || ej < ei)
+                })
+        })
+        .collect()
+}
+
+fn analytic_error(summary: &Value) -> Result<f64, String> {
+    let m = &summary["metrics"];
+    if let (Some(v), Some(r)) = (
+        m["terminal_velocity"].as_f64(),
+        m["terminal_velocity_reference"].as_f64(),
+    ) {
+        return Ok((v / r - 1.0).abs());
+    }
+    if let Some(r) = m["terzaghi_rms"].as_f64() {
+        return Ok(r);
+    }
+    Err("no analytic error in summary.json (settling and consolidation scenes have one; use --reference finest)".into())
+}
+
+/// Runs one grid point as a child `bridge run`.
+fn run_point(
+    exe: &Path,
+    o: &SweepOptions,
+    settings: &[(String, String)],
+    external: bool,
+    dir: &Path,
+    threads: usize,
+) -> (i32, String) {
+    let mut cmd = Command::new(exe);
+    cmd.arg("--threads")
+        .arg(threads.to_string())
+        .arg("run")
+        .arg(&o.scene)
+        .arg(if external { "--external" } else { "--native" })
+        .arg("--no-record")
+        .arg("--overwrite")
+        .arg("--out")
+        .arg(dir)
+        .args(["--set", "output.vtk=false"]);
+    for s in &o.sets {
+        cmd.args(["--set", s]);
+    }
+    for (p, v) in settings {
+        cmd.arg("--set").arg(format!("{p}={v}"));
+    }
+    match cmd.output() {
+        Ok(out) => (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        ),
+        Err(e) => (-1, format!("cannot start {}: {e}", exe.display())),
+    }
+}
+
+pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
+    if o.vary.is_empty() {
+        return Err("nothing to sweep: give at least one --vary PATH=v1,v2".into());
+    }
+    // Check every grid point's scene before running anything.
+    let g = grid(&o.vary);
+    for settings in &g {
+        let mut sets = o.sets.clone();
+        sets.extend(settings.iter().map(|(p, v)| format!("{p}={v}")));
+        crate::scene::prepare(&o.scene, &sets)
+            .map_err(|e| format!("{} is not a valid scene: {e}", label(settings)))?;
+    }
+    let exe = std::env::current_exe().map_err(|e| format!("cannot find the bridge binary: {e}"))?;
+    let modes: Vec<bool> = match o.mode {
+        SweepMode::Native => vec![false],
+        SweepMode::External => vec![true],
+        SweepMode::Both => vec![false, true],
+    };
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let jobs = o.jobs.max(1);
+    let threads = (cores / jobs).max(1);
+    let mut points: Vec<Point> = Vec::new();
+    for &external in &modes {
+        for (k, settings) in g.iter().enumerate() {
+            let mode = if external { "external" } else { "native" };
+            points.push(Point {
+                label: if modes.len() > 1 {
+                    format!("{mode} {}", label(settings))
+                } else {
+                    label(settings)
+                },
+                mode: mode.into(),
+                settings: settings.clone(),
+                dir: o
+                    .out
+                    .join("runs")
+                    .join(format!("{mode}-{k:02}-{}", safe(&label(settings)))),
+                status: "pending".into(),
+                error_message: None,
+                wall_seconds: f64::NAN,
+                error: f64::NAN,
+                pareto: false,
+                metrics: Value::Null,
+            });
+        }
+    }
+    // External mode: one run first; if it cannot run the scene, say so and stop.
+    if let Some(first) = points.iter().position(|p| p.mode == "external") {
+        let p = &points[first];
+        let (code, err) = run_point(&exe, o, &p.settings, true, &p.dir, threads);
+        if code != 0 {
+            return Err(format!(
+                "external mode cannot run {} yet (`bridge run --external` failed): {}",
+                o.scene,
+                err.lines().last().unwrap_or("")
+            ));
+        }
+        points[first].status = "ran".into();
+    }
+    // The rest, `jobs` at a time.
+    let todo: Vec<usize> = (0..points.len())
+        .filter(|&k| points[k].status == "pending")
+        .collect();
+    let results: std::sync::Mutex<Vec<(usize, i32, String)>> = Default::default();
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..jobs.min(todo.len().max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
+                let Some(&k) = todo.get(i) else { break };
+                let p = &points[k];
+                let (code, err) =
+                    run_point(&exe, o, &p.settings, p.mode == "external", &p.dir, threads);
+                eprintln!(
+                    "sweep: {} {}",
+                    p.label,
+                    if code == 0 { "done" } else { "FAILED" }
+                );
+                results.lock().expect("lock").push((k, code, err));
+            });
+        }
+    });
+    for (k, code, err) in results.into_inner().expect("lock") {
+        points[k].status = if code == 0 {
+            "ran".into()
+        } else {
+            "failed".into()
+        };
+        if code != 0 {
+            points[k].error_message = err.lines().last().map(String::from);
+        }
+    }
+    // Cost and error.
+    let mut runs: Vec<Option<RunDir>> = Vec::new();
+    for p in points.iter_mut() {
+        let r = RunDir::open(&p.dir).ok();
+        if let Some(r) = &r {
+            p.wall_seconds = r.summary["wall_seconds"].as_f64().unwrap_or(f64::NAN);
+            p.metrics = r.summary["metrics"].clone();
+            if r.summary["status"] != "completed" {
+                p.status = "failed".into();
+                p.error_message = r.summary["error"].as_str().map(String::from);
+            }
+        }
+        runs.push(r);
+    }
+    match o.reference {
+        Reference::Analytic => {
+            for (p, r) in points.iter_mut().zip(&runs) {
+                if let (Some(r), "ran") = (r, p.status.as_str()) {
+                    p.error = analytic_error(&r.summary)?;
+                }
+            }
+        }
+        Reference::Finest => {
+            let finest = (0..points.len())
+                .filter(|&k| points[k].status == "ran")
+                .max_by(|&a, &b| points[a].wall_seconds.total_cmp(&points[b].wall_seconds))
+                .ok_or("no run completed")?;
+            let fr = runs[finest].as_ref().expect("ran");
+            for k in 0..points.len() {
+                if points[k].status != "ran" {
+                    continue;
+                }
+                let (diffs, _) = super::compare::runs(runs[k].as_ref().expect("ran"), fr);
+                points[k].error = diffs
+                    .iter()
+                    .filter(|d| d.quantity.starts_with("trace."))
+                    .map(|d| d.rms_rel)
+                    .fold(0.0, f64::max);
+            }
+        }
+    }
+    let costs: Vec<(f64, f64)> = points.iter().map(|p| (p.wall_seconds, p.error)).collect();
+    for k in pareto_front(&costs) {
+        points[k].pareto = true;
+    }
+    write(o, &points)?;
+    Ok(points)
+}
+
+fn error_definition(r: &Reference) -> &'static str {
+    match r {
+        Reference::Analytic => "settling: |terminal_velocity / terminal_velocity_reference - 1|; consolidation: terzaghi_rms (RMS of U - U_Terzaghi over 0 <= Tv <= 2)",
+        Reference::Finest => "the largest rms_rel of the trace quantities against the most expensive run of the grid",
+    }
+}
+
+fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
+    let io = |e: std::io::Error| format!("writing in {}: {e}", o.out.display());
+    std::fs::create_dir_all(&o.out).map_err(io)?;
+    let mut csv = String::from("label,mode");
+    for v in &o.vary {
+        csv.push(',');
+        csv.push_str(&v.path);
+    }
+    csv.push_str(",status,wall_seconds,error,pareto,run\n");
+    for p in points {
+        let quote = |s: &str| {
+            if s.contains(',') {
+                format!("\"{s}\"")
+            } else {
+                s.to_string()
+            }
+        };
+        csv.push_str(&format!("{},{}", quote(&p.label), p.mode));
+        for (_, v) in &p.settings {
+            csv.push(',');
+            csv.push_str(&quote(v));
+        }
+        csv.push_str(&format!(
+            ",{},{},{},{},{}\n",
+            p.status,
+            p.wall_seconds,
+            p.error,
+            p.pareto,
+            p.dir.display()
+        ));
+    }
+    crate::output::write_atomic(&o.out.join("sweep.csv"), csv.as_bytes()).map_err(io)?;
+    let front: Vec<&str> = points
+        .iter()
+        .filter(|p| p.pareto)
+        .map(|p| p.label.as_str())
+        .collect();
+    let j = json!({
+        "scene": o.scene,
+        "vary": o.vary,
+        "set": o.sets,
+        "mode": o.mode,
+        "reference": o.reference,
+        "error_definition": error_definition(&o.reference),
+        "cost": "wall_seconds of each run (summary.json), run with --no-record and output.vtk=false",
+        "jobs": o.jobs,
+        "pareto": front,
+        "runs": points,
+    });
+    crate::output::write_atomic(
+        &o.out.join("sweep.json"),
+        serde_json::to_string_pretty(&j).expect("json").as_bytes(),
+    )
+    .map_err(io)?;
+    let ok: Vec<usize> = (0..points.len())
+        .filter(|&k| points[k].error.is_finite() && points[k].wall_seconds.is_finite())
+        .collect();
+    let log = ok
+        .iter()
+        .all(|&k| points[k].error > 0.0 && points[k].wall_seconds > 0.0);
+    let pts: Vec<(f64, f64, String)> = ok
+        .iter()
+        .map(|&k| {
+            (
+                points[k].wall_seconds,
+                points[k].error,
+                points[k].label.clone(),
+            )
+        })
+        .collect();
+    let front_idx: Vec<usize> = ok
+        .iter()
+        .enumerate()
+        .filter(|(_, &k)| points[k].pareto)
+        .map(|(i, _)| i)
+        .collect();
+    let mut plots = Vec::new();
+    if !pts.is_empty() {
+        let title = format!("{}: error against cost", o.scene);
+        plots.push((
+            "pareto".to_string(),
+            "Error against wall time; the Pareto-optimal settings are filled red and joined"
+                .to_string(),
+            plot::pareto(&title, &pts, &front_idx, log)?,
+        ));
+    }
+    let mut head: Vec<String> = vec!["setting".into()];
+    head.extend(["wall time (s)", "error", "Pareto-optimal", "status"].map(String::from));
+    let rows = points
+        .iter()
+        .map(|p| {
+            vec![
+                p.label.clone(),
+                fmt(p.wall_seconds),
+                fmt(p.error),
+                if p.pareto { "yes".into() } else { "".into() },
+                match &p.error_message {
+                    Some(e) => format!("{}: {e}", p.status),
+                    None => p.status.clone(),
+                },
+            ]
+        })
+        .collect();
+    Report {
+        title: format!("bridge sweep: {}", o.scene),
+        intro: vec![
+            format!(
+                "Varied: {}.",
+                o.vary
+                    .iter()
+                    .map(|v| format!("{} over {}", v.path, v.values.join(", ")))
+                    .collect::<Vec<_>>()
+                    .join("; ")
+            ),
+            format!("Error: {}.", error_definition(&o.reference)),
+            "Cost: the wall time of each run on this machine (no recording, no VTK).".into(),
+            format!("Pareto-optimal settings: {}.", front.join("; ")),
+        ],
+        tables: vec![("Runs".into(), head, rows)],
+        plots,
+    }
+    .write(&o.out)
+    .map_err(io)
+}
