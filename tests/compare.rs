@@ -156,6 +156,29 @@ fn consolidation_against_terzaghi() {
     for f in ["fig3a_consolidation.svg", "fig3b_pore_pressure.svg"] {
         assert!(out.join(f).exists(), "{f}");
     }
+    // No recording: no isochrones.
+    assert!(!c["quantities"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .any(|q| q["quantity"].as_str().unwrap().contains("isochrone")));
+    // Recorded (the fluid fields at every output): the isochrones over the 50 cells of the
+    // column follow Terzaghi's to within 0.15 p0 at Tv = 0.8.
+    let rec = dir.path().join("rec");
+    let o = bridge()
+        .args(["run", "consolidation", "--out"])
+        .arg(&rec)
+        .output()
+        .unwrap();
+    assert!(o.status.success());
+    let (code, c) = compare(&[&rec], &["--analytic"], &dir.path().join("cmp_rec"));
+    assert_eq!(code, 0);
+    let iso = quantity(&c, "analytic.isochrone.Tv=0.8");
+    assert_eq!(iso["samples"], 50);
+    assert_eq!(iso["axis"], "z/H");
+    assert!(iso["max_abs"].as_f64().unwrap() < 0.15, "{iso}");
+    assert!(dir.path().join("cmp_rec/fig3b_isochrones.svg").exists());
+
     // A tolerance on U tighter than its error fails.
     let (code, _) = compare(
         &[&run_dir],

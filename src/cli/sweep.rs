@@ -27,6 +27,9 @@ pub struct SweepArgs {
     /// Runs at a time (each gets cores / N solver threads; timings are cleanest with 1).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
+    /// Record every run (run.mcap); the consolidation isochrones of the report need it.
+    #[arg(long)]
+    pub record: bool,
     /// Where sweep.csv, sweep.json, report.html, report.md and runs/ go.
     #[arg(long)]
     pub out: PathBuf,
@@ -41,6 +44,7 @@ pub fn main(a: SweepArgs) -> i32 {
         reference: a.reference,
         jobs: a.jobs,
         out: a.out,
+        record: a.record,
     };
     match sweep::sweep(&o) {
         Ok(points) => {
@@ -49,9 +53,10 @@ pub fn main(a: SweepArgs) -> i32 {
                 .filter(|p| p.pareto)
                 .map(|p| p.label.as_str())
                 .collect();
-            let failed = points.iter().filter(|p| p.status != "ran").count();
+            let failed = points.iter().filter(|p| p.status == "failed").count();
+            let invalid = points.iter().filter(|p| p.status == "invalid").count();
             println!(
-                "{} runs ({failed} failed); Pareto-optimal: {} -> {}",
+                "{} runs ({failed} failed, {invalid} invalid settings skipped); Pareto-optimal: {} -> {}",
                 points.len(),
                 front.join("; "),
                 o.out.join("report.html").display()

@@ -192,11 +192,13 @@ pub fn runs(a: &RunDir, b: &RunDir) -> (Vec<Diff>, Vec<Plot>) {
                     name: la.into(),
                     points: sa.clone(),
                     style: Style::Line,
+                    colour: None,
                 },
                 Series {
                     name: lb.into(),
                     points: sb.clone(),
                     style: Style::Dashed,
+                    colour: None,
                 },
             ];
             let title = format!("particle {id}: {field} against time");
@@ -219,11 +221,13 @@ pub fn runs(a: &RunDir, b: &RunDir) -> (Vec<Diff>, Vec<Plot>) {
                 name: la.into(),
                 points: sa.clone(),
                 style: Style::Line,
+                colour: None,
             },
             Series {
                 name: lb.into(),
                 points: sb.clone(),
                 style: Style::Dashed,
+                colour: None,
             },
         ];
         let title = format!("fluid velocity uz at probe {name}");
@@ -302,11 +306,13 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                         name: "simulation".into(),
                         points: s.clone(),
                         style: Style::Points,
+                        colour: None,
                     },
                     Series {
                         name: "analytical (lone particle)".into(),
                         points: rw.clone(),
                         style: Style::Line,
+                        colour: None,
                     },
                 ];
                 let title = "Fig. 2a: particle velocity against time";
@@ -324,6 +330,7 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                         name: n.clone(),
                         points: p.clone(),
                         style: Style::Line,
+                        colour: None,
                     })
                 })
                 .collect();
@@ -397,11 +404,13 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                             name: "simulation".into(),
                             points: log_u(&sim),
                             style: Style::Points,
+                            colour: None,
                         },
                         Series {
                             name: "Terzaghi".into(),
                             points: log_u(&theory),
                             style: Style::Line,
+                            colour: None,
                         },
                     ],
                 )?,
@@ -450,6 +459,7 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                     name: format!("{name} (z/H = {:.2})", depth),
                     points: log_u(&pairs.iter().map(|p| (p.0, p.1)).collect::<Vec<_>>()),
                     style: Style::Points,
+                    colour: None,
                 });
                 series.push(Series {
                     name: format!("{name}: Terzaghi"),
@@ -460,10 +470,12 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                             .collect::<Vec<_>>(),
                     ),
                     style: Style::Line,
+                    colour: None,
                 });
             }
+            isochrones(a, &mut diffs, &mut plots, cv, h, t_load, t0, p0)?;
             if !series.is_empty() {
-                let title = "Fig. 3b: excess pore pressure against Tv";
+                let title = "Fig. 3b: excess pore pressure against Tv at the probes";
                 plots.push((
                     "fig3b_pore_pressure".into(),
                     title.into(),
@@ -479,6 +491,109 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
         }
     }
     Ok((diffs, plots))
+}
+
+/// The times of Fig. 3b's isochrones.
+pub const ISOCHRONES: [f64; 5] = [0.05, 0.1, 0.2, 0.5, 0.8];
+
+/// Excess pore pressure against depth at the Tv of [`ISOCHRONES`] from the fluid fields of
+/// run.mcap (when the run was recorded with its fields): `analytic.isochrone.Tv=X`, over the
+/// cells of the centre column below the top of the particle column, against Terzaghi's
+/// p(z, Tv) / p0 (axis z/H, depth below the drained top over the column height).
+#[allow(clippy::too_many_arguments)]
+fn isochrones(
+    a: &RunDir,
+    diffs: &mut Vec<Diff>,
+    plots: &mut Vec<Plot>,
+    cv: f64,
+    h: f64,
+    t_load: f64,
+    t0: f64,
+    p0: f64,
+) -> Result<(), String> {
+    let path = a.dir.join("run.mcap");
+    if !path.exists() {
+        return Ok(());
+    }
+    let buf = crate::cli::replay::load(&path)?;
+    let info = crate::cli::replay::run_info(&buf)?;
+    let Some(g) = info.grid else { return Ok(()) };
+    let targets: Vec<f64> = ISOCHRONES.iter().map(|tv| t0 + tv * h * h / cv).collect();
+    // The field message nearest each target time, and the last one at or before the load.
+    let mut base: Option<Vec<f64>> = None;
+    let mut best: Vec<Option<(f64, f64, Vec<f64>)>> = vec![None; targets.len()];
+    for m in mcap::MessageStream::new(&buf).map_err(|e| e.to_string())? {
+        let m = m.map_err(|e| e.to_string())?;
+        if m.channel.topic != "/fluid/fields" {
+            continue;
+        }
+        let f: crate::output::record::FluidFieldsMsg =
+            serde_json::from_slice(&m.data).map_err(|e| format!("/fluid/fields: {e}"))?;
+        if f.time <= t_load + 1e-12 {
+            base = Some(f.p.clone());
+        }
+        for (k, &t) in targets.iter().enumerate() {
+            if best[k].as_ref().is_none_or(|b| (f.time - t).abs() < b.1) {
+                best[k] = Some((f.time, (f.time - t).abs(), f.p.clone()));
+            }
+        }
+    }
+    let Some(base) = base else { return Ok(()) };
+    let (i, j) = (g.n[0] / 2, g.n[1] / 2);
+    let cells: Vec<(usize, f64)> = (0..g.n[2])
+        .filter_map(|k| {
+            let zc = (k as f64 + 0.5) * g.h[2];
+            let c = i + g.n[0] * (j + g.n[1] * k);
+            (zc <= h).then_some((c, (h - zc) / h))
+        })
+        .collect();
+    let mut series = Vec::new();
+    for (k, tv) in ISOCHRONES.iter().enumerate() {
+        let Some((t, _, p)) = &best[k] else { continue };
+        let tv_here = cv * (t - t0) / (h * h);
+        let pairs: Vec<(f64, f64, f64)> = cells
+            .iter()
+            .map(|&(c, depth)| {
+                (
+                    depth,
+                    (p[c] - base[c]) / p0,
+                    terzaghi::pore_pressure(depth, tv_here),
+                )
+            })
+            .collect();
+        diffs.extend(diff(&format!("analytic.isochrone.Tv={tv}"), "z/H", &pairs));
+        series.push(Series {
+            name: format!("Tv = {tv}"),
+            points: pairs.iter().map(|q| (q.1, 1.0 - q.0)).collect(),
+            style: Style::Points,
+            colour: Some(k),
+        });
+        series.push(Series {
+            name: format!("Terzaghi, Tv = {tv}"),
+            points: (0..=100)
+                .map(|n| {
+                    let d = n as f64 / 100.0;
+                    (terzaghi::pore_pressure(d, tv_here), 1.0 - d)
+                })
+                .collect(),
+            style: Style::Line,
+            colour: Some(k),
+        });
+    }
+    if !series.is_empty() {
+        let title = "Fig. 3b: excess pore pressure isochrones";
+        plots.push((
+            "fig3b_isochrones".into(),
+            title.into(),
+            plot::lines(
+                title,
+                "excess p / p0",
+                "height above the floor / H",
+                &series,
+            )?,
+        ));
+    }
+    Ok(())
 }
 
 /// Checks the tolerances; Err for a pattern that matches no quantity.
@@ -607,7 +722,12 @@ pub fn compare(
                     fmt(d.max_rel),
                     fmt(d.rms_rel),
                     d.at.map_or("-".into(), |x| {
-                        format!("{} {}", fmt(x), if d.axis == "Tv" { "(Tv)" } else { "s" })
+                        let unit = match d.axis.as_str() {
+                            "Tv" => "(Tv)",
+                            "z/H" => "(z/H)",
+                            _ => "s",
+                        };
+                        format!("{} {unit}", fmt(x))
                     }),
                     fmt(d.a_at),
                     fmt(d.b_at),

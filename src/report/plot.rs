@@ -13,6 +13,8 @@ pub struct Series {
     pub name: String,
     pub points: Vec<(f64, f64)>,
     pub style: Style,
+    /// The colour index (None: the series' own index).
+    pub colour: Option<usize>,
 }
 
 const COLOURS: [RGBColor; 6] = [
@@ -68,7 +70,7 @@ pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Resu
             .draw()
             .map_err(svg_err)?;
         for (k, sr) in series.iter().enumerate() {
-            let c = COLOURS[k % COLOURS.len()];
+            let c = COLOURS[sr.colour.unwrap_or(k) % COLOURS.len()];
             let pts: Vec<(f64, f64)> = sr
                 .points
                 .iter()

@@ -88,6 +88,9 @@ pub struct Point {
     pub error: f64,
     pub pareto: bool,
     pub metrics: Value,
+    /// With `--reference analytic`: (quantity, max_abs, rms_abs, max_rel) of every
+    /// `analytic.*` quantity of `bridge compare --analytic` on the run.
+    pub analytic: Vec<(String, f64, f64, f64)>,
 }
 
 pub struct SweepOptions {
@@ -98,6 +101,9 @@ pub struct SweepOptions {
     pub reference: Reference,
     pub jobs: usize,
     pub out: PathBuf,
+    /// Record every run (run.mcap with the fluid fields at outputs): the consolidation
+    /// isochrones need it; the cost then includes the recording.
+    pub record: bool,
 }
 
 /// Every combination of the varied values, the first path slowest.
@@ -186,7 +192,7 @@ fn run_point(
         .arg("run")
         .arg(&o.scene)
         .arg(if external { "--external" } else { "--native" })
-        .arg("--no-record")
+        .arg(if o.record { "--record" } else { "--no-record" })
         .arg("--overwrite")
         .arg("--out")
         .arg(dir)
@@ -210,13 +216,24 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
     if o.vary.is_empty() {
         return Err("nothing to sweep: give at least one --vary PATH=v1,v2".into());
     }
-    // Check every grid point's scene before running anything.
+    // Check every grid point's scene before running anything: the invalid ones (an
+    // unstable coupling interval on fine cells, say) are reported and skipped.
     let g = grid(&o.vary);
+    let mut invalid = Vec::new();
     for settings in &g {
         let mut sets = o.sets.clone();
         sets.extend(settings.iter().map(|(p, v)| format!("{p}={v}")));
-        crate::scene::prepare(&o.scene, &sets)
-            .map_err(|e| format!("{} is not a valid scene: {e}", label(settings)))?;
+        invalid.push(
+            crate::scene::prepare(&o.scene, &sets)
+                .err()
+                .map(|e| e.to_string().trim().replace('\n', " ")),
+        );
+    }
+    if invalid.iter().all(Option::is_some) {
+        return Err(format!(
+            "no valid scene in the grid: {}",
+            invalid[0].clone().unwrap_or_default()
+        ));
     }
     let exe = std::env::current_exe().map_err(|e| format!("cannot find the bridge binary: {e}"))?;
     let modes: Vec<bool> = match o.mode {
@@ -243,17 +260,25 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
                     .out
                     .join("runs")
                     .join(format!("{mode}-{k:02}-{}", safe(&label(settings)))),
-                status: "pending".into(),
-                error_message: None,
+                status: if invalid[k].is_some() {
+                    "invalid".into()
+                } else {
+                    "pending".into()
+                },
+                error_message: invalid[k].clone(),
                 wall_seconds: f64::NAN,
                 error: f64::NAN,
                 pareto: false,
                 metrics: Value::Null,
+                analytic: Vec::new(),
             });
         }
     }
     // External mode: one run first; if it cannot run the scene, say so and stop.
-    if let Some(first) = points.iter().position(|p| p.mode == "external") {
+    if let Some(first) = points
+        .iter()
+        .position(|p| p.mode == "external" && p.status == "pending")
+    {
         let p = &points[first];
         let (code, err) = run_point(&exe, o, &p.settings, true, &p.dir, threads);
         if code != 0 {
@@ -301,6 +326,10 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
     // Cost and error.
     let mut runs: Vec<Option<RunDir>> = Vec::new();
     for p in points.iter_mut() {
+        if p.status == "invalid" {
+            runs.push(None);
+            continue;
+        }
         let r = RunDir::open(&p.dir).ok();
         if let Some(r) = &r {
             p.wall_seconds = r.summary["wall_seconds"].as_f64().unwrap_or(f64::NAN);
@@ -317,6 +346,12 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
             for (p, r) in points.iter_mut().zip(&runs) {
                 if let (Some(r), "ran") = (r, p.status.as_str()) {
                     p.error = analytic_error(&r.summary)?;
+                    if let Ok((diffs, _)) = super::compare::analytic(r) {
+                        p.analytic = diffs
+                            .into_iter()
+                            .map(|d| (d.quantity, d.max_abs, d.rms_abs, d.max_rel))
+                            .collect();
+                    }
                 }
             }
         }
@@ -362,7 +397,21 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
         csv.push(',');
         csv.push_str(&v.path);
     }
-    csv.push_str(",status,wall_seconds,error,pareto,run\n");
+    csv.push_str(",status,wall_seconds,error,pareto,run");
+    let quantities: Vec<String> = {
+        let mut q: Vec<String> = points
+            .iter()
+            .flat_map(|p| p.analytic.iter().map(|a| a.0.clone()))
+            .collect();
+        q.dedup();
+        let mut seen = std::collections::BTreeSet::new();
+        q.retain(|x| seen.insert(x.clone()));
+        q
+    };
+    for q in &quantities {
+        csv.push_str(&format!(",{q}.max_abs,{q}.rms_abs,{q}.max_rel"));
+    }
+    csv.push('\n');
     for p in points {
         let quote = |s: &str| {
             if s.contains(',') {
@@ -377,13 +426,20 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
             csv.push_str(&quote(v));
         }
         csv.push_str(&format!(
-            ",{},{},{},{},{}\n",
+            ",{},{},{},{},{}",
             p.status,
             p.wall_seconds,
             p.error,
             p.pareto,
             p.dir.display()
         ));
+        for q in &quantities {
+            match p.analytic.iter().find(|a| &a.0 == q) {
+                Some(a) => csv.push_str(&format!(",{},{},{}", a.1, a.2, a.3)),
+                None => csv.push_str(",,,"),
+            }
+        }
+        csv.push('\n');
     }
     crate::output::write_atomic(&o.out.join("sweep.csv"), csv.as_bytes()).map_err(io)?;
     let front: Vec<&str> = points
@@ -440,21 +496,44 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
             plot::pareto(&title, &pts, &front_idx, log)?,
         ));
     }
+    // Beside the error, the analytic quantities a reader looks at first.
+    let shown: Vec<&String> = quantities
+        .iter()
+        .filter(|q| {
+            [
+                "analytic.vz",
+                "analytic.water_entry_time",
+                "analytic.isochrone.Tv=0.8",
+            ]
+            .contains(&q.as_str())
+        })
+        .collect();
     let mut head: Vec<String> = vec!["setting".into()];
-    head.extend(["wall time (s)", "error", "Pareto-optimal", "status"].map(String::from));
+    head.extend(["wall time (s)", "error", "Pareto-optimal"].map(String::from));
+    for q in &shown {
+        head.push(format!("{q} max abs"));
+        head.push(format!("{q} max rel"));
+    }
+    head.push("status".into());
     let rows = points
         .iter()
         .map(|p| {
-            vec![
+            let mut r = vec![
                 p.label.clone(),
                 fmt(p.wall_seconds),
                 fmt(p.error),
                 if p.pareto { "yes".into() } else { "".into() },
-                match &p.error_message {
-                    Some(e) => format!("{}: {e}", p.status),
-                    None => p.status.clone(),
-                },
-            ]
+            ];
+            for q in &shown {
+                let a = p.analytic.iter().find(|a| &a.0 == *q);
+                r.push(a.map_or("-".into(), |a| fmt(a.1)));
+                r.push(a.map_or("-".into(), |a| fmt(a.3)));
+            }
+            r.push(match &p.error_message {
+                Some(e) => format!("{}: {e}", p.status),
+                None => p.status.clone(),
+            });
+            r
         })
         .collect();
     Report {
