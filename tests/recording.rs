@@ -70,6 +70,7 @@ fn coupled_recording_has_the_documented_channels_and_replays_exactly() {
     let ch = channels(&run.join("run.mcap"));
     let expect = [
         ("/run/info", "bridge.RunInfo", 1),
+        ("/scene/particles", "foxglove.SceneUpdate", 41),
         ("/output/particles", "bridge.Particles", 41),
         ("/output/energy", "bridge.Energy", 41),
         ("/output/fluid", "bridge.FluidTotals", 41),
@@ -158,7 +159,15 @@ fn dry_recording_and_no_record() {
         .filter(|(_, v)| v.3 > 0)
         .map(|(k, _)| k.as_str())
         .collect();
-    assert_eq!(topics, ["/output/energy", "/output/particles", "/run/info"]);
+    assert_eq!(
+        topics,
+        [
+            "/output/energy",
+            "/output/particles",
+            "/run/info",
+            "/scene/particles"
+        ]
+    );
     assert_eq!(ch["/output/particles"].3, 11);
     let replayed = dir.path().join("replayed");
     let out = bridge()

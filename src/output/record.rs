@@ -6,6 +6,8 @@
 //! as the attachment `scene.json`. The channels are documented in docs/recording.md:
 //!
 //! - `/run/info`: once, at t = 0;
+//! - `/scene/particles`: at every output, the particles as spheres for Foxglove's 3D panel
+//!   (the well-known `foxglove.SceneUpdate`);
 //! - `/output/particles`, `/output/energy`: at every output (what trace.csv, energy.csv,
 //!   particles_final.csv and the particle VTK frames are made from);
 //! - `/output/fluid`: at every output of a coupled run (the rows of fluid.csv);
@@ -28,8 +30,9 @@ use native_solver::pipeline::DemState;
 use native_solver::Vec3;
 
 /// The channels, in the order they are created: (topic, schema name).
-pub const CHANNELS: [(&str, &str); 9] = [
+pub const CHANNELS: [(&str, &str); 10] = [
     ("/run/info", "bridge.RunInfo"),
+    ("/scene/particles", "foxglove.SceneUpdate"),
     ("/output/particles", "bridge.Particles"),
     ("/output/energy", "bridge.Energy"),
     ("/output/fluid", "bridge.FluidTotals"),
@@ -361,6 +364,49 @@ pub fn schema(name: &str) -> Value {
             ("seconds_exchange", num()),
             ("wall_seconds", num()),
         ]),
+        "foxglove.SceneUpdate" => {
+            let time = obj(&[("sec", int()), ("nsec", int())]);
+            let sphere = obj(&[
+                (
+                    "pose",
+                    obj(&[
+                        ("position", xyz()),
+                        (
+                            "orientation",
+                            obj(&[("x", num()), ("y", num()), ("z", num()), ("w", num())]),
+                        ),
+                    ]),
+                ),
+                ("size", xyz()),
+                (
+                    "color",
+                    obj(&[("r", num()), ("g", num()), ("b", num()), ("a", num())]),
+                ),
+            ]);
+            let any = arr(json!({"type": "object"}));
+            obj(&[
+                ("deletions", any.clone()),
+                (
+                    "entities",
+                    arr(obj(&[
+                        ("timestamp", time.clone()),
+                        ("frame_id", json!({"type": "string"})),
+                        ("id", json!({"type": "string"})),
+                        ("lifetime", time),
+                        ("frame_locked", json!({"type": "boolean"})),
+                        ("metadata", any.clone()),
+                        ("arrows", any.clone()),
+                        ("cubes", any.clone()),
+                        ("spheres", arr(sphere)),
+                        ("cylinders", any.clone()),
+                        ("lines", any.clone()),
+                        ("triangles", any.clone()),
+                        ("texts", any.clone()),
+                        ("models", any),
+                    ])),
+                ),
+            ])
+        }
         _ => json!({}),
     };
     let mut s = s;
@@ -392,6 +438,45 @@ pub fn particles_of(state: &DemState, exchange: Option<u64>) -> ParticlesMsg {
             })
             .collect(),
     }
+}
+
+/// The particles as a `foxglove.SceneUpdate` of spheres (one entity, replaced each output),
+/// coloured by material, in the frame `world` (m).
+pub fn scene_update(state: &DemState) -> Value {
+    let p = &state.particles;
+    let ns = log_time(state.time);
+    let stamp = json!({"sec": ns / 1_000_000_000, "nsec": ns % 1_000_000_000});
+    const PALETTE: [[f64; 3]; 4] = [
+        [0.85, 0.65, 0.3],
+        [0.3, 0.5, 0.85],
+        [0.4, 0.75, 0.4],
+        [0.8, 0.3, 0.3],
+    ];
+    let spheres: Vec<Value> = (0..p.len())
+        .map(|k| {
+            let c = PALETTE[p.material[k] as usize % PALETTE.len()];
+            let d = 2.0 * p.radius[k];
+            json!({
+                "pose": {"position": {"x": p.pos[k].x, "y": p.pos[k].y, "z": p.pos[k].z},
+                         "orientation": {"x": 0.0, "y": 0.0, "z": 0.0, "w": 1.0}},
+                "size": {"x": d, "y": d, "z": d},
+                "color": {"r": c[0], "g": c[1], "b": c[2], "a": 1.0}
+            })
+        })
+        .collect();
+    json!({
+        "deletions": [],
+        "entities": [{
+            "timestamp": stamp,
+            "frame_id": "world",
+            "id": "particles",
+            "lifetime": {"sec": 0, "nsec": 0},
+            "frame_locked": false,
+            "metadata": [],
+            "arrows": [], "cubes": [], "spheres": spheres, "cylinders": [],
+            "lines": [], "triangles": [], "texts": [], "models": []
+        }]
+    })
 }
 
 type Mcap = mcap::Writer<BufWriter<File>>;
@@ -472,6 +557,7 @@ impl Recorder {
     /// (and the fields, by default).
     pub fn output(&mut self, model: &CoupledModel, state: &CoupledState) -> std::io::Result<()> {
         let t = state.dem.time;
+        self.write("/scene/particles", t, &scene_update(&state.dem))?;
         self.write("/output/particles", t, &particles_of(&state.dem, None))?;
         let e = state.dem.energy(&model.dem);
         self.write(
