@@ -30,6 +30,10 @@ pub struct SweepArgs {
     /// Record every run (run.mcap); the consolidation isochrones of the report need it.
     #[arg(long)]
     pub record: bool,
+    /// Reuse the grid points whose run folder under DIR/runs already holds a completed run
+    /// (their wall time is the one measured then).
+    #[arg(long)]
+    pub resume: bool,
     /// Where sweep.csv, sweep.json, report.html, report.md and runs/ go.
     #[arg(long)]
     pub out: PathBuf,
@@ -45,6 +49,7 @@ pub fn main(a: SweepArgs) -> i32 {
         jobs: a.jobs,
         out: a.out,
         record: a.record,
+        resume: a.resume,
     };
     match sweep::sweep(&o) {
         Ok(points) => {

@@ -674,7 +674,7 @@ pub fn compare(
     let mut intro = vec![
         format!("A: {}", a.display()),
         format!("B: {label_b}"),
-        "Differences a - b per quantity; relative ones are over the largest |a| or |b| of the quantity. `at` is the time (s) or Tv of the largest difference.".to_string(),
+        "Differences a - b per quantity; relative ones are over the largest |a| or |b| of the quantity. `at` is the time (s), Tv or depth z/H of the largest difference.".to_string(),
     ];
     intro.extend(warnings);
     let mut tables = Vec::new();
@@ -721,7 +721,7 @@ pub fn compare(
                     fmt(d.rms_abs),
                     fmt(d.max_rel),
                     fmt(d.rms_rel),
-                    d.at.map_or("-".into(), |x| {
+                    d.at.filter(|_| d.max_abs > 0.0).map_or("-".into(), |x| {
                         let unit = match d.axis.as_str() {
                             "Tv" => "(Tv)",
                             "z/H" => "(z/H)",

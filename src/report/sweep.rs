@@ -104,6 +104,8 @@ pub struct SweepOptions {
     /// Record every run (run.mcap with the fluid fields at outputs): the consolidation
     /// isochrones need it; the cost then includes the recording.
     pub record: bool,
+    /// Keep the grid points whose run folder already holds a completed run (same label).
+    pub resume: bool,
 }
 
 /// Every combination of the varied values, the first path slowest.
@@ -163,6 +165,35 @@ pub fn pareto_front(points: &[(f64, f64)]) -> Vec<usize> {
         .collect()
 }
 
+/// Settling: the run's terminal velocity against the terminal velocity of the same drag law
+/// in unbounded still water (void fraction 1), which depends on neither the cells nor the
+/// void fraction method: (|v - v_free|, |v - v_free|, |v / v_free - 1|).
+fn free_fluid_error(r: &RunDir) -> Option<(f64, f64, f64)> {
+    use native_solver::coupling::drag::FluidAt;
+    let v = r.metric("terminal_velocity")?;
+    let scene = crate::scene::from_value(r.scene.clone()).ok()?;
+    let id = r.scene["analysis"]["particle"].as_u64()?;
+    (r.scene["analysis"]["type"] == "settling").then_some(())?;
+    let p = scene.particles.iter().find(|p| p.id == id)?;
+    let rho_p = scene.materials.get(&p.material)?.density;
+    let f = crate::run::native::build_fluid(&scene)?;
+    let w = f.fluid.water.or(f.fluid.air)?;
+    let at = FluidAt {
+        density: w.density,
+        viscosity: w.viscosity,
+        eps: 1.0,
+    };
+    let g = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+    let ut = native_solver::coupling::single_particle::terminal_velocity(
+        f.coupling.drag,
+        &at,
+        rho_p,
+        p.diameter,
+        g,
+    );
+    Some(((v - ut).abs(), (v - ut).abs(), (v / ut - 1.0).abs()))
+}
+
 fn analytic_error(summary: &Value) -> Result<f64, String> {
     let m = &summary["metrics"];
     if let (Some(v), Some(r)) = (
@@ -174,7 +205,7 @@ fn analytic_error(summary: &Value) -> Result<f64, String> {
     if let Some(r) = m["terzaghi_rms"].as_f64() {
         return Ok(r);
     }
-    Err("no analytic error in summary.json (settling and consolidation scenes have one; use --reference finest)".into())
+    Err("no analytic error in summary.json: the settling analysis gives one when the run and its reference both cross the steady window, consolidation when it finishes (or use --reference finest)".into())
 }
 
 /// Runs one grid point as a child `bridge run`.
@@ -274,6 +305,17 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
             });
         }
     }
+    if o.resume {
+        for p in points.iter_mut().filter(|p| p.status == "pending") {
+            let done = std::fs::read_to_string(p.dir.join("summary.json"))
+                .ok()
+                .and_then(|t| serde_json::from_str::<Value>(&t).ok())
+                .is_some_and(|s| s["status"] == "completed");
+            if done {
+                p.status = "ran".into();
+            }
+        }
+    }
     // External mode: one run first; if it cannot run the scene, say so and stop.
     if let Some(first) = points
         .iter()
@@ -345,12 +387,20 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
         Reference::Analytic => {
             for (p, r) in points.iter_mut().zip(&runs) {
                 if let (Some(r), "ran") = (r, p.status.as_str()) {
-                    p.error = analytic_error(&r.summary)?;
+                    match analytic_error(&r.summary) {
+                        Ok(e) => p.error = e,
+                        Err(e) => p.error_message = Some(e),
+                    }
+                    if let Some(e) = free_fluid_error(r) {
+                        p.analytic
+                            .push(("free_fluid_terminal_velocity".into(), e.0, e.1, e.2));
+                    }
                     if let Ok((diffs, _)) = super::compare::analytic(r) {
-                        p.analytic = diffs
-                            .into_iter()
-                            .map(|d| (d.quantity, d.max_abs, d.rms_abs, d.max_rel))
-                            .collect();
+                        p.analytic.extend(
+                            diffs
+                                .into_iter()
+                                .map(|d| (d.quantity, d.max_abs, d.rms_abs, d.max_rel)),
+                        );
                     }
                 }
             }
@@ -504,6 +554,7 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
                 "analytic.vz",
                 "analytic.water_entry_time",
                 "analytic.isochrone.Tv=0.8",
+                "free_fluid_terminal_velocity",
             ]
             .contains(&q.as_str())
         })
@@ -548,6 +599,7 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
                     .join("; ")
             ),
             format!("Error: {}.", error_definition(&o.reference)),
+            "For settling, sweep.csv also holds free_fluid_terminal_velocity: |v / v_free - 1| against the same drag law's terminal velocity in unbounded still water (void fraction 1), a reference that depends on neither the cells nor the void fraction method.".into(),
             "Cost: the wall time of each run on this machine (no recording, no VTK).".into(),
             format!("Pareto-optimal settings: {}.", front.join("; ")),
         ],
