@@ -4,9 +4,12 @@
 pub mod bench;
 pub mod bench_fluid;
 pub mod check;
+pub mod compare;
+pub mod replay;
 pub mod run;
 pub mod scenes;
 pub mod setup;
+pub mod sweep;
 
 use clap::{Parser, Subcommand};
 
@@ -36,6 +39,12 @@ pub enum Command {
     Bench(bench::BenchArgs),
     /// Install and build what external mode needs (`bridge setup external`), or check it.
     Setup(setup::SetupArgs),
+    /// Regenerate a run's CSV and VTK outputs from its recording (run.mcap).
+    Replay(replay::ReplayArgs),
+    /// Compare two runs of a scene, or a run with its analytical solution (report.html).
+    Compare(compare::CompareArgs),
+    /// Run a grid of settings and plot error against cost (Pareto front).
+    Sweep(sweep::SweepArgs),
 }
 
 pub fn main() -> i32 {
@@ -65,5 +74,8 @@ pub fn main() -> i32 {
         Command::Scenes(a) => scenes::main(a),
         Command::Bench(a) => bench::main(a),
         Command::Setup(a) => setup::main(a),
+        Command::Replay(a) => replay::main(a),
+        Command::Compare(a) => compare::main(a),
+        Command::Sweep(a) => sweep::main(a),
     }
 }
