@@ -147,3 +147,38 @@ fn hertz_contact_duration_near_elastic() {
         "duration {duration} s, theory {expected} s"
     );
 }
+
+/// The built-in `drop` carries the impact analysis: its references are free fall, the
+/// pair's restitution and the apex it implies.
+#[test]
+fn the_drop_scenes_impact_analysis_converges_to_its_references() {
+    let run = |dt: &str| -> serde_json::Value {
+        let dir = tempfile::tempdir().unwrap();
+        let out = dir.path().join("o");
+        let r = bridge()
+            .args(["run", "drop", "--no-record", "--set", "output.vtk=false", "--set"])
+            .arg(format!("time.dt={dt}"))
+            .arg("--out")
+            .arg(&out)
+            .output()
+            .unwrap();
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let s: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap())
+                .unwrap();
+        s["metrics"].clone()
+    };
+    let f = |m: &serde_json::Value, k: &str| m[k].as_f64().unwrap_or_else(|| panic!("{k}: {m}"));
+    let (a, b) = (run("5e-6"), run("2.5e-6"));
+    // Free fall from 45 mm to first contact at 0.5 mm: sqrt(2 g 0.0445) = 0.9344 m/s, exact
+    // in the integrator (velocity Verlet is exact for constant acceleration).
+    assert!((f(&a, "impact_velocity") / f(&a, "impact_velocity_reference") - 1.0).abs() < 1e-9);
+    assert_eq!(f(&a, "restitution_reference"), 0.3);
+    // The damped contact is integrated to first order in dt (the damping force uses the
+    // half-step velocity): the error halves with dt (measured 0.0080 and 0.0038).
+    let (ea, eb) = (0.3 - f(&a, "restitution"), 0.3 - f(&b, "restitution"));
+    assert!(ea > 0.0 && eb > 0.0 && (ea / eb - 2.0).abs() < 0.4, "{ea} {eb}");
+    assert!(eb / 0.3 < 0.015, "restitution {} at dt = 2.5e-6", f(&b, "restitution"));
+    let apex = f(&b, "rebound_apex") / f(&b, "rebound_apex_reference");
+    assert!((apex - 1.0).abs() < 0.03, "apex ratio {apex}");
+}

@@ -4,6 +4,7 @@
 //! - [`consolidation`]: Terzaghi consolidation of a particle column (section 3.2).
 
 pub mod consolidation;
+pub mod impact;
 pub mod settling;
 pub mod terzaghi;
 
@@ -50,6 +51,9 @@ pub fn for_scene(scene: &Scene, ctx: &Context) -> Option<Box<dyn Analyser>> {
     match scene.analysis.as_ref()? {
         Analysis::Settling { particle } => {
             Some(Box::new(settling::Settling::new(scene, ctx, *particle)?))
+        }
+        Analysis::Impact { particle } => {
+            Some(Box::new(impact::Impact::new(scene, ctx, *particle)?))
         }
         Analysis::Consolidation {
             particle,

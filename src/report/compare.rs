@@ -247,7 +247,9 @@ pub fn runs(a: &RunDir, b: &RunDir) -> (Vec<Diff>, Vec<Plot>) {
 ///   origin), `analytic.final_settlement` against n F / k_n, and
 ///   `analytic.excess_pressure.PROBE`, the excess pore pressure over the surcharge at each
 ///   probe in the column against Terzaghi's isochrones for 0.01 <= Tv <= 2 (the series
-///   is discontinuous at Tv = 0) (plots: Fig. 3a, 3b).
+///   is discontinuous at Tv = 0) (plots: Fig. 3a, 3b);
+/// - impact: `analytic.impact_velocity`, `analytic.restitution` and `analytic.rebound_apex`
+///   against free fall, the pair's restitution and the apex it implies.
 pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
     let an = &a.scene["analysis"];
     let id = an["particle"].as_u64().ok_or(
@@ -483,9 +485,19 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                 ));
             }
         }
+        Some("impact") => {
+            // Free fall to the floor, the bounce with the pair's restitution, the apex.
+            for (name, sim, reference) in [
+                ("impact_velocity", "impact_velocity", "impact_velocity_reference"),
+                ("restitution", "restitution", "restitution_reference"),
+                ("rebound_apex", "rebound_apex", "rebound_apex_reference"),
+            ] {
+                scalar(&mut diffs, name, sim, reference);
+            }
+        }
         _ => {
             return Err(
-                "the scene has no analysis with an analytical solution (settling, consolidation)"
+                "the scene has no analysis with an analytical solution (impact, settling, consolidation)"
                     .into(),
             )
         }

@@ -491,6 +491,11 @@ impl Default for Coupling {
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
 pub enum Analysis {
+    /// One particle dropped onto the floor: impact speed, restitution, rebound apex.
+    Impact {
+        /// The particle followed.
+        particle: u64,
+    },
     /// One particle settling (paper section 3.1).
     Settling {
         /// The particle followed.

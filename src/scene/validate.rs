@@ -545,7 +545,9 @@ fn check_fluid(c: &mut Checker, ids: &HashSet<u64>) {
         );
     }
     match &scene.analysis {
-        Some(Analysis::Settling { particle }) if !ids.contains(particle) => {
+        Some(Analysis::Settling { particle } | Analysis::Impact { particle })
+            if !ids.contains(particle) =>
+        {
             c.err(
                 "analysis.particle",
                 format!("no particle has id {particle}"),
