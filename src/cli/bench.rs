@@ -4,9 +4,8 @@
 //! (density 2700, Hertz, E = 70 GPa, nu = 0.3, e = 0.7, mu = 0.7, mu_r = 0.1 constant
 //! torque) in a 60 mm cylinder, dt = 5e-7 s, skin 0.5 mm, timed on 1 and 2 threads.
 //!
-//! The bed is made here, reproducibly (see [`settled_bed`]): a jittered lattice settles with
-//! soft contacts, then the modulus is raised continuously to 70 GPa under a global viscous
-//! damping, which is then switched off and the bed left to relax. It is cached in
+//! The bed is made here, reproducibly (see [`settled_bed`]): a random cloud is poured at the
+//! final stiffness, quenched (at 10 g, then g) and left to relax freely. It is cached in
 //! `target/bench/` (delete it to rebuild). The same bed (same ids, positions, velocities,
 //! material, floor and cylinder, dt, skin, rolling model `cdt`) is then timed in LIGGGHTS,
 //! serial and under `mpirun -np 2`, when `liggghts` is installed (inputs and logs in
@@ -67,6 +66,10 @@ fn sand(e_mod: f64) -> Material {
 }
 
 fn model(e_mod: f64, dt: f64, radius: f64, skin: f64) -> DemModel {
+    model_with(sand(e_mod), dt, radius, skin)
+}
+
+fn model_with(material: Material, dt: f64, radius: f64, skin: f64) -> DemModel {
     let walls = vec![
         Wall {
             geometry: WallGeometry::Plane(Plane::new(Vec3::zeros(), Vec3::z())),
@@ -93,7 +96,7 @@ fn model(e_mod: f64, dt: f64, radius: f64, skin: f64) -> DemModel {
             Vec3::new(-0.035, -0.035, -0.005),
             Vec3::new(0.035, 0.035, 0.2),
         ),
-        vec![sand(e_mod)],
+        vec![material],
         ContactModel::Hertz(HertzMindlin),
         RollingModel::ConstantTorque,
         walls,
@@ -103,43 +106,61 @@ fn model(e_mod: f64, dt: f64, radius: f64, skin: f64) -> DemModel {
     )
 }
 
-/// A loose, randomised cloud to pour the bed from: a cubic lattice of pitch 2.6 mm (0.6 mm
-/// gaps), each sphere moved by up to +-0.25 mm and given a random velocity of up to
-/// 0.2 m/s per component, so the spheres mix as they fall and settle into a random packing.
-/// (A lattice of touching spheres with small jitter settles into stacked columns: a
-/// metastable, nearly cubic packing of volume fraction 0.5 that slowly buckles.)
-fn lattice(n: usize) -> Vec<ParticleInit> {
+/// The cloud the bed is poured from: `n` spheres placed at random, without overlaps, in
+/// the cylinder (centres at least 0.05 mm from the wall, and from the floor) at a volume
+/// fraction of 0.3, all falling at 0.5 m/s. Dense enough that the pour is short at 70 GPa,
+/// loose enough that the spheres land one by one into a random packing.
+fn cloud(n: usize) -> Vec<ParticleInit> {
     let mut rng = rand_pcg::Pcg64::seed_from_u64(7);
-    let a = 2.6e-3;
-    let mut out = Vec::with_capacity(n);
-    let m = (CYL_R / a) as i64;
-    'outer: for k in 0.. {
-        for i in -m..=m {
-            for j in -m..=m {
-                let (x, y) = (i as f64 * a, j as f64 * a);
-                if (x * x + y * y).sqrt() > CYL_R - 0.5 * D - 0.3e-3 {
-                    continue;
-                }
-                let mut jitter = |s: f64| (rng.gen::<f64>() - 0.5) * 2.0 * s;
-                let position = Vec3::new(
-                    x + jitter(0.25e-3),
-                    y + jitter(0.25e-3),
-                    0.5 * a + k as f64 * a + jitter(0.25e-3),
-                );
-                let velocity = Vec3::new(jitter(0.2), jitter(0.2), jitter(0.2));
-                out.push(ParticleInit {
-                    id: out.len() as u64 + 1,
-                    position,
-                    velocity,
-                    angular_velocity: Vec3::zeros(),
-                    diameter: D,
-                    material: 0,
-                });
-                if out.len() == n {
-                    break 'outer;
-                }
-            }
+    let r_max = CYL_R - 0.5 * D - 0.05e-3;
+    let z_min = 0.5 * D + 0.05e-3;
+    let sphere = std::f64::consts::PI / 6.0 * D.powi(3);
+    let height = n as f64 * sphere / (0.3 * std::f64::consts::PI * r_max * r_max);
+    let cell = |x: &Vec3| {
+        (
+            (x.x / D).floor() as i64,
+            (x.y / D).floor() as i64,
+            (x.z / D).floor() as i64,
+        )
+    };
+    let mut grid: std::collections::HashMap<(i64, i64, i64), Vec<usize>> =
+        std::collections::HashMap::new();
+    let mut out: Vec<ParticleInit> = Vec::with_capacity(n);
+    while out.len() < n {
+        let (x, y) = (
+            (rng.gen::<f64>() * 2.0 - 1.0) * r_max,
+            (rng.gen::<f64>() * 2.0 - 1.0) * r_max,
+        );
+        if x * x + y * y > r_max * r_max {
+            continue;
         }
+        let p = Vec3::new(x, y, z_min + rng.gen::<f64>() * height);
+        let (i, j, k) = cell(&p);
+        let free = (-1..=1).all(|a| {
+            (-1..=1).all(|b| {
+                (-1..=1).all(|c| {
+                    grid.get(&(i + a, j + b, k + c))
+                        .is_none_or(|v| v.iter().all(|&q| (out[q].position - p).norm() > D + 1e-6))
+                })
+            })
+        });
+        if !free {
+            continue;
+        }
+        grid.entry((i, j, k)).or_default().push(out.len());
+        out.push(ParticleInit {
+            id: out.len() as u64 + 1,
+            position: p,
+            velocity: Vec3::new(0.0, 0.0, -0.5),
+            angular_velocity: Vec3::zeros(),
+            diameter: D,
+            material: 0,
+        });
+    }
+    // Ids from the bottom up (only for readability of the cached file).
+    out.sort_by(|a, b| a.position.z.total_cmp(&b.position.z));
+    for (k, p) in out.iter_mut().enumerate() {
+        p.id = k as u64 + 1;
     }
     out
 }
@@ -147,7 +168,7 @@ fn lattice(n: usize) -> Vec<ParticleInit> {
 fn cache_path(n: usize) -> PathBuf {
     PathBuf::from("target")
         .join("bench")
-        .join(format!("bed-{n}-at-rest.csv"))
+        .join(format!("bed-{n}-stiff-pour.csv"))
 }
 
 fn to_inits(state: &DemState) -> Vec<ParticleInit> {
@@ -164,28 +185,50 @@ fn to_inits(state: &DemState) -> Vec<ParticleInit> {
         .collect()
 }
 
-/// Rayleigh time of the 2 mm spheres at Young's modulus `e_mod` (1.27e-4 s at 5 MPa).
-fn rayleigh_time(e_mod: f64) -> f64 {
-    1.27e-4 * (5e6 / e_mod).sqrt()
-}
-
 fn coordination(s: &DemState) -> f64 {
     2.0 * s.forces.pairs.iter().filter(|f| f.overlap > 0.0).count() as f64
         / s.particles.len().max(1) as f64
 }
 
-/// Viscous damping of the spheres in contact: their velocities times exp(-dt / tau).
-/// Spheres without contacts (rattlers in their cages) fall freely onto their supports:
-/// damping them too would hold them up in the air, to fall once the damping stops.
-fn damp(s: &mut DemState, dt: f64, tau: f64) {
-    let f = (-dt / tau).exp();
+/// Local quench: a sphere moving against the force on it (past the bottom of its energy
+/// valley, or bouncing off a contact) is stopped, translation and spin together so that a
+/// rolling sphere is not made to slip. (The torque is not looked at: the constant rolling
+/// torque flips with the spin at every step of a sphere at rest.) Spheres that fall, roll
+/// or slide downhill keep going, so none is held up; what converges is a static packing.
+fn quench(s: &mut DemState) {
     let p = &mut s.particles;
     for k in 0..p.len() {
-        if p.contacts[k] > 0 {
-            p.vel[k] *= f;
-            p.omega[k] *= f;
+        if p.vel[k].dot(&p.force[k]) < 0.0 {
+            p.vel[k] = Vec3::zeros();
+            p.omega[k] = Vec3::zeros();
         }
     }
+}
+
+/// Where the kinetic energy is (debug): by height, at the wall or not, and the moving spheres.
+fn ke_report(s: &DemState) {
+    let p = &s.particles;
+    let mut bins = [0.0f64; 10];
+    let (mut wall, mut moving, mut zero) = (0.0, 0, 0);
+    let top = p.pos.iter().map(|x| x.z).fold(0.0, f64::max);
+    for k in 0..p.len() {
+        let e = 0.5 * p.mass[k] * p.vel[k].norm_squared();
+        let b = ((top - p.pos[k].z) / 1e-3).floor().clamp(0.0, 9.0) as usize;
+        bins[b] += e;
+        if (p.pos[k].x.powi(2) + p.pos[k].y.powi(2)).sqrt() > CYL_R - 0.5 * D - 1e-4 {
+            wall += e;
+        }
+        if p.vel[k].norm() > 1e-3 {
+            moving += 1;
+        }
+        if p.contacts[k] == 0 {
+            zero += 1;
+        }
+    }
+    eprintln!(
+        "ke: by mm below top {:?}; at wall {wall:.2e}; {moving} spheres faster than 1 mm/s, {zero} without contacts",
+        bins.map(|b| format!("{b:.1e}"))
+    );
 }
 
 fn debug() -> bool {
@@ -212,20 +255,72 @@ fn read_cache(path: &std::path::Path, n: usize) -> Option<(Vec<ParticleInit>, f6
     (parts.len() == n && radius > 0.0).then_some((parts, radius))
 }
 
+/// A fresh state of the same spheres (positions, velocities, spins): no tangential history.
+fn restart(model: &DemModel, s: &DemState) -> DemState {
+    let mut fresh = DemState::new(model, &to_inits(s));
+    (fresh.steps, fresh.time, fresh.start_time) = (s.steps, s.time, s.start_time);
+    pipeline::initialise(model, &mut fresh);
+    fresh
+}
+
+/// From the poured bed to one at rest.
+///
+/// 1. Quenched ([`quench`]) at 10 g for 15 ms: the energy of the pour goes, and the spheres
+///    still rolling over the surface or falling in their cages find their places about
+///    three times sooner than at g.
+/// 2. Quenched while gravity is lowered back to g (5 ms; the overlaps shrink by some 0.1 um
+///    only), then 5 ms more at g.
+/// 3. The tangential histories dropped (as when the bed is read back, by the benchmark or
+///    by LIGGGHTS) and the bed left to itself, undamped, until its kinetic energy is below
+///    3e-9 J and no longer growing (checked every 5 ms; at most 0.1 s). A quenched bed only
+///    looks at rest: a quench also stops the spheres that are slowly starting to roll or
+///    slip (the bed's vibrations reverse the force on them at every step), and left to
+///    itself some 200 of them do, within milliseconds (kinetic energy up to 1e-7 J, in
+///    LIGGGHTS as well); only a free relaxation lets them finish.
+fn relax(stiff: &DemModel, s: &mut DemState, report: &dyn Fn(&str, &DemState)) {
+    let phases: [(&str, u64, f64, f64); 3] = [
+        ("quenched at 10 g", 30_000, 10.0, 10.0),
+        ("quenched, gravity back to g", 10_000, 10.0, 1.0),
+        ("quenched at g", 10_000, 1.0, 1.0),
+    ];
+    let mut m = stiff.clone();
+    for (what, steps, g0, g1) in phases {
+        for k in 0..steps {
+            m.gravity = stiff.gravity * (g0 + (g1 - g0) * k as f64 / steps as f64);
+            pipeline::step(&m, s);
+            quench(s);
+            if debug() && s.steps.is_multiple_of(5_000) {
+                report(what, s);
+                ke_report(s);
+            }
+        }
+        report(what, s);
+    }
+    *s = restart(stiff, s);
+    let mut last = f64::INFINITY;
+    for _ in 0..20 {
+        for _ in 0..10_000 {
+            pipeline::step(stiff, s);
+        }
+        let ke = s.energy(stiff).kinetic();
+        report("free, no histories at its start", s);
+        if debug() {
+            ke_report(s);
+        }
+        if ke < 3e-9 && ke <= last {
+            break;
+        }
+        last = ke;
+    }
+}
+
 /// The stiff bed at rest (and its cylinder radius), from the cache or built now.
 ///
-/// 1. A loose random cloud ([`lattice`]) is poured with soft contacts (E = 5 MPa, dt = 2e-5 s,
-///    0.45 s, the last 0.1 s with global damping).
-/// 2. The modulus is raised continuously, 2 % every 25 steps at 0.3 Rayleigh times, up to
-///    70 GPa, with a global viscous damping of time scale 50 Rayleigh times: each increment
-///    unbalances the contact forces by about 1 %, so the bed follows quasi-statically,
-///    sinking as its overlaps shrink, instead of being thrown apart by a jump in stiffness.
-///    (Staged jumps by 10x left the bed dilated and held up only by the damping: once it
-///    stopped, the spheres fell into the gaps and the bed kept moving.)
-/// 3. At 70 GPa and dt = 5e-7 s: 8,000 damped steps, 10,000 free ones, 4,000 damped and a
-///    last 4,000 free: the bed ends relaxed on its own, with the damping off.
-///
-/// The damping acts only on spheres in contact ([`damp`]).
+/// Everything happens at the final stiffness (E = 70 GPa, dt = 5e-7 s): the bed is never
+/// stiffened, so no gaps open under spheres that friction holds in place (the cause of the
+/// growing kinetic energy of the earlier bed, poured soft and stiffened). The [`cloud`] is
+/// poured with only the contacts' own damping (restitution 0.7) until its kinetic energy
+/// is below 1e-5 J (about 0.075 s), then brought to rest by [`relax`]. A few minutes, once.
 fn settled_bed(n: usize) -> (Vec<ParticleInit>, f64) {
     let path = cache_path(n);
     if let Some(bed) = read_cache(&path, n) {
@@ -233,87 +328,40 @@ fn settled_bed(n: usize) -> (Vec<ParticleInit>, f64) {
         return bed;
     }
     let t0 = Instant::now();
-    eprintln!("bed: pouring {n} spheres with soft contacts (E = 5 MPa, 0.45 s)...");
     let radius = CYL_R;
-    let soft = model(5e6, 2e-5, radius, 0.5e-3);
-    let mut s = DemState::new(&soft, &lattice(n));
-    while s.time < 0.45 {
-        pipeline::step(&soft, &mut s);
-        // The last 0.1 s with global damping (time scale 10 ms): the settled bed comes to rest.
-        if s.time > 0.35 {
-            damp(&mut s, soft.dt, 0.01);
-        }
-        if debug() && s.steps.is_multiple_of(2500) {
-            eprintln!(
-                "bed: pour t = {:.2} s, coordination {:.2}, kinetic {:.2e} J",
-                s.time,
-                coordination(&s),
-                s.energy(&soft).kinetic()
-            );
-        }
-    }
-    eprintln!(
-        "bed: soft bed settled, coordination {:.2}, kinetic {:.2e} J",
-        coordination(&s),
-        s.energy(&soft).kinetic()
-    );
-    let mut e_mod = 5e6f64;
-    let mut k: u64 = 0;
-    while e_mod < 70e9 {
-        e_mod = (e_mod * 1.02).min(70e9);
-        let t_r = rayleigh_time(e_mod);
-        let m = model(e_mod, 0.3 * t_r, radius, 0.5e-3);
-        for _ in 0..25 {
-            pipeline::step(&m, &mut s);
-            damp(&mut s, m.dt, 50.0 * t_r);
-        }
-        k += 1;
-        if debug() && k.is_multiple_of(50) {
-            let e = s.energy(&m);
-            eprintln!(
-                "bed: ramp E = {e_mod:.2e} Pa, coordination {:.2}, kinetic {:.2e} J, elastic {:.2e} J",
-                coordination(&s),
-                e.kinetic(),
-                e.elastic
-            );
-        }
-    }
     let stiff = model(70e9, 5e-7, radius, 0.5e-3);
-    let tau = 50.0 * rayleigh_time(70e9);
-    // (steps, damped): the free phases let the spheres left hanging under the neighbours
-    // they touch (gaps of up to some 20 um open below them as the bed stiffens) fall
-    // and land; the damped ones take out the energy of their landing.
-    let phases = [
-        (8_000, true),
-        (10_000, false),
-        (4_000, true),
-        (4_000, false),
-    ];
-    let mut k: u64 = 0;
-    for (n, damped) in phases {
-        for _ in 0..n {
+    let report = |what: &str, s: &DemState| {
+        let e = s.energy(&stiff);
+        eprintln!(
+            "bed: {what}: t = {:.4} s, coordination {:.2}, kinetic {:.2e} J, elastic {:.2e} J ({:.0} s)",
+            s.time,
+            coordination(s),
+            e.kinetic(),
+            e.elastic,
+            t0.elapsed().as_secs_f64()
+        );
+    };
+    eprintln!("bed: pouring {n} spheres at E = 70 GPa, dt = 5e-7 s (a few minutes, once)...");
+    let mut s = DemState::new(&stiff, &cloud(n));
+    pipeline::initialise(&stiff, &mut s);
+    let progress = |s: &DemState, what: &str| {
+        if debug() && s.steps.is_multiple_of(10_000) {
+            report(what, s);
+        }
+    };
+    // 1. Pour.
+    loop {
+        for _ in 0..1000 {
             pipeline::step(&stiff, &mut s);
-            if damped {
-                damp(&mut s, stiff.dt, tau);
-            }
-            if debug() && k.is_multiple_of(1000) {
-                let e = s.energy(&stiff);
-                eprintln!(
-                    "bed: final {} step {k}: coordination {:.2}, kinetic {:.2e} J, elastic {:.2e} J",
-                    if damped { "damped" } else { "free" },
-                    coordination(&s),
-                    e.kinetic(),
-                    e.elastic
-                );
-            }
-            k += 1;
+            progress(&s, "pour");
+        }
+        let ke = s.energy(&stiff).kinetic();
+        if (ke < 1e-5 && s.time > 0.02) || s.time > 0.12 {
+            break;
         }
     }
-    eprintln!(
-        "bed: E = 70 GPa, at rest: coordination {:.2}, kinetic {:.2e} J",
-        coordination(&s),
-        s.energy(&stiff).kinetic()
-    );
+    report("poured", &s);
+    relax(&stiff, &mut s, &report);
     let parts = to_inits(&s);
     let mut text = format!("{radius}\n");
     for p in &parts {
@@ -342,7 +390,7 @@ struct Timing {
     coord_after: f64,
 }
 
-const WARMUP: u64 = 200;
+const WARMUP: u64 = 1_000;
 
 fn time_native(stiff: &DemModel, bed: &[ParticleInit], steps: u64) -> Timing {
     let mut s = DemState::new(stiff, bed);
