@@ -156,7 +156,14 @@ fn the_drop_scenes_impact_analysis_converges_to_its_references() {
         let dir = tempfile::tempdir().unwrap();
         let out = dir.path().join("o");
         let r = bridge()
-            .args(["run", "drop", "--no-record", "--set", "output.vtk=false", "--set"])
+            .args([
+                "run",
+                "drop",
+                "--no-record",
+                "--set",
+                "output.vtk=false",
+                "--set",
+            ])
             .arg(format!("time.dt={dt}"))
             .arg("--out")
             .arg(&out)
@@ -177,8 +184,15 @@ fn the_drop_scenes_impact_analysis_converges_to_its_references() {
     // The damped contact is integrated to first order in dt (the damping force uses the
     // half-step velocity): the error halves with dt (measured 0.0080 and 0.0038).
     let (ea, eb) = (0.3 - f(&a, "restitution"), 0.3 - f(&b, "restitution"));
-    assert!(ea > 0.0 && eb > 0.0 && (ea / eb - 2.0).abs() < 0.4, "{ea} {eb}");
-    assert!(eb / 0.3 < 0.015, "restitution {} at dt = 2.5e-6", f(&b, "restitution"));
+    assert!(
+        ea > 0.0 && eb > 0.0 && (ea / eb - 2.0).abs() < 0.4,
+        "{ea} {eb}"
+    );
+    assert!(
+        eb / 0.3 < 0.015,
+        "restitution {} at dt = 2.5e-6",
+        f(&b, "restitution")
+    );
     let apex = f(&b, "rebound_apex") / f(&b, "rebound_apex_reference");
     assert!((apex - 1.0).abs() < 0.03, "apex ratio {apex}");
 }

@@ -83,13 +83,16 @@ impl Analyser for Impact {
             ),
         ];
         // The first bounce: the first sample moving up after moving down.
-        let Some(up) = (1..self.samples.len()).find(|&k| self.samples[k].2 > 0.0 && self.samples[k - 1].2 < 0.0) else {
+        let Some(up) = (1..self.samples.len())
+            .find(|&k| self.samples[k].2 > 0.0 && self.samples[k - 1].2 < 0.0)
+        else {
             return m;
         };
         let (_, z_dn, w_dn) = self.samples[up - 1];
         let (_, z_up, w_up) = self.samples[up];
         // Carry the sampled speeds to the height of first contact (free flight, energy).
-        let at_contact = |w: f64, z: f64| (w * w + 2.0 * self.g * (z - self.z_contact).max(0.0)).sqrt();
+        let at_contact =
+            |w: f64, z: f64| (w * w + 2.0 * self.g * (z - self.z_contact).max(0.0)).sqrt();
         let impact = at_contact(w_dn, z_dn);
         let rebound = at_contact(w_up, z_up);
         let apex = self.samples[up..]
