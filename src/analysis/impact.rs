@@ -41,10 +41,13 @@ impl Impact {
                     point,
                     normal,
                     material,
-                } if normal[2] > 0.0 && normal[0] == 0.0 && normal[1] == 0.0 => {
-                    if point[2] < p.position[2] && floor.is_none_or(|f| point[2] > f.0) {
-                        floor = Some((point[2], material.as_str()));
-                    }
+                } if normal[2] > 0.0
+                    && normal[0] == 0.0
+                    && normal[1] == 0.0
+                    && point[2] < p.position[2]
+                    && floor.is_none_or(|f| point[2] > f.0) =>
+                {
+                    floor = Some((point[2], material.as_str()));
                 }
                 _ => {}
             }
