@@ -383,3 +383,42 @@ fn external_without_the_openfoam_setup_says_how_to_install() {
     assert_eq!(check.status.code(), Some(1));
     assert!(String::from_utf8_lossy(&check.stdout).contains("missing"));
 }
+
+#[test]
+fn an_external_run_is_recorded_on_the_native_channels() {
+    if !need_external("an_external_run_is_recorded_on_the_native_channels") {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join("run");
+    let s = run(
+        "--external",
+        "settling",
+        &["time.end=0.05", "output.vtk=false"],
+        &out,
+    );
+    assert_eq!(s["mode"], "external");
+    let buf = std::fs::read(out.join("run.mcap")).unwrap();
+    let mut counts = std::collections::BTreeMap::<String, usize>::new();
+    let mut info_mode = String::new();
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let m = m.unwrap();
+        *counts.entry(m.channel.topic.clone()).or_default() += 1;
+        if m.channel.topic == "/run/info" {
+            let v: Value = serde_json::from_slice(&m.data).unwrap();
+            info_mode = v["mode"].as_str().unwrap_or("").to_string();
+        }
+    }
+    assert_eq!(info_mode, "external");
+    // 5000 DEM steps, an exchange every 50 from t = 0: 101; outputs every 1 ms: 51.
+    for (topic, n) in [
+        ("/exchange/particles", 101),
+        ("/exchange/forces", 101),
+        ("/exchange/void_fraction", 101),
+        ("/exchange/scalars", 101),
+        ("/output/particles", 51),
+        ("/fluid/fields", 51),
+    ] {
+        assert_eq!(counts.get(topic).copied(), Some(n), "{topic}: {counts:?}");
+    }
+}

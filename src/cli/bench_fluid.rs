@@ -273,7 +273,7 @@ pub fn coupled(scenes: &[String]) -> i32 {
         }
         let n = crate::run::native::run(&scene, &source, &opts("n"));
         let e = if scene.fluid.is_some() {
-            crate::run::external::coupled::run(&scene, &source, &opts("e"), &exe, &setup)
+            crate::run::external::coupled::run(&scene, &source, &opts("e"), &exe, &setup, None)
         } else {
             crate::run::external::dry::run(&scene, &source, &opts("e"), &exe)
         };

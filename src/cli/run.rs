@@ -87,15 +87,15 @@ pub fn main(a: RunArgs) -> i32 {
         out: out.clone(),
         progress: std::io::stderr().is_terminal(),
     };
+    let record = (!a.no_record).then_some(RecordOptions {
+        fields: a.record_fields,
+    });
     let summary = match (&exe, &foam) {
-        (Some(exe), Some(foam)) => external::coupled::run(&scene, &source, &opts, exe, foam),
-        (Some(exe), None) => external::dry::run(&scene, &source, &opts, exe),
-        _ => {
-            let record = (!a.no_record).then_some(RecordOptions {
-                fields: a.record_fields,
-            });
-            run::native::run_recorded(&scene, &source, &opts, record)
+        (Some(exe), Some(foam)) => {
+            external::coupled::run(&scene, &source, &opts, exe, foam, record)
         }
+        (Some(exe), None) => external::dry::run(&scene, &source, &opts, exe),
+        _ => run::native::run_recorded(&scene, &source, &opts, record),
     };
     match summary.status {
         Status::Completed => {

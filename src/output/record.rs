@@ -541,7 +541,7 @@ impl Recorder {
         Ok(r)
     }
 
-    fn write<T: Serialize>(&mut self, topic: &str, time: f64, msg: &T) -> std::io::Result<()> {
+    pub fn write<T: Serialize>(&mut self, topic: &str, time: f64, msg: &T) -> std::io::Result<()> {
         let data = serde_json::to_vec(msg).map_err(std::io::Error::other)?;
         let header = mcap::records::MessageHeader {
             channel_id: self.channels[topic],

@@ -35,6 +35,10 @@ use super::openfoam::{self, FoamDriver, FoamSetup};
 use crate::analysis;
 use crate::output::csv::{TraceRow, TraceWriter};
 use crate::output::fluid::{FluidVtk, ProbeWriter};
+use crate::output::record::{
+    self, ExchangeScalarsMsg, FieldsEvery, FluidFieldsMsg, ForceMsg, ForcesMsg, ParticleMsg,
+    ParticlesMsg, RecordOptions, Recorder, VoidFractionMsg,
+};
 use crate::output::summary::{Status, Summary};
 use crate::output::vtk::VtkSeries;
 use crate::run::{interrupted, Mode, RunOptions};
@@ -82,13 +86,17 @@ struct Timing {
     exchange: f64,
 }
 
-/// Runs a validated scene with a fluid on LIGGGHTS and bridgeInterFoam.
+/// Runs a validated scene with a fluid on LIGGGHTS and bridgeInterFoam, recording into
+/// `run.mcap` when `recording` is given (per exchange the particles from LIGGGHTS, the forces
+/// handed over, the void fraction and the exchange scalars with each engine's time; per output
+/// the particles and the fluid fields OpenFOAM handed back).
 pub fn run(
     scene: &Scene,
     source: &str,
     opts: &RunOptions,
     exe: &Path,
     foam: &FoamSetup,
+    recording: Option<RecordOptions>,
 ) -> Summary {
     let t0 = Instant::now();
     let fc = crate::run::native::build_fluid(scene).expect("a scene with a fluid");
@@ -150,6 +158,18 @@ pub fn run(
         let scene_json = serde_json::to_string_pretty(scene).expect("scene serialises");
         crate::output::write_atomic(&out.join("scene.json"), scene_json.as_bytes()).map_err(io)?;
         summary.write(out).map_err(io)?;
+        let mut rec = match recording {
+            Some(r) => {
+                let (dem, _, mats) = crate::run::native::build_model(scene);
+                let model =
+                    native_solver::pipeline::coupled::CoupledModel::new(dem, Some(fc.clone()));
+                let mut info = record::run_info(scene, source, &model, &mats, r.fields);
+                info.mode = Mode::External.name().into();
+                Some(Recorder::create(&out.join("run.mcap"), &info, &scene_json, r).map_err(io)?)
+            }
+            None => None,
+        };
+        let fields_every = recording.map(|r| r.fields);
         // LIGGGHTS: the dry input plus the coupling section.
         let inp = input::build(scene)?;
         names = inp.names.clone();
@@ -421,6 +441,83 @@ pub fn run(
                 );
                 let (fx, fy, fz) = (comp(0, &explicit), comp(1, &explicit), comp(2, &explicit));
                 append_sets(&work, &ids, [&beta, &ux, &uy, &uz, &fx, &fy, &fz]).map_err(io)?;
+                if let Some(r) = &mut rec {
+                    let t = state.time;
+                    r.write(
+                        "/exchange/particles",
+                        t,
+                        &particles_msg(&state, Some(exchanges)),
+                    )
+                    .map_err(io)?;
+                    let forces = ForcesMsg {
+                        time: t,
+                        exchange: exchanges,
+                        semi_implicit: semi,
+                        forces: (0..nb)
+                            .map(|i| ForceMsg {
+                                id: ids[i],
+                                beta: handed.beta[i],
+                                u_fluid: handed.u_fluid[i].into(),
+                                drag: handed.drag[i].into(),
+                                buoyancy: handed.buoyancy[i].into(),
+                            })
+                            .collect(),
+                    };
+                    r.write("/exchange/forces", t, &forces).map_err(io)?;
+                    let cells: Vec<usize> =
+                        (0..vf.eps.len()).filter(|&c| vf.eps[c] < 1.0).collect();
+                    let voids = VoidFractionMsg {
+                        time: t,
+                        exchange: exchanges,
+                        method: fc.coupling.void_fraction.name().into(),
+                        min: vf.eps.iter().cloned().fold(1.0, f64::min),
+                        floored: vf.floored,
+                        eps: cells.iter().map(|&c| vf.eps[c]).collect(),
+                        cells,
+                    };
+                    r.write("/exchange/void_fraction", t, &voids).map_err(io)?;
+                    let ke: f64 = state
+                        .atoms
+                        .iter()
+                        .map(|a| {
+                            let m = 4.0 / 3.0
+                                * std::f64::consts::PI
+                                * a.radius.powi(3)
+                                * density[(a.kind - 1) % m];
+                            0.5 * m * a.vel.norm_squared()
+                        })
+                        .sum();
+                    let scalars = ExchangeScalarsMsg {
+                        time: t,
+                        exchange: exchanges,
+                        step: state.steps,
+                        pressure_iterations: 0,
+                        pressure_iterations_total: 0,
+                        pressure_residual: 0.0,
+                        substeps: 1,
+                        courant: 0.0,
+                        continuity_error: 0.0,
+                        particle_kinetic_energy: ke,
+                        fluid_kinetic_energy: 0.0,
+                        water_volume: (0..grid.cells())
+                            .map(|c| fluid_eps[c] * fields.alpha[c] * grid.cell_volume())
+                            .sum(),
+                        balance_error: 0.0,
+                        seconds_dem: timing.liggghts,
+                        seconds_fluid: timing.openfoam,
+                        seconds_exchange: timing.exchange,
+                        wall_seconds: t0.elapsed().as_secs_f64(),
+                    };
+                    r.write("/exchange/scalars", t, &scalars).map_err(io)?;
+                    if fields_every == Some(FieldsEvery::Exchange) {
+                        r.write(
+                            "/fluid/fields",
+                            t,
+                            &fields_msg(t, &grid.n, &fields, &fluid_eps),
+                        )
+                        .map_err(io)?;
+                    }
+                }
                 last_vf = Some(vf);
                 exchanges += 1;
                 timing.exchange += te.elapsed().as_secs_f64();
@@ -433,6 +530,22 @@ pub fn run(
             }
             if state.steps.is_multiple_of(every) || state.steps == steps {
                 write(&state, &fields, &fluid_eps, &handed, &mut analyser).map_err(io)?;
+                if let Some(r) = &mut rec {
+                    r.write(
+                        "/output/particles",
+                        state.time,
+                        &particles_msg(&state, None),
+                    )
+                    .map_err(io)?;
+                    if fields_every == Some(FieldsEvery::Output) {
+                        r.write(
+                            "/fluid/fields",
+                            state.time,
+                            &fields_msg(state.time, &grid.n, &fields, &fluid_eps),
+                        )
+                        .map_err(io)?;
+                    }
+                }
             }
             if state.steps >= steps {
                 break;
@@ -472,6 +585,9 @@ pub fn run(
             .map_err(io)?;
         lg.finish();
         of.finish();
+        if let Some(r) = rec.take() {
+            r.finish().map_err(io)?;
+        }
         Ok(status)
     })();
     summary.status = match &result {
@@ -534,4 +650,38 @@ pub fn run(
             .get_or_insert(format!("writing summary.json: {e}"));
     }
     summary
+}
+
+fn particles_msg(state: &State, exchange: Option<u64>) -> ParticlesMsg {
+    ParticlesMsg {
+        time: state.time,
+        step: state.steps,
+        exchange,
+        particles: state
+            .atoms
+            .iter()
+            .map(|a| ParticleMsg {
+                id: a.id,
+                position: a.pos.into(),
+                velocity: a.vel.into(),
+                angular_velocity: a.omega.into(),
+                radius: a.radius,
+                material: (a.kind - 1) as u16,
+                // LIGGGHTS' total force is not read back.
+                force: Vec3::zeros().into(),
+            })
+            .collect(),
+    }
+}
+
+fn fields_msg(time: f64, n: &[usize; 3], f: &CellFields, eps: &[f64]) -> FluidFieldsMsg {
+    FluidFieldsMsg {
+        time,
+        n: *n,
+        u: f.u.iter().flat_map(|v| [v.x, v.y, v.z]).collect(),
+        p: f.p.clone(),
+        p_rgh: f.p_rgh.clone(),
+        alpha: f.alpha.clone(),
+        voidfraction: eps.to_vec(),
+    }
 }
