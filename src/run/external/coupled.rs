@@ -14,7 +14,6 @@
 //! then the particles get the forces for the next interval), so the two modes differ only
 //! in their engines.
 
-use std::collections::HashMap;
 use std::fmt::Write as _;
 use std::path::Path;
 use std::time::Instant;
@@ -25,7 +24,6 @@ use native_solver::cfd::FluidState;
 use native_solver::coupling::exchange::{self, CellFields, ParticleForces, ParticleView};
 use native_solver::coupling::void_fraction::{self, VoidFraction};
 use native_solver::coupling::{DragTreatment, VoidFractionMethod};
-use native_solver::dem::particles::{ParticleInit, Particles};
 use native_solver::Vec3;
 
 use super::driver::Driver;
@@ -33,7 +31,7 @@ use super::dry::{self, read_dump, Atom, State, DUMP_COLUMNS, DUMP_FORMAT};
 use super::input;
 use super::openfoam::{self, FoamDriver, FoamSetup};
 use crate::analysis;
-use crate::output::csv::{TraceRow, TraceWriter};
+use crate::output::csv::TraceWriter;
 use crate::output::fluid::{FluidVtk, ProbeWriter};
 use crate::output::record::{
     self, ExchangeScalarsMsg, FieldsEvery, FluidFieldsMsg, ForceMsg, ForcesMsg, ParticleMsg,
@@ -296,42 +294,10 @@ pub fn run(
                          handed: &ParticleForces,
                          analyser: &mut Option<Box<dyn analysis::Analyser>>|
          -> std::io::Result<()> {
-            let row = |a: &Atom| TraceRow {
-                time: state.time,
-                id: a.id,
-                pos: a.pos,
-                vel: a.vel,
-                omega: a.omega,
-            };
-            let rows: Vec<TraceRow> = match &trace_ids {
-                None => state.atoms.iter().map(row).collect(),
-                Some(ids) => {
-                    let index: HashMap<u64, &Atom> =
-                        state.atoms.iter().map(|a| (a.id, a)).collect();
-                    ids.iter()
-                        .filter_map(|i| index.get(i))
-                        .map(|a| row(a))
-                        .collect()
-                }
-            };
-            trace.append(&rows)?;
+            trace.append(&dry::trace_rows(state, &trace_ids))?;
             probe_writer.append(state.time, fields, eps)?;
             if let Some(v) = &mut vtk {
-                let mut p = Particles::default();
-                for a in &state.atoms {
-                    p.push(
-                        &ParticleInit {
-                            id: a.id,
-                            position: a.pos,
-                            velocity: a.vel,
-                            angular_velocity: a.omega,
-                            diameter: 2.0 * a.radius,
-                            material: (a.kind - 1) % m,
-                        },
-                        density[(a.kind - 1) % m],
-                    );
-                }
-                v.write_frame(state.time, &p)?;
+                v.write_frame(state.time, &dry::particles_of(&state.atoms, &density))?;
             }
             if let Some(v) = &mut fluid_vtk {
                 v.write_frame(state.time, &fc.fluid, fields, eps)?;

@@ -193,27 +193,13 @@ impl Driver {
         if let Some(mut s) = self.stdin.take() {
             let _ = s.write_all(b"quit\n");
         }
-        let until = Instant::now() + Duration::from_secs(5);
-        while Instant::now() < until {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        self.kill();
+        super::liggghts::wait_or_kill(&mut self.child, 5);
     }
 
     /// Kills LIGGGHTS and whatever it started (its own process group: mpirun's ranks too).
     fn kill(&mut self) {
         self.stdin.take();
-        if let Ok(None) = self.child.try_wait() {
-            let _ = Command::new("kill")
-                .args(["-KILL", "--", &format!("-{}", self.child.id())])
-                .stderr(Stdio::null())
-                .status();
-            let _ = self.child.kill();
-        }
-        let _ = self.child.wait();
+        super::liggghts::kill_group(&mut self.child);
     }
 }
 

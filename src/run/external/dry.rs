@@ -102,6 +102,48 @@ pub(crate) fn modules(scene: &Scene) -> Vec<String> {
     m
 }
 
+/// The trace rows of an output: the listed ids (None: every particle).
+pub(crate) fn trace_rows(state: &State, ids: &Option<Vec<u64>>) -> Vec<TraceRow> {
+    let row = |a: &Atom| TraceRow {
+        time: state.time,
+        id: a.id,
+        pos: a.pos,
+        vel: a.vel,
+        omega: a.omega,
+    };
+    match ids {
+        None => state.atoms.iter().map(row).collect(),
+        Some(ids) => {
+            let index: HashMap<u64, &Atom> = state.atoms.iter().map(|a| (a.id, a)).collect();
+            ids.iter()
+                .filter_map(|i| index.get(i))
+                .map(|a| row(a))
+                .collect()
+        }
+    }
+}
+
+/// LIGGGHTS' atoms as native particles (for the VTK writer); `density` per material in the
+/// input's material order.
+pub(crate) fn particles_of(atoms: &[Atom], density: &[f64]) -> Particles {
+    let m = density.len();
+    let mut p = Particles::default();
+    for a in atoms {
+        p.push(
+            &ParticleInit {
+                id: a.id,
+                position: a.pos,
+                velocity: a.vel,
+                angular_velocity: a.omega,
+                diameter: 2.0 * a.radius,
+                material: (a.kind - 1) % m,
+            },
+            density[(a.kind - 1) % m],
+        );
+    }
+    p
+}
+
 pub(crate) struct State {
     pub time: f64,
     pub steps: u64,
@@ -164,7 +206,6 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
             None
         };
         let density: Vec<f64> = names.iter().map(|n| scene.materials[n].density).collect();
-        let m = density.len();
         let dt = scene.time.dt;
         let steps = (scene.time.end / dt).round() as u64;
         let every = ((scene.time.output_interval / dt).round() as u64).max(1);
@@ -176,43 +217,9 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
             )
         };
         let mut write = |state: &State| -> std::io::Result<()> {
-            let rows: Vec<TraceRow> = {
-                let row = |a: &Atom| TraceRow {
-                    time: state.time,
-                    id: a.id,
-                    pos: a.pos,
-                    vel: a.vel,
-                    omega: a.omega,
-                };
-                match &trace_ids {
-                    None => state.atoms.iter().map(row).collect(),
-                    Some(ids) => {
-                        let index: HashMap<u64, &Atom> =
-                            state.atoms.iter().map(|a| (a.id, a)).collect();
-                        ids.iter()
-                            .filter_map(|i| index.get(i))
-                            .map(|a| row(a))
-                            .collect()
-                    }
-                }
-            };
-            trace.append(&rows)?;
+            trace.append(&trace_rows(state, &trace_ids))?;
             if let Some(v) = &mut vtk {
-                let mut p = Particles::default();
-                for a in &state.atoms {
-                    p.push(
-                        &ParticleInit {
-                            id: a.id,
-                            position: a.pos,
-                            velocity: a.vel,
-                            angular_velocity: a.omega,
-                            diameter: 2.0 * a.radius,
-                            material: (a.kind - 1) % m,
-                        },
-                        density[(a.kind - 1) % m],
-                    );
-                }
-                v.write_frame(state.time, &p)?;
+                v.write_frame(state.time, &particles_of(&state.atoms, &density))?;
             }
             Ok(())
         };

@@ -144,6 +144,31 @@ pub fn tail_lines(path: &Path, n: usize) -> String {
     lines[lines.len().saturating_sub(n)..].join("\n")
 }
 
+/// Kills a child started in a process group of its own, and everything in that group
+/// (mpirun's ranks too), then reaps it.
+pub fn kill_group(child: &mut std::process::Child) {
+    if let Ok(None) = child.try_wait() {
+        let _ = std::process::Command::new("kill")
+            .args(["-KILL", "--", &format!("-{}", child.id())])
+            .stderr(std::process::Stdio::null())
+            .status();
+        let _ = child.kill();
+    }
+    let _ = child.wait();
+}
+
+/// Waits up to `secs` for a child asked to end, then kills its group.
+pub fn wait_or_kill(child: &mut std::process::Child, secs: u64) {
+    let until = std::time::Instant::now() + std::time::Duration::from_secs(secs);
+    while std::time::Instant::now() < until {
+        if let Ok(Some(_)) = child.try_wait() {
+            return;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    }
+    kill_group(child);
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

@@ -499,26 +499,12 @@ impl FoamDriver {
         if let Some(mut f) = self.to_foam.take() {
             let _ = f.write_all(b"stop\n");
         }
-        let until = Instant::now() + Duration::from_secs(10);
-        while Instant::now() < until {
-            if let Ok(Some(_)) = self.child.try_wait() {
-                return;
-            }
-            std::thread::sleep(Duration::from_millis(20));
-        }
-        self.kill();
+        super::liggghts::wait_or_kill(&mut self.child, 10);
     }
 
     fn kill(&mut self) {
         self.to_foam.take();
-        if let Ok(None) = self.child.try_wait() {
-            let _ = Command::new("kill")
-                .args(["-KILL", "--", &format!("-{}", self.child.id())])
-                .stderr(Stdio::null())
-                .status();
-            let _ = self.child.kill();
-        }
-        let _ = self.child.wait();
+        super::liggghts::kill_group(&mut self.child);
     }
 }
 
