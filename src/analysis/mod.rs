@@ -47,6 +47,23 @@ pub trait Analyser {
     }
 }
 
+/// Adds the analysis' metrics to `metrics` and writes its files into `out`; the error
+/// names the file that could not be written.
+pub fn finish(
+    a: &dyn Analyser,
+    metrics: &mut serde_json::Map<String, Value>,
+    out: &std::path::Path,
+) -> Result<(), String> {
+    for (k, v) in a.metrics() {
+        metrics.insert(k, v);
+    }
+    for (name, text) in a.files() {
+        crate::output::write_atomic(&out.join(&name), text.as_bytes())
+            .map_err(|e| format!("writing {name}: {e}"))?;
+    }
+    Ok(())
+}
+
 pub fn for_scene(scene: &Scene, ctx: &Context) -> Option<Box<dyn Analyser>> {
     match scene.analysis.as_ref()? {
         Analysis::Settling { particle } => {

@@ -187,20 +187,7 @@ pub fn runs(a: &RunDir, b: &RunDir) -> (Vec<Diff>, Vec<Plot>) {
             let (Some(sa), Some(sb)) = (a.trace[id].get(field), b.trace[id].get(field)) else {
                 continue;
             };
-            let series = [
-                Series {
-                    name: la.into(),
-                    points: sa.clone(),
-                    style: Style::Line,
-                    colour: None,
-                },
-                Series {
-                    name: lb.into(),
-                    points: sb.clone(),
-                    style: Style::Dashed,
-                    colour: None,
-                },
-            ];
+            let series = pair(la, sa, lb, sb);
             let title = format!("particle {id}: {field} against time");
             if let Ok(svg) = plot::lines(&title, "t (s)", label, &series) {
                 plots.push((format!("trace_{id}_{field}"), title, svg));
@@ -216,26 +203,31 @@ pub fn runs(a: &RunDir, b: &RunDir) -> (Vec<Diff>, Vec<Plot>) {
         let (Some(sa), Some(sb)) = (a.probes[name].get("uz"), b.probes[name].get("uz")) else {
             continue;
         };
-        let series = [
-            Series {
-                name: la.into(),
-                points: sa.clone(),
-                style: Style::Line,
-                colour: None,
-            },
-            Series {
-                name: lb.into(),
-                points: sb.clone(),
-                style: Style::Dashed,
-                colour: None,
-            },
-        ];
+        let series = pair(la, sa, lb, sb);
         let title = format!("fluid velocity uz at probe {name}");
         if let Ok(svg) = plot::lines(&title, "t (s)", "uz (m/s)", &series) {
             plots.push((format!("probe_{name}_uz"), title, svg));
         }
     }
     (diffs, plots)
+}
+
+/// Run A as a line and run B dashed, for one quantity.
+fn pair(la: &str, sa: &[(f64, f64)], lb: &str, sb: &[(f64, f64)]) -> [Series; 2] {
+    [
+        Series {
+            name: la.into(),
+            points: sa.to_vec(),
+            style: Style::Line,
+            colour: None,
+        },
+        Series {
+            name: lb.into(),
+            points: sb.to_vec(),
+            style: Style::Dashed,
+            colour: None,
+        },
+    ]
 }
 
 /// One run against the analytical solution of its scene's analysis.

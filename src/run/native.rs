@@ -578,14 +578,9 @@ pub fn run_recorded(
         coupled_metrics(&model, &state, &mut summary.metrics);
     }
     if let Some(a) = &analyser {
-        for (k, v) in a.metrics() {
-            summary.metrics.insert(k, v);
-        }
-        for (name, text) in a.files() {
-            if let Err(e) = crate::output::write_atomic(&opts.out.join(&name), text.as_bytes()) {
-                summary.status = Status::Failed;
-                summary.error.get_or_insert(format!("writing {name}: {e}"));
-            }
+        if let Err(e) = analysis::finish(a.as_ref(), &mut summary.metrics, &opts.out) {
+            summary.status = Status::Failed;
+            summary.error.get_or_insert(e);
         }
     }
     if let Err(e) = summary.write(&opts.out) {
