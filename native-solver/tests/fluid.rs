@@ -49,7 +49,7 @@ fn water_at_rest_under_air_stays_at_rest_with_hydrostatic_pressure() {
     let mut s = FluidState::new(&m, Some(level));
     let eps = vec![1.0; m.grid.cells()];
     for _ in 0..1000 {
-        cfd::advance(&m, &mut s, &eps, None, &Sources::default(), 1e-3);
+        cfd::advance(&m, &mut s, &eps, &Sources::default(), 1e-3);
     }
     let umax = s.max_speed(&m);
     assert!(umax < 1e-6, "fluid at rest moved: |U| = {umax:e} m/s");
@@ -90,7 +90,7 @@ fn dam_break_in_a_closed_box_conserves_water_and_keeps_alpha_bounded() {
     let v0 = s.water_volume(&m);
     let (mut lo, mut hi, mut clipped) = (0.0f64, 1.0f64, 0.0f64);
     for _ in 0..400 {
-        cfd::advance(&m, &mut s, &eps, None, &Sources::default(), 2e-4);
+        cfd::advance(&m, &mut s, &eps, &Sources::default(), 2e-4);
         let a = s.alpha.as_ref().unwrap();
         lo = a.iter().cloned().fold(lo, f64::min);
         hi = a.iter().cloned().fold(hi, f64::max);

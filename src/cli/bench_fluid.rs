@@ -87,7 +87,7 @@ fn native(c: &Case, steps: usize) -> f64 {
     let eps = vec![1.0; m.grid.cells()];
     let t = Instant::now();
     for _ in 0..steps {
-        cfd::advance(&m, &mut s, &eps, None, &Sources::default(), c.dt);
+        cfd::advance(&m, &mut s, &eps, &Sources::default(), c.dt);
     }
     (m.grid.cells() * steps) as f64 / t.elapsed().as_secs_f64()
 }

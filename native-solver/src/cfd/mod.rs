@@ -130,9 +130,8 @@ pub struct FluidState {
     pub alpha: Option<Vec<f64>>,
     /// Void fraction the fluid is at (momentum, fluxes, drag).
     pub eps: Vec<f64>,
-    /// Void fraction whose change drives continuity and water transport: the particle
-    /// volume actually in each cell. The same as `eps` except for the centre method,
-    /// whose `eps` jumps when a centre crosses a face.
+    /// Void fraction whose change drives continuity and water transport: the same as `eps`
+    /// unless d(eps)/dt is left out (`coupling.void_fraction_ddt = false`).
     pub eps_volume: Vec<f64>,
     pub time: f64,
     pub steps: u64,
@@ -253,18 +252,17 @@ fn hydrostatic(model: &FluidModel, s: &FluidState) -> Vec<f64> {
     p
 }
 
-/// Advances the fluid by `dt` from void fraction `state.eps` to `eps_new` (and
-/// `state.eps_volume` to `volume_new`, or to `eps_new` when None) with the given particle
-/// sources (empty vectors: no particles).
+/// Advances the fluid by `dt` from void fraction `state.eps` to `eps_new` with the given
+/// particle sources (empty vectors: no particles). The continuity source and the water
+/// transport take `state.eps_volume` to `eps_new`: the same as `state.eps` unless the caller
+/// set `eps_volume` to `eps_new` beforehand to leave d(eps)/dt out.
 pub fn advance(
     model: &FluidModel,
     state: &mut FluidState,
     eps_new: &[f64],
-    volume_new: Option<&[f64]>,
     src: &Sources,
     dt: f64,
 ) {
-    let volume_new = volume_new.unwrap_or(eps_new);
     let g = &model.grid;
     let mut co = 0.0;
     for a in 0..3 {
@@ -289,7 +287,7 @@ pub fn advance(
             .collect();
         let ev1: Vec<f64> = vol_old
             .iter()
-            .zip(volume_new)
+            .zip(eps_new)
             .map(|(a, b)| a + (b - a) * t1)
             .collect();
         substep(model, state, &eps1, &ev1, src, h, &mut stats);

@@ -19,7 +19,7 @@ use super::{initialise as dem_initialise, set_fluid_forces, step as dem_step, De
 use crate::cfd::{self, FluidModel, FluidState};
 use crate::coupling::exchange::{self, Balance, NativeFluid, ParticleForces, ParticleView};
 use crate::coupling::void_fraction::{self, VoidFraction};
-use crate::coupling::{CouplingModel, DragModel, DragTreatment, VoidFractionMethod};
+use crate::coupling::{CouplingModel, DragModel, DragTreatment};
 use crate::math::Vec3;
 
 /// The fluid side of a scene.
@@ -159,24 +159,15 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         &vf,
         &view,
     );
-    // The centre method's void fraction jumps when a centre crosses a face: a particle
-    // moving a micrometre would ask the fluid to move a whole particle volume in one step.
-    // The fluid's own void fraction field is the volume the particles occupy (divided);
-    // the centre method governs what the particles read and how their forces are spread.
-    let fluid_eps = if !f.coupling.two_way {
-        vec![1.0; vf.eps.len()]
-    } else if f.coupling.void_fraction == VoidFractionMethod::Centre {
-        void_fraction::compute(
-            VoidFractionMethod::Divided,
-            &f.fluid.grid,
-            &p.pos,
-            &p.radius,
-            f.coupling.void_fraction_min,
-        )
-        .eps
-    } else {
-        vf.eps.clone()
-    };
+    let fluid_eps = void_fraction::fluid_field(
+        f.coupling.void_fraction,
+        f.coupling.two_way,
+        &f.fluid.grid,
+        &p.pos,
+        &p.radius,
+        f.coupling.void_fraction_min,
+        &vf,
+    );
     state.timings.exchange += t0.elapsed().as_secs_f64();
     if state.exchanges == 0 {
         fluid_state.eps_volume = fluid_eps.clone();
@@ -198,7 +189,7 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         if !f.coupling.ddt_void_fraction {
             fluid_state.eps_volume.copy_from_slice(&fluid_eps);
         }
-        cfd::advance(&f.fluid, fluid_state, &fluid_eps, None, &sources, dt);
+        cfd::advance(&f.fluid, fluid_state, &fluid_eps, &sources, dt);
         state.timings.fluid += t1.elapsed().as_secs_f64();
     }
     let t2 = Instant::now();

@@ -23,7 +23,7 @@ use serde_json::{json, Map};
 use native_solver::cfd::FluidState;
 use native_solver::coupling::exchange::{self, CellFields, ParticleForces, ParticleView};
 use native_solver::coupling::void_fraction::{self, VoidFraction};
-use native_solver::coupling::{DragTreatment, VoidFractionMethod};
+use native_solver::coupling::DragTreatment;
 use native_solver::Vec3;
 
 use super::driver::Driver;
@@ -232,23 +232,17 @@ pub fn run(
             &rad,
             fc.coupling.void_fraction_min,
         );
-        // The fluid's void fraction field, as in the native pipeline: the occupied volume
-        // (divided) even with the centre method, whose jumps stay on the particle side.
-        let fluid_field = |pos: &[Vec3], rad: &[f64], vf: &VoidFraction| -> Vec<f64> {
-            if !fc.coupling.two_way {
-                vec![1.0; grid.cells()]
-            } else if fc.coupling.void_fraction == VoidFractionMethod::Centre {
-                void_fraction::compute(
-                    VoidFractionMethod::Divided,
-                    &grid,
-                    pos,
-                    rad,
-                    fc.coupling.void_fraction_min,
-                )
-                .eps
-            } else {
-                vf.eps.clone()
-            }
+        // The fluid's void fraction field: the same function as the native pipeline's.
+        let fluid_field = |pos: &[Vec3], rad: &[f64], vf: &VoidFraction| {
+            void_fraction::fluid_field(
+                fc.coupling.void_fraction,
+                fc.coupling.two_way,
+                &grid,
+                pos,
+                rad,
+                fc.coupling.void_fraction_min,
+                vf,
+            )
         };
         let eps0 = fluid_field(&pos, &rad, &vf0);
         let foam_log = std::fs::canonicalize(out).map_err(io)?.join("openfoam.log");
@@ -599,14 +593,9 @@ pub fn run(
     mm.insert("seconds_openfoam".into(), json!(timing.openfoam));
     mm.insert("seconds_exchange".into(), json!(timing.exchange));
     if let Some(a) = &analyser {
-        for (k, v) in a.metrics() {
-            mm.insert(k, v);
-        }
-        for (name, text) in a.files() {
-            if let Err(e) = crate::output::write_atomic(&opts.out.join(&name), text.as_bytes()) {
-                summary.status = Status::Failed;
-                summary.error.get_or_insert(format!("writing {name}: {e}"));
-            }
+        if let Err(e) = analysis::finish(a.as_ref(), &mut summary.metrics, &opts.out) {
+            summary.status = Status::Failed;
+            summary.error.get_or_insert(e);
         }
     }
     if let Err(e) = summary.write(&opts.out) {

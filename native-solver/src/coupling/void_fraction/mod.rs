@@ -134,6 +134,30 @@ pub fn compute(
     }
 }
 
+/// The void fraction field the fluid itself is given (both modes): 1 for one-way coupling;
+/// otherwise the volume the particles occupy, which is `vf` for the divided method. The
+/// centre method's field jumps by a whole particle volume when a centre crosses a face, and
+/// in the continuity equation that jump asks the fluid to move it in one step (a 5 m/s spike
+/// in the consolidation column): its fluid gets the divided volumes, and the centre method
+/// governs what the particles read and how their forces are spread.
+pub fn fluid_field(
+    method: VoidFractionMethod,
+    two_way: bool,
+    grid: &Grid,
+    pos: &[Vec3],
+    radius: &[f64],
+    floor: f64,
+    vf: &VoidFraction,
+) -> Vec<f64> {
+    match (two_way, method) {
+        (false, _) => vec![1.0; grid.cells()],
+        (true, VoidFractionMethod::Centre) => {
+            compute(VoidFractionMethod::Divided, grid, pos, radius, floor).eps
+        }
+        (true, VoidFractionMethod::Divided) => vf.eps.clone(),
+    }
+}
+
 /// Void fraction a lone particle at `x` makes in the cell holding its centre: what the
 /// fluid there reads (the single-particle references use it).
 pub fn lone_particle_eps(
