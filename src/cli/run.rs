@@ -76,7 +76,7 @@ pub fn main(a: RunArgs) -> i32 {
     } else {
         None
     };
-    let out = a.out.unwrap_or_else(|| run::default_out_dir(&scene.name));
+    let out = a.out.unwrap_or_else(|| run::default_out_dir(&arg));
     if let Err(e) = run::prepare_out_dir(&out, a.overwrite) {
         eprintln!("error: {e}");
         return 1;

@@ -45,8 +45,10 @@ pub fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), String> {
     std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
 }
 
-/// A fresh folder under `runs/`: `runs/NAME-YYYYmmdd-HHMMSS[-k]`.
-pub fn default_out_dir(scene_name: &str) -> PathBuf {
+/// A fresh folder under `runs/`: `runs/STEM-YYYYmmdd-HHMMSS[-k]`, where STEM comes from the
+/// scene argument of the command line (a built-in's name or the file's stem), never from a
+/// string inside the scene ([`crate::scene::names`]).
+pub fn default_out_dir(scene_arg: &str) -> PathBuf {
     let secs = std::time::SystemTime::now()
         .duration_since(std::time::UNIX_EPOCH)
         .map(|d| d.as_secs())
@@ -59,16 +61,7 @@ pub fn default_out_dir(scene_name: &str) -> PathBuf {
         (rem / 60) % 60,
         rem % 60
     );
-    let safe: String = scene_name
-        .chars()
-        .map(|c| {
-            if c.is_ascii_alphanumeric() || c == '-' || c == '_' {
-                c
-            } else {
-                '_'
-            }
-        })
-        .collect();
+    let safe = crate::scene::names::folder_stem(scene_arg);
     let base = PathBuf::from("runs").join(format!("{safe}-{stamp}"));
     let mut dir = base.clone();
     let mut k = 1;

@@ -19,9 +19,23 @@ impl SceneError {
     }
 }
 
+/// Control characters from a scene (a newline in a name, a terminal escape) never reach the
+/// terminal raw: they are shown escaped.
+fn printable(s: &str) -> String {
+    s.chars()
+        .map(|c| {
+            if c.is_control() {
+                c.escape_debug().to_string()
+            } else {
+                c.to_string()
+            }
+        })
+        .collect()
+}
+
 impl fmt::Display for SceneError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", self.field, self.reason)
+        write!(f, "{}: {}", printable(&self.field), printable(&self.reason))
     }
 }
 

@@ -5,6 +5,7 @@ pub mod builtin;
 pub mod error;
 pub mod fluid_stability;
 pub mod format;
+pub mod names;
 pub mod overrides;
 pub mod stability;
 pub mod validate;

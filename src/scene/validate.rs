@@ -5,6 +5,7 @@ use std::collections::{HashMap, HashSet};
 
 use super::error::{closest, SceneError, SceneErrors};
 use super::format::*;
+use super::names::{self, Kind};
 
 struct Checker<'a> {
     scene: &'a Scene,
@@ -14,6 +15,12 @@ struct Checker<'a> {
 impl Checker<'_> {
     fn err(&mut self, field: impl Into<String>, reason: impl Into<String>) {
         self.errors.push(SceneError::new(field, reason));
+    }
+
+    fn name(&mut self, field: &str, value: &str, kind: Kind) {
+        if let Err(e) = names::check(field, value, kind) {
+            self.errors.push(e);
+        }
     }
 
     fn positive(&mut self, field: &str, v: f64) {
@@ -38,10 +45,16 @@ impl Checker<'_> {
         if !self.scene.materials.contains_key(name) {
             let names: Vec<&str> = self.scene.materials.keys().map(|s| s.as_str()).collect();
             let hint = match closest(name, names.iter().copied()) {
-                Some(c) => format!("; did you mean '{c}'?"),
-                None => format!(" (materials: {})", names.join(", ")),
+                Some(c) => format!("; did you mean {}?", names::quoted(c)),
+                None => {
+                    let all: Vec<String> = names.iter().map(|n| names::quoted(n)).collect();
+                    format!(" (materials: {})", all.join(", "))
+                }
             };
-            self.err(field, format!("unknown material '{name}'{hint}"));
+            self.err(
+                field,
+                format!("unknown material {}{hint}", names::quoted(name)),
+            );
         }
     }
 
@@ -56,8 +69,17 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         scene,
         errors: Vec::new(),
     };
-    if scene.name.trim().is_empty() {
-        c.err("name", "must not be empty");
+    // Names first: docs/scene-format.md ("Names") and super::names say why.
+    c.name("name", &scene.name, Kind::Label);
+    if let Err(e) = names::check_description("description", &scene.description) {
+        c.errors.push(e);
+    }
+    for name in scene.materials.keys() {
+        c.name(
+            &format!("materials.{}", names::shown(name)),
+            name,
+            Kind::Key,
+        );
     }
     for k in 0..3 {
         if scene.domain.min[k] >= scene.domain.max[k] || scene.domain.max[k].is_nan() {
@@ -90,7 +112,11 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         c.err("materials", "at least one material is needed");
     }
     for (name, m) in &scene.materials {
-        let f = |k: &str| format!("materials.{name}.{k}");
+        let key = match names::check("", name, Kind::Key) {
+            Ok(()) => name.clone(),
+            Err(_) => names::shown(name),
+        };
+        let f = |k: &str| format!("materials.{key}.{k}");
         c.positive(&f("density"), m.density);
         c.positive(&f("youngs_modulus"), m.youngs_modulus);
         if !(m.poisson_ratio > -1.0 && m.poisson_ratio < 0.5) {
@@ -484,12 +510,7 @@ fn check_fluid(c: &mut Checker, ids: &HashSet<u64>) {
         _ => {}
     }
     for (k, pr) in f.probes.iter().enumerate() {
-        if pr.name.trim().is_empty() || pr.name.contains(',') {
-            c.err(
-                format!("fluid.probes[{k}].name"),
-                "must be a non-empty name without commas",
-            );
-        }
+        c.name(&format!("fluid.probes[{k}].name"), &pr.name, Kind::Label);
         if !c.inside_domain(&pr.position) {
             c.err(
                 format!("fluid.probes[{k}].position"),
@@ -502,7 +523,7 @@ fn check_fluid(c: &mut Checker, ids: &HashSet<u64>) {
         if !names.insert(pr.name.as_str()) {
             c.err(
                 format!("fluid.probes[{k}].name"),
-                format!("'{}' is used by another probe", pr.name),
+                format!("{} is used by another probe", names::quoted(&pr.name)),
             );
         }
     }

@@ -523,7 +523,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let script = render(
         TEMPLATE,
         &[
-            ("SCENE", scene.name.replace('"', "'")),
             ("SKIN", format!("{:e}", scene.contact.skin * dmax)),
             ("MATERIALS", materials.trim_end().to_string()),
             ("CONTACT", pair_model),
