@@ -113,6 +113,36 @@ fn drop_external_agrees_with_native() {
     assert_eq!(pn.header, pe.header);
     let (zn, ze) = (column(&pn, "z")[0], column(&pe, "z")[0]);
     assert!((zn - ze).abs() < 1e-6, "final z native {zn}, external {ze}");
+    // One skeleton for both modes: the dry external run is recorded (it used not to be),
+    // runs the scene's analysis, counts no exchanges, and its kinetic energy includes the
+    // rotation as the native one does (the same definition; the sphere spins after the
+    // bounces, so a translational-only figure would differ).
+    assert!(external.out().join("run.mcap").is_file());
+    let sn = native.summary();
+    assert_eq!(s["exchanges"], 0);
+    let (rn, re) = (
+        sn["metrics"]["restitution"].as_f64().unwrap(),
+        s["metrics"]["restitution"]
+            .as_f64()
+            .expect("impact analysis ran"),
+    );
+    assert!(
+        (re / rn - 1.0).abs() < 0.01,
+        "restitution native {rn}, external {re}"
+    );
+    let (kn, ke) = (
+        sn["metrics"]["kinetic_energy"].as_f64().unwrap(),
+        s["metrics"]["kinetic_energy"].as_f64().unwrap(),
+    );
+    // Both runs end with the sphere at rest on the floor to within the contact's
+    // oscillation: compare against the larger of the two and the potential energy scale.
+    let scale = 3000.0 * std::f64::consts::PI / 6.0 * 1e-9 * 9.81 * 1e-6;
+    assert!(
+        (kn - ke).abs() < 0.05 * kn.max(ke) + scale,
+        "KE native {kn}, external {ke}"
+    );
+    let e = external.csv("energy.csv");
+    assert!(!e.rows.is_empty() && e.rows[0][e.col("elastic")].is_empty());
 }
 
 /// A sphere hits the floor at 1 m/s without gravity: rebound speed / impact speed.

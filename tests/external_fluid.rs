@@ -416,15 +416,41 @@ fn an_external_run_is_recorded_on_the_native_channels() {
     let buf = std::fs::read(out.join("run.mcap")).unwrap();
     let mut counts = std::collections::BTreeMap::<String, usize>::new();
     let mut info_mode = String::new();
+    let mut first_exchange = None;
     for m in mcap::MessageStream::new(&buf).unwrap() {
         let m = m.unwrap();
         *counts.entry(m.channel.topic.clone()).or_default() += 1;
-        if m.channel.topic == "/run/info" {
-            let v: Value = serde_json::from_slice(&m.data).unwrap();
-            info_mode = v["mode"].as_str().unwrap_or("").to_string();
+        let v: Value = serde_json::from_slice(&m.data).unwrap();
+        match m.channel.topic.as_str() {
+            "/run/info" => info_mode = v["mode"].as_str().unwrap_or("").to_string(),
+            "/exchange/scalars" => {
+                first_exchange.get_or_insert(v["exchange"].as_u64().unwrap());
+                // OpenFOAM's solver figures are not read back: absent, not zero.
+                for k in [
+                    "courant",
+                    "pressure_iterations",
+                    "balance_error",
+                    "substeps",
+                ] {
+                    assert!(v.get(k).is_none(), "{k} published: {v}");
+                }
+                // What bridge computes from the fields is there.
+                assert!(v["fluid_kinetic_energy"].as_f64().unwrap() >= 0.0);
+                assert!(v["water_volume"].as_f64().unwrap() > 0.0);
+            }
+            "/output/particles" => {
+                // LIGGGHTS' total force is not read back: absent, not zero.
+                assert!(v["particles"][0].get("force").is_none(), "{v}");
+            }
+            "/output/energy" => {
+                assert!(v.get("elastic").is_none() && v["translational"].as_f64().is_some());
+            }
+            _ => {}
         }
     }
     assert_eq!(info_mode, "external");
+    // Exchanges are numbered from 1 in both modes (docs/recording.md).
+    assert_eq!(first_exchange, Some(1));
     // 5000 DEM steps, an exchange every 50 from t = 0: 101; outputs every 1 ms: 51.
     for (topic, n) in [
         ("/exchange/particles", 101),
@@ -432,8 +458,34 @@ fn an_external_run_is_recorded_on_the_native_channels() {
         ("/exchange/void_fraction", 101),
         ("/exchange/scalars", 101),
         ("/output/particles", 51),
+        ("/output/energy", 51),
+        ("/output/fluid", 51),
+        ("/scene/particles", 51),
         ("/fluid/fields", 51),
     ] {
         assert_eq!(counts.get(topic).copied(), Some(n), "{topic}: {counts:?}");
+    }
+    // The replay rebuilds the run's files byte for byte (the unknown columns empty).
+    let again = dir.path().join("replay");
+    let r = bridge()
+        .args(["replay"])
+        .arg(out.join("run.mcap"))
+        .arg("--out")
+        .arg(&again)
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    for f in [
+        "trace.csv",
+        "energy.csv",
+        "fluid.csv",
+        "probes.csv",
+        "particles_final.csv",
+    ] {
+        let (a, b) = (
+            std::fs::read(out.join(f)).unwrap(),
+            std::fs::read(again.join(f)).unwrap(),
+        );
+        assert!(a == b, "{f} differs after replay");
     }
 }

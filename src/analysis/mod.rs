@@ -64,6 +64,20 @@ pub fn finish(
     Ok(())
 }
 
+/// The scene's analysis for a run with the fluid coupling `fluid` (either mode).
+pub fn for_run(scene: &Scene, fluid: Option<&FluidCoupling>) -> Option<Box<dyn Analyser>> {
+    let kn = match scene.contact.model {
+        crate::scene::format::ContactModelName::Hooke => scene.contact.normal_stiffness,
+        crate::scene::format::ContactModelName::Hertz => None,
+    };
+    let ctx = Context {
+        fluid,
+        gravity: crate::scene::v3(&scene.gravity),
+        kn,
+    };
+    for_scene(scene, &ctx)
+}
+
 pub fn for_scene(scene: &Scene, ctx: &Context) -> Option<Box<dyn Analyser>> {
     match scene.analysis.as_ref()? {
         Analysis::Settling { particle } => {

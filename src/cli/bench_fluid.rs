@@ -271,12 +271,12 @@ pub fn coupled(scenes: &[String]) -> i32 {
         for sub in ["n", "e"] {
             let _ = std::fs::create_dir_all(dir.path().join(sub));
         }
-        let n = crate::run::native::run(&scene, &source, &opts("n"));
-        let e = if scene.fluid.is_some() {
-            crate::run::external::coupled::run(&scene, &source, &opts("e"), &exe, &setup, None)
-        } else {
-            crate::run::external::dry::run(&scene, &source, &opts("e"), &exe)
+        let n = crate::run::run(&scene, &source, &opts("n"), None, None);
+        let engines = crate::run::Engines {
+            liggghts: exe.clone(),
+            openfoam: scene.fluid.is_some().then(|| setup.clone()),
         };
+        let e = crate::run::run(&scene, &source, &opts("e"), Some(&engines), None);
         if let Some(err) = n.error.as_ref().or(e.error.as_ref()) {
             eprintln!("error: {name}: {err}");
             return 1;

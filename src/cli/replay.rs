@@ -1,19 +1,23 @@
 //! `bridge replay run.mcap --out DIR`: regenerates a run's CSV and VTK outputs from its
-//! recording (docs/recording.md says which file comes from which channel).
+//! recording (docs/recording.md says which file comes from which channel). The messages of
+//! each output are gathered into the same [`Frame`] a run hands its writers, and written by
+//! the same writers ([`Files`]), so a replay reproduces the run's files byte for byte.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 
-use native_solver::dem::particles::Particles;
+use native_solver::cfd::grid::Grid;
+use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
 
-use crate::output::csv::{self, EnergyWriter, ParticleRow, TraceRow, TraceWriter};
-use crate::output::record::{
-    EnergyMsg, FluidFieldsMsg, FluidTotalsMsg, ParticlesMsg, RunInfo, CHANNELS,
-};
-use crate::output::vtk::VtkSeries;
+use crate::output::csv::write_particles;
+use crate::output::fluid::ProbeCell;
+use crate::output::frame::{EnergyRow, FluidFrame, FluidTotals, Frame, ParticlesView};
+use crate::output::record::reader::{known_topic, Message, ReadError, Recording};
+use crate::output::record::{EnergyMsg, FluidFieldsMsg, FluidTotalsMsg, ParticlesMsg, RunInfo};
+use crate::run::observers::{Files, FilesSpec};
 
 #[derive(Args, Debug)]
 pub struct ReplayArgs {
@@ -58,309 +62,247 @@ pub struct Replayed {
     pub files: Vec<String>,
 }
 
-/// Reads a recording into memory (a run folder is taken to mean its run.mcap).
-pub fn load(path: &Path) -> Result<Vec<u8>, String> {
-    let path = if path.is_dir() {
-        path.join("run.mcap")
-    } else {
-        path.to_path_buf()
+#[derive(Debug, thiserror::Error)]
+pub enum ReplayError {
+    #[error(transparent)]
+    Read(#[from] ReadError),
+    #[error("writing in {}: {source}", dir.display())]
+    Write {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// The messages of one output, gathered until the next output begins.
+struct Pending {
+    particles: ParticlesMsg,
+    energy: Option<EnergyMsg>,
+    totals: Option<FluidTotalsMsg>,
+    fields: Option<FluidFieldsMsg>,
+}
+
+/// The particles of a message, struct of arrays.
+#[derive(Default)]
+struct Soa {
+    id: Vec<u64>,
+    pos: Vec<Vec3>,
+    vel: Vec<Vec3>,
+    omega: Vec<Vec3>,
+    radius: Vec<f64>,
+    material: Vec<u16>,
+    force: Option<Vec<Vec3>>,
+}
+
+impl Soa {
+    fn of(m: &ParticlesMsg) -> Self {
+        let mut s = Soa {
+            force: m.particles.iter().all(|p| p.force.is_some()).then(Vec::new),
+            ..Default::default()
+        };
+        for p in &m.particles {
+            s.id.push(p.id);
+            s.pos.push(p.position.into());
+            s.vel.push(p.velocity.into());
+            s.omega.push(p.angular_velocity.into());
+            s.radius.push(p.radius);
+            s.material.push(p.material);
+            if let (Some(f), Some(x)) = (&mut s.force, p.force) {
+                f.push(x.into());
+            }
+        }
+        s
+    }
+
+    fn view(&self) -> ParticlesView<'_> {
+        ParticlesView {
+            id: &self.id,
+            pos: &self.pos,
+            vel: &self.vel,
+            omega: &self.omega,
+            radius: &self.radius,
+            material: &self.material,
+            force: self.force.as_deref(),
+        }
+    }
+}
+
+fn cells_of(f: &FluidFieldsMsg) -> CellFields {
+    CellFields {
+        u: f.u
+            .chunks_exact(3)
+            .map(|c| Vec3::new(c[0], c[1], c[2]))
+            .collect(),
+        p: f.p.clone(),
+        p_rgh: f.p_rgh.clone(),
+        alpha: f.alpha.clone(),
+    }
+}
+
+fn totals_of(t: &FluidTotalsMsg) -> FluidTotals {
+    FluidTotals {
+        water_volume: t.water_volume,
+        kinetic_energy: t.kinetic_energy,
+        max_speed: t.max_speed,
+        courant: t.courant,
+        substeps: t.substeps,
+        pressure_iterations: t.pressure_iterations,
+        pressure_residual: t.pressure_residual,
+        continuity_error: t.continuity_error,
+        alpha_clipped: t.alpha_clipped,
+        floored_cells: t.floored_cells,
+    }
+}
+
+/// Writes the frame of one gathered output; `latest` are the last exchange's fields for a
+/// recording made with `--record-fields exchange`.
+fn write_output(
+    files: &mut Files,
+    grid: Option<&Grid>,
+    p: &Pending,
+    latest: Option<&FluidFieldsMsg>,
+) -> std::io::Result<Soa> {
+    let soa = Soa::of(&p.particles);
+    let fields = p.fields.as_ref().or(latest);
+    let cells = fields.map(cells_of);
+    let fluid = match (grid, &p.totals) {
+        (Some(grid), Some(t)) => Some(FluidFrame {
+            grid,
+            cells: cells
+                .as_ref()
+                .zip(fields)
+                .map(|(c, f)| (c, f.voidfraction.as_slice())),
+            totals: totals_of(t),
+        }),
+        _ => None,
     };
-    std::fs::read(&path).map_err(|e| format!("cannot read {}: {e}", path.display()))
-}
-
-/// The first message on `/run/info`.
-pub fn run_info(buf: &[u8]) -> Result<RunInfo, String> {
-    for m in mcap::MessageStream::new(buf).map_err(|e| e.to_string())? {
-        let m = m.map_err(|e| e.to_string())?;
-        if m.channel.topic == "/run/info" {
-            return serde_json::from_slice(&m.data).map_err(|e| format!("/run/info: {e}"));
-        }
-    }
-    Err("no /run/info message: not a bridge recording".into())
-}
-
-fn trace_rows(info: &RunInfo, msg: &ParticlesMsg) -> Vec<TraceRow> {
-    let row = |p: &crate::output::record::ParticleMsg| TraceRow {
-        time: msg.time,
-        id: p.id,
-        pos: p.position.into(),
-        vel: p.velocity.into(),
-        omega: p.angular_velocity.into(),
+    let frame = Frame {
+        time: p.particles.time,
+        step: p.particles.step,
+        particles: soa.view(),
+        energy: p.energy.as_ref().map(|e| EnergyRow {
+            translational: e.translational,
+            rotational: e.rotational,
+            gravitational: e.gravitational,
+            elastic: e.elastic,
+        }),
+        fluid,
+        beta: &[],
+        void_fraction: None,
     };
-    match &info.trace_ids {
-        None => {
-            let mut order: Vec<usize> = (0..msg.particles.len()).collect();
-            order.sort_by_key(|&k| msg.particles[k].id);
-            order.into_iter().map(|k| row(&msg.particles[k])).collect()
-        }
-        Some(ids) => {
-            let index: BTreeMap<u64, usize> = msg
-                .particles
-                .iter()
-                .enumerate()
-                .map(|(k, p)| (p.id, k))
-                .collect();
-            ids.iter()
-                .filter_map(|id| index.get(id))
-                .map(|&k| row(&msg.particles[k]))
-                .collect()
-        }
-    }
-}
-
-fn particles(msg: &ParticlesMsg) -> Particles {
-    let mut p = Particles::default();
-    for q in &msg.particles {
-        p.id.push(q.id);
-        p.pos.push(q.position.into());
-        p.vel.push(q.velocity.into());
-        p.omega.push(q.angular_velocity.into());
-        p.force.push(q.force.into());
-        p.radius.push(q.radius);
-        p.material.push(q.material);
-    }
-    p
+    files.write(&frame)?;
+    Ok(soa)
 }
 
 /// Regenerates trace.csv, energy.csv, particles_final.csv, fluid.csv, probes.csv,
 /// scene.json and (with `vtk` and a scene that wrote them) the particle and fluid VTK
 /// series from a recording.
-pub fn replay(recording: &Path, out: &Path, vtk: bool) -> Result<Replayed, String> {
-    let buf = load(recording)?;
-    let info = run_info(&buf)?;
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
-    let io = |e: std::io::Error| format!("writing in {}: {e}", out.display());
+pub fn replay(recording: &Path, out: &Path, vtk: bool) -> Result<Replayed, ReplayError> {
+    let rec = Recording::open(recording)?;
+    let info = rec.info()?;
+    let io = |source| ReplayError::Write {
+        dir: out.to_path_buf(),
+        source,
+    };
+    std::fs::create_dir_all(out).map_err(io)?;
     let mut r = Replayed::default();
-    if let Some(summary) = mcap::Summary::read(&buf).map_err(|e| e.to_string())? {
-        for idx in &summary.attachment_indexes {
-            if idx.name == "scene.json" {
-                let a = mcap::read::attachment(&buf, idx).map_err(|e| e.to_string())?;
-                crate::output::write_atomic(&out.join("scene.json"), &a.data).map_err(io)?;
-                r.files.push("scene.json".into());
-            }
-        }
+    if let Some(scene) = rec.scene_json()? {
+        crate::output::write_atomic(&out.join("scene.json"), &scene).map_err(io)?;
+        r.files.push("scene.json".into());
     }
-    let mut trace = TraceWriter::create(&out.join("trace.csv")).map_err(io)?;
-    let mut energy = EnergyWriter::create(&out.join("energy.csv")).map_err(io)?;
-    r.files.extend(["trace.csv".into(), "energy.csv".into()]);
-    let coupled = info.grid.is_some();
-    let mut totals = None;
-    let mut probes = None;
-    if coupled {
-        totals =
-            Some(csv_file(&out.join("fluid.csv"), crate::output::fluid::FLUID_HEADER).map_err(io)?);
-        r.files.push("fluid.csv".into());
-        if info.fields != "none" {
-            probes = Some(
-                csv_file(&out.join("probes.csv"), crate::output::fluid::PROBES_HEADER)
-                    .map_err(io)?,
-            );
-            r.files.push("probes.csv".into());
-        }
-    }
-    let vtk = vtk && info.vtk;
-    let mut pvtk = if vtk {
-        Some(VtkSeries::create(out).map_err(io)?)
-    } else {
-        None
-    };
-    let mut frames = FluidFrames {
-        out: out.to_path_buf(),
-        info: &info,
-        probes: probes.take(),
-        vtk,
-        written: Vec::new(),
-    };
+    let mut files = Files::new(spec(&info, vtk, &mut r.files), out).map_err(io)?;
+    let grid = info.grid.as_ref().map(|g| g.grid());
+    let mut pending: Option<Pending> = None;
     let mut latest: Option<FluidFieldsMsg> = None;
-    let mut last: Option<ParticlesMsg> = None;
-    for m in mcap::MessageStream::new(&buf).map_err(|e| e.to_string())? {
-        let m = m.map_err(|e| e.to_string())?;
-        let topic = m.channel.topic.as_str();
+    let mut last: Option<Soa> = None;
+    let by_output = info.fields == "output";
+    rec.each(|m| -> Result<(), ReplayError> {
         r.messages += 1;
-        *r.counts.entry(topic.to_string()).or_default() += 1;
-        let bad = |e: serde_json::Error| format!("{topic}: {e}");
-        match topic {
-            "/output/particles" => {
-                let msg: ParticlesMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                trace.append(&trace_rows(&info, &msg)).map_err(io)?;
-                if let Some(v) = &mut pvtk {
-                    v.write_frame(msg.time, &particles(&msg)).map_err(io)?;
+        let topic = topic_of(&m);
+        *r.counts.entry(topic).or_default() += 1;
+        match m {
+            Message::OutputParticles(msg) => {
+                if let Some(p) = pending.take() {
+                    last = Some(
+                        write_output(&mut files, grid.as_ref(), &p, latest.as_ref()).map_err(io)?,
+                    );
                 }
                 r.outputs += 1;
-                last = Some(msg);
+                pending = Some(Pending {
+                    particles: msg,
+                    energy: None,
+                    totals: None,
+                    fields: None,
+                });
             }
-            "/output/energy" => {
-                let e: EnergyMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                let en = native_solver::dem::energy::Energy {
-                    translational: e.translational,
-                    rotational: e.rotational,
-                    gravitational: e.gravitational,
-                    elastic: e.elastic,
-                };
-                energy.append(e.time, &en).map_err(io)?;
+            Message::Energy(e) => pending.iter_mut().for_each(|p| p.energy = Some(e.clone())),
+            Message::FluidTotals(t) => pending.iter_mut().for_each(|p| p.totals = Some(t.clone())),
+            Message::FluidFields(f) if by_output => {
+                pending.iter_mut().for_each(|p| p.fields = Some(f.clone()))
             }
-            "/output/fluid" => {
-                let f: FluidTotalsMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                if let Some(w) = &mut totals {
-                    use std::io::Write;
-                    writeln!(
-                        w,
-                        "{},{},{},{},{},{},{},{},{},{},{}",
-                        f.time,
-                        f.water_volume,
-                        f.kinetic_energy,
-                        f.max_speed,
-                        f.courant,
-                        f.substeps,
-                        f.pressure_iterations,
-                        f.pressure_residual,
-                        f.continuity_error,
-                        f.alpha_clipped,
-                        f.floored_cells
-                    )
-                    .map_err(io)?;
-                }
-                // Fields recorded at exchanges: the output shows the last exchange's.
-                if let Some(fields) = &latest {
-                    frames.frame(f.time, fields).map_err(io)?;
-                }
-            }
-            "/fluid/fields" => {
-                let f: FluidFieldsMsg = serde_json::from_slice(&m.data).map_err(bad)?;
-                if info.fields == "output" {
-                    frames.frame(f.time, &f).map_err(io)?;
-                } else {
-                    latest = Some(f);
-                }
-            }
-            "/exchange/scalars" => r.exchanges += 1,
+            Message::FluidFields(f) => latest = Some(f),
+            Message::Scalars(_) => r.exchanges += 1,
             _ => {}
         }
+        Ok(())
+    })?;
+    if let Some(p) = pending.take() {
+        last = Some(write_output(&mut files, grid.as_ref(), &p, latest.as_ref()).map_err(io)?);
     }
-    use std::io::Write;
-    for w in [&mut totals, &mut frames.probes].into_iter().flatten() {
-        w.flush().map_err(io)?;
-    }
-    if let Some(msg) = &last {
-        let mut order: Vec<usize> = (0..msg.particles.len()).collect();
-        order.sort_by_key(|&k| msg.particles[k].id);
-        let rows: Vec<ParticleRow> = order
-            .iter()
-            .map(|&k| {
-                let p = &msg.particles[k];
-                ParticleRow {
-                    id: p.id,
-                    pos: p.position.into(),
-                    vel: p.velocity.into(),
-                    diameter: 2.0 * p.radius,
-                    material: info
-                        .materials
-                        .get(p.material as usize)
-                        .map_or("?", |s| s.as_str()),
-                }
-            })
-            .collect();
-        csv::write_particles(&out.join("particles_final.csv"), &rows).map_err(io)?;
+    if let Some(s) = &last {
+        write_particles(&out.join("particles_final.csv"), &s.view(), &info.materials)
+            .map_err(io)?;
         r.files.push("particles_final.csv".into());
     }
-    if vtk {
-        r.files.push("vtk/".into());
-    }
-    if r.counts.keys().any(|t| !CHANNELS.iter().any(|c| c.0 == t)) {
+    if r.counts.keys().any(|t| !known_topic(t)) {
         eprintln!("warning: replay: the recording has channels this version does not know");
     }
     Ok(r)
 }
 
-/// The probes.csv rows and fluid VTK frames at output times.
-struct FluidFrames<'a> {
-    out: PathBuf,
-    info: &'a RunInfo,
-    probes: Option<std::io::BufWriter<std::fs::File>>,
-    vtk: bool,
-    written: Vec<(f64, String)>,
-}
-
-impl FluidFrames<'_> {
-    fn frame(&mut self, time: f64, f: &FluidFieldsMsg) -> std::io::Result<()> {
-        use std::io::Write;
-        if let Some(w) = &mut self.probes {
-            for p in &self.info.probes {
-                let c = p.cell;
-                writeln!(
-                    w,
-                    "{},{},{},{},{},{},{},{},{}",
-                    time,
-                    p.name,
-                    f.u[3 * c],
-                    f.u[3 * c + 1],
-                    f.u[3 * c + 2],
-                    f.p[c],
-                    f.p_rgh[c],
-                    f.alpha[c],
-                    f.voidfraction[c]
-                )?;
-            }
+/// The files a recording can give (listed into `names`).
+fn spec(info: &RunInfo, vtk: bool, names: &mut Vec<String>) -> FilesSpec {
+    let coupled = info.grid.is_some();
+    let fields = info.fields != "none";
+    names.extend(["trace.csv".into(), "energy.csv".into()]);
+    if coupled {
+        names.push("fluid.csv".into());
+        if fields {
+            names.push("probes.csv".into());
         }
-        if let (true, Some(g)) = (self.vtk, &self.info.grid) {
-            let dir = self.out.join("vtk");
-            let name = format!("fluid_{:06}.vti", self.written.len());
-            write_fluid_vti(&dir.join(&name), g, time, f)?;
-            self.written.push((time, name));
-            crate::output::vtk::write_pvd(&dir.join("fluid.pvd"), &self.written)?;
-        }
-        Ok(())
+    }
+    let vtk = vtk && info.vtk;
+    if vtk {
+        names.push("vtk/".into());
+    }
+    FilesSpec {
+        trace_ids: info.trace_ids.clone(),
+        vtk,
+        probes: (coupled && fields).then(|| {
+            info.probes
+                .iter()
+                .map(|p| ProbeCell {
+                    name: p.name.clone(),
+                    cell: p.cell,
+                })
+                .collect()
+        }),
+        fluid: coupled,
+        fluid_vtk: vtk && coupled && fields,
     }
 }
 
-fn csv_file(path: &Path, header: &str) -> std::io::Result<std::io::BufWriter<std::fs::File>> {
-    use std::io::Write;
-    let mut w = std::io::BufWriter::new(std::fs::File::create(path)?);
-    writeln!(w, "{header}")?;
-    Ok(w)
-}
-
-/// The fluid frame of `vtk/fluid_NNNNNN.vti`, as [`crate::output::fluid::FluidVtk`] writes it.
-fn write_fluid_vti(
-    path: &Path,
-    g: &crate::output::record::GridInfo,
-    time: f64,
-    f: &FluidFieldsMsg,
-) -> std::io::Result<()> {
-    use vtkio::model::{
-        Attribute, Attributes, ByteOrder, DataSet, Extent, ImageDataPiece, Piece, Version, Vtk,
-    };
-    let extent = Extent::Ranges([0..=g.n[0] as i32, 0..=g.n[1] as i32, 0..=g.n[2] as i32]);
-    let piece = ImageDataPiece {
-        extent: extent.clone(),
-        data: Attributes {
-            point: vec![],
-            cell: vec![
-                Attribute::vectors("U").with_data(f.u.clone()),
-                Attribute::scalars("p", 1).with_data(f.p.clone()),
-                Attribute::scalars("p_rgh", 1).with_data(f.p_rgh.clone()),
-                Attribute::scalars("alpha", 1).with_data(f.alpha.clone()),
-                Attribute::scalars("voidfraction", 1).with_data(f.voidfraction.clone()),
-            ],
-        },
-    };
-    let o: Vec3 = g.origin.into();
-    let vtk = Vtk {
-        version: Version::new((1, 0)),
-        title: format!("bridge fluid t = {time}"),
-        byte_order: ByteOrder::LittleEndian,
-        data: DataSet::ImageData {
-            extent,
-            origin: [o.x as f32, o.y as f32, o.z as f32],
-            spacing: [g.h[0] as f32, g.h[1] as f32, g.h[2] as f32],
-            meta: None,
-            pieces: vec![Piece::Inline(Box::new(piece))],
-        },
-        file_path: None,
-    };
-    if let Some(d) = path.parent() {
-        std::fs::create_dir_all(d)?;
+fn topic_of(m: &Message) -> String {
+    match m {
+        Message::Info(_) => "/run/info",
+        Message::OutputParticles(_) => "/output/particles",
+        Message::Energy(_) => "/output/energy",
+        Message::FluidTotals(_) => "/output/fluid",
+        Message::FluidFields(_) => "/fluid/fields",
+        Message::ExchangeParticles(_) => "/exchange/particles",
+        Message::Forces(_) => "/exchange/forces",
+        Message::VoidFraction(_) => "/exchange/void_fraction",
+        Message::Scalars(_) => "/exchange/scalars",
+        Message::Other(t) => t.as_str(),
     }
-    vtk.export(path)
-        .map_err(|e| std::io::Error::other(format!("writing {}: {e:?}", path.display())))
+    .to_string()
 }

@@ -37,7 +37,28 @@ pub struct RunArgs {
     pub no_record: bool,
     /// When run.mcap holds the fluid fields.
     #[arg(long, value_enum, default_value = "output", value_name = "WHEN")]
-    pub record_fields: FieldsEvery,
+    pub record_fields: Fields,
+}
+
+/// `--record-fields`: when the recording holds the fluid's cell fields.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Fields {
+    /// At every output (the VTK frames' times).
+    Output,
+    /// At every exchange (large: cells x exchanges).
+    Exchange,
+    /// Never.
+    None,
+}
+
+impl From<Fields> for FieldsEvery {
+    fn from(f: Fields) -> Self {
+        match f {
+            Fields::Output => FieldsEvery::Output,
+            Fields::Exchange => FieldsEvery::Exchange,
+            Fields::None => FieldsEvery::None,
+        }
+    }
 }
 
 pub fn main(a: RunArgs) -> i32 {
@@ -88,15 +109,13 @@ pub fn main(a: RunArgs) -> i32 {
         progress: std::io::stderr().is_terminal(),
     };
     let record = (!a.no_record).then_some(RecordOptions {
-        fields: a.record_fields,
+        fields: a.record_fields.into(),
     });
-    let summary = match (&exe, &foam) {
-        (Some(exe), Some(foam)) => {
-            external::coupled::run(&scene, &source, &opts, exe, foam, record)
-        }
-        (Some(exe), None) => external::dry::run(&scene, &source, &opts, exe),
-        _ => run::native::run_recorded(&scene, &source, &opts, record),
-    };
+    let engines = exe.map(|liggghts| run::Engines {
+        liggghts,
+        openfoam: foam,
+    });
+    let summary = run::run(&scene, &source, &opts, engines.as_ref(), record);
     match summary.status {
         Status::Completed => {
             println!(

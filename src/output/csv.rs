@@ -1,5 +1,6 @@
-//! CSV outputs: `trace.csv` (appended per output), `particles_final.csv`,
-//! `contacts_final.csv`. Plain `{}` formatting of f64 is the shortest text that reads back
+//! CSV outputs: `trace.csv` and `energy.csv` (appended per output), `particles_final.csv`,
+//! `contacts_final.csv`; the run and `bridge replay` both write them through these
+//! functions. Plain `{}` formatting of f64 is the shortest text that reads back
 //! to the same number, so CSV values round-trip exactly.
 
 use std::fs::File;
@@ -7,21 +8,13 @@ use std::io::{BufWriter, Write};
 use std::path::Path;
 
 use native_solver::pipeline::ContactRecord;
-use native_solver::Vec3;
+
+use super::frame::{traced, EnergyRow, Frame, ParticlesView};
 
 pub const TRACE_HEADER: &str = "time,id,x,y,z,vx,vy,vz,wx,wy,wz";
 pub const PARTICLES_HEADER: &str = "id,x,y,z,vx,vy,vz,diameter,material";
 pub const ENERGY_HEADER: &str = "time,translational,rotational,gravitational,elastic,total";
 pub const CONTACTS_HEADER: &str = "i,j,wall,fx,fy,fz,nx,ny,nz,px,py,pz";
-
-/// One traced particle at one time.
-pub struct TraceRow {
-    pub time: f64,
-    pub id: u64,
-    pub pos: Vec3,
-    pub vel: Vec3,
-    pub omega: Vec3,
-}
 
 pub struct TraceWriter {
     out: BufWriter<File>,
@@ -35,46 +28,46 @@ impl TraceWriter {
         Ok(Self { out })
     }
 
-    /// Appends rows and flushes them to disk.
-    pub fn append(&mut self, rows: &[TraceRow]) -> std::io::Result<()> {
-        for r in rows {
+    /// Appends the traced particles of `f` ([`traced`]) and flushes them to disk.
+    pub fn append(&mut self, f: &Frame, ids: Option<&[u64]>) -> std::io::Result<()> {
+        let p = &f.particles;
+        for k in traced(p, ids) {
+            let (x, v, w) = (p.pos[k], p.vel[k], p.omega[k]);
             writeln!(
                 self.out,
                 "{},{},{},{},{},{},{},{},{},{},{}",
-                r.time,
-                r.id,
-                r.pos.x,
-                r.pos.y,
-                r.pos.z,
-                r.vel.x,
-                r.vel.y,
-                r.vel.z,
-                r.omega.x,
-                r.omega.y,
-                r.omega.z
+                f.time, p.id[k], x.x, x.y, x.z, v.x, v.y, v.z, w.x, w.y, w.z
             )?;
         }
         self.out.flush()
     }
 }
 
-/// One particle of the final state.
-pub struct ParticleRow<'a> {
-    pub id: u64,
-    pub pos: Vec3,
-    pub vel: Vec3,
-    pub diameter: f64,
-    pub material: &'a str,
-}
-
-pub fn write_particles(path: &Path, rows: &[ParticleRow]) -> std::io::Result<()> {
+/// `particles_final.csv`: every particle by id; `materials` names the material indices.
+pub fn write_particles(
+    path: &Path,
+    p: &ParticlesView,
+    materials: &[String],
+) -> std::io::Result<()> {
     let mut out = BufWriter::new(File::create(path)?);
     writeln!(out, "{PARTICLES_HEADER}")?;
-    for r in rows {
+    for k in p.by_id() {
+        let (x, v) = (p.pos[k], p.vel[k]);
+        let name = materials
+            .get(p.material[k] as usize)
+            .map_or("?", |s| s.as_str());
         writeln!(
             out,
             "{},{},{},{},{},{},{},{},{}",
-            r.id, r.pos.x, r.pos.y, r.pos.z, r.vel.x, r.vel.y, r.vel.z, r.diameter, r.material
+            p.id[k],
+            x.x,
+            x.y,
+            x.z,
+            v.x,
+            v.y,
+            v.z,
+            2.0 * p.radius[k],
+            name
         )?;
     }
     out.flush()
@@ -106,7 +99,8 @@ pub fn write_contacts(path: &Path, contacts: &[ContactRecord]) -> std::io::Resul
     out.flush()
 }
 
-/// `energy.csv`: the energy budget at every output (J).
+/// `energy.csv`: the energy budget at every output (J); the elastic energy and the total
+/// are empty where the engine does not report the contact springs.
 pub struct EnergyWriter {
     out: BufWriter<File>,
 }
@@ -119,11 +113,7 @@ impl EnergyWriter {
         Ok(Self { out })
     }
 
-    pub fn append(
-        &mut self,
-        time: f64,
-        e: &native_solver::dem::energy::Energy,
-    ) -> std::io::Result<()> {
+    pub fn append(&mut self, time: f64, e: &EnergyRow) -> std::io::Result<()> {
         writeln!(
             self.out,
             "{},{},{},{},{},{}",
@@ -131,9 +121,14 @@ impl EnergyWriter {
             e.translational,
             e.rotational,
             e.gravitational,
-            e.elastic,
-            e.total()
+            opt(e.elastic),
+            opt(e.total())
         )?;
         self.out.flush()
     }
+}
+
+/// A value, or an empty field when it is not known.
+pub fn opt<T: std::fmt::Display>(v: Option<T>) -> String {
+    v.map(|v| v.to_string()).unwrap_or_default()
 }

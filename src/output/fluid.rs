@@ -1,6 +1,7 @@
 //! Fluid outputs: `probes.csv` (one row per probe and output time), `fluid.csv` (fluid
 //! totals and solver numbers per output), and `vtk/fluid_NNNNNN.vti` cell fields (U, p,
-//! p_rgh, alpha, voidfraction) with the `fluid.pvd` time index for ParaView.
+//! p_rgh, alpha, voidfraction) with the `fluid.pvd` time index for ParaView. The run and
+//! `bridge replay` both write them through these writers, from [`FluidFrame`]s.
 
 use std::fs::File;
 use std::io::{BufWriter, Write};
@@ -10,9 +11,13 @@ use vtkio::model::{
     Attribute, Attributes, ByteOrder, DataSet, Extent, ImageDataPiece, Piece, Version, Vtk,
 };
 
+use native_solver::cfd::grid::Grid;
 use native_solver::cfd::{FluidModel, FluidState};
 use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
+
+use super::csv::opt;
+use super::frame::{FluidFrame, FluidTotals};
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
 pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells";
@@ -28,29 +33,29 @@ pub struct ProbeWriter {
     probes: Vec<ProbeCell>,
 }
 
+/// The cells that probes at the given positions read.
+pub fn probe_cells(g: &Grid, probes: &[(String, Vec3)]) -> Vec<ProbeCell> {
+    probes
+        .iter()
+        .map(|(n, x)| ProbeCell {
+            name: n.clone(),
+            cell: g.idx(g.cell_of(x)),
+        })
+        .collect()
+}
+
 impl ProbeWriter {
-    pub fn create(
-        path: &Path,
-        model: &FluidModel,
-        probes: &[(String, Vec3)],
-    ) -> std::io::Result<Self> {
+    pub fn create(path: &Path, probes: Vec<ProbeCell>) -> std::io::Result<Self> {
         let mut out = BufWriter::new(File::create(path)?);
         writeln!(out, "{PROBES_HEADER}")?;
         out.flush()?;
-        let g = &model.grid;
-        Ok(Self {
-            out,
-            probes: probes
-                .iter()
-                .map(|(n, x)| ProbeCell {
-                    name: n.clone(),
-                    cell: g.idx(g.cell_of(x)),
-                })
-                .collect(),
-        })
+        Ok(Self { out, probes })
     }
 
-    pub fn append(&mut self, time: f64, f: &CellFields, eps: &[f64]) -> std::io::Result<()> {
+    pub fn append(&mut self, time: f64, fl: &FluidFrame) -> std::io::Result<()> {
+        let Some((f, eps)) = fl.cells else {
+            return Ok(());
+        };
         for p in &self.probes {
             let u = f.u[p.cell];
             writeln!(
@@ -83,28 +88,22 @@ impl FluidWriter {
         Ok(Self { out })
     }
 
-    pub fn append(
-        &mut self,
-        time: f64,
-        model: &FluidModel,
-        s: &FluidState,
-        floored: usize,
-    ) -> std::io::Result<()> {
-        let l = &s.last;
+    /// One row; the solver figures an engine does not report are empty.
+    pub fn append(&mut self, time: f64, t: &FluidTotals) -> std::io::Result<()> {
         writeln!(
             self.out,
             "{},{},{},{},{},{},{},{},{},{},{}",
             time,
-            s.water_volume(model),
-            s.kinetic_energy(model),
-            s.max_speed(model),
-            l.courant,
-            l.substeps,
-            l.pressure_iterations_total,
-            l.pressure.relative_residual,
-            l.continuity_error,
-            l.alpha_clipped,
-            floored
+            t.water_volume,
+            opt(t.kinetic_energy),
+            t.max_speed,
+            opt(t.courant),
+            opt(t.substeps),
+            opt(t.pressure_iterations),
+            opt(t.pressure_residual),
+            opt(t.continuity_error),
+            opt(t.alpha_clipped),
+            t.floored_cells
         )?;
         self.out.flush()
     }
@@ -125,14 +124,11 @@ impl FluidVtk {
         })
     }
 
-    pub fn write_frame(
-        &mut self,
-        time: f64,
-        model: &FluidModel,
-        f: &CellFields,
-        eps: &[f64],
-    ) -> std::io::Result<()> {
-        let g = &model.grid;
+    pub fn write_frame(&mut self, time: f64, fl: &FluidFrame) -> std::io::Result<()> {
+        let g = fl.grid;
+        let Some((f, eps)) = fl.cells else {
+            return Ok(());
+        };
         let u: Vec<f64> = f.u.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
         let p_rgh = f.p_rgh.clone();
         let alpha = f.alpha.clone();
@@ -180,4 +176,46 @@ pub fn native_cells(model: &FluidModel, s: &FluidState) -> CellFields {
         p_rgh: (0..n).map(|c| s.p_rgh(model, c)).collect(),
         alpha: (0..n).map(|c| s.alpha_at(c)).collect(),
     }
+}
+
+/// The totals of the native fluid (fluid.csv, /output/fluid).
+pub fn native_totals(model: &FluidModel, s: &FluidState, floored: usize) -> FluidTotals {
+    let l = &s.last;
+    FluidTotals {
+        water_volume: s.water_volume(model),
+        kinetic_energy: Some(s.kinetic_energy(model)),
+        max_speed: s.max_speed(model),
+        courant: Some(l.courant),
+        substeps: Some(l.substeps),
+        pressure_iterations: Some(l.pressure_iterations_total),
+        pressure_residual: Some(l.pressure.relative_residual),
+        continuity_error: Some(l.continuity_error),
+        alpha_clipped: Some(l.alpha_clipped),
+        floored_cells: floored,
+    }
+}
+
+/// Totals computed from cell fields an engine hands back (the external fluid): the water
+/// volume sum(eps alpha V), the kinetic energy sum(1/2 rho eps |U|^2 V) with the mixture
+/// density of each cell, and the largest cell speed; the solver's own figures are unknown.
+pub fn totals_of_cells(
+    model: &FluidModel,
+    f: &CellFields,
+    eps: &[f64],
+    floored: usize,
+) -> FluidTotals {
+    let v = model.grid.cell_volume();
+    let mut t = FluidTotals {
+        floored_cells: floored,
+        ..Default::default()
+    };
+    let mut kinetic = 0.0;
+    for ((u, &a), &e) in f.u.iter().zip(&f.alpha).zip(eps) {
+        let (rho, _) = model.mixture(a);
+        t.water_volume += e * a * v;
+        kinetic += 0.5 * rho * e * u.norm_squared() * v;
+        t.max_speed = t.max_speed.max(u.norm());
+    }
+    t.kinetic_energy = Some(kinetic);
+    t
 }

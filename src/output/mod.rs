@@ -3,6 +3,7 @@
 
 pub mod csv;
 pub mod fluid;
+pub mod frame;
 pub mod record;
 pub mod summary;
 pub mod vtk;

@@ -23,6 +23,10 @@ pub struct Summary {
     /// "native" or "external".
     pub mode: String,
     pub status: Status,
+    /// What ended the run: "time.end", a stop criterion (e.g. "at rest: ..."), "interrupt"
+    /// or "error".
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub ended_by: Option<String>,
     pub error: Option<String>,
     pub wall_seconds: f64,
     pub simulated_time: f64,

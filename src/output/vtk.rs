@@ -10,7 +10,7 @@ use vtkio::model::{
     VertexNumbers, Vtk,
 };
 
-use native_solver::dem::particles::Particles;
+use super::frame::ParticlesView;
 
 pub struct VtkSeries {
     dir: PathBuf,
@@ -27,13 +27,26 @@ impl VtkSeries {
         })
     }
 
-    pub fn write_frame(&mut self, time: f64, p: &Particles) -> std::io::Result<()> {
+    /// One frame; the force array only where the engine reports forces.
+    pub fn write_frame(&mut self, time: f64, p: &ParticlesView) -> std::io::Result<()> {
         let n = p.len();
         let flat = |v: &[native_solver::Vec3]| -> Vec<f64> {
             v.iter().flat_map(|x| [x.x, x.y, x.z]).collect()
         };
+        let mut point = vec![
+            Attribute::scalars("id", 1).with_data(p.id.to_vec()),
+            Attribute::scalars("diameter", 1)
+                .with_data(p.radius.iter().map(|r| 2.0 * r).collect::<Vec<f64>>()),
+            Attribute::scalars("material", 1)
+                .with_data(p.material.iter().map(|&m| m as u32).collect::<Vec<u32>>()),
+            Attribute::vectors("velocity").with_data(flat(p.vel)),
+            Attribute::vectors("angular_velocity").with_data(flat(p.omega)),
+        ];
+        if let Some(f) = p.force {
+            point.push(Attribute::vectors("force").with_data(flat(f)));
+        }
         let piece = UnstructuredGridPiece {
-            points: flat(&p.pos).into(),
+            points: flat(p.pos).into(),
             cells: Cells {
                 cell_verts: VertexNumbers::XML {
                     connectivity: (0..n as u64).collect(),
@@ -42,16 +55,7 @@ impl VtkSeries {
                 types: vec![CellType::Vertex; n],
             },
             data: Attributes {
-                point: vec![
-                    Attribute::scalars("id", 1).with_data(p.id.clone()),
-                    Attribute::scalars("diameter", 1)
-                        .with_data(p.radius.iter().map(|r| 2.0 * r).collect::<Vec<f64>>()),
-                    Attribute::scalars("material", 1)
-                        .with_data(p.material.iter().map(|&m| m as u32).collect::<Vec<u32>>()),
-                    Attribute::vectors("velocity").with_data(flat(&p.vel)),
-                    Attribute::vectors("angular_velocity").with_data(flat(&p.omega)),
-                    Attribute::vectors("force").with_data(flat(&p.force)),
-                ],
+                point,
                 cell: vec![],
             },
         };

@@ -21,6 +21,7 @@ use serde_json::{json, Value};
 use super::plot::{self, Series, Style};
 use super::{fmt, glob, interpolate, Report, RunDir};
 use crate::analysis::terzaghi;
+use crate::output::record::reader::{Message, ReadError, Recording};
 
 /// A plot: file stem, title, SVG text.
 pub type Plot = (String, String, String);
@@ -519,20 +520,17 @@ fn isochrones(
     if !path.exists() {
         return Ok(());
     }
-    let buf = crate::cli::replay::load(&path)?;
-    let info = crate::cli::replay::run_info(&buf)?;
+    let rec = Recording::open(&path).map_err(|e| e.to_string())?;
+    let info = rec.info().map_err(|e| e.to_string())?;
     let Some(g) = info.grid else { return Ok(()) };
     let targets: Vec<f64> = ISOCHRONES.iter().map(|tv| t0 + tv * h * h / cv).collect();
     // The field message nearest each target time, and the last one at or before the load.
     let mut base: Option<Vec<f64>> = None;
     let mut best: Vec<Option<(f64, f64, Vec<f64>)>> = vec![None; targets.len()];
-    for m in mcap::MessageStream::new(&buf).map_err(|e| e.to_string())? {
-        let m = m.map_err(|e| e.to_string())?;
-        if m.channel.topic != "/fluid/fields" {
-            continue;
-        }
-        let f: crate::output::record::FluidFieldsMsg =
-            serde_json::from_slice(&m.data).map_err(|e| format!("/fluid/fields: {e}"))?;
+    rec.each(|m| -> Result<(), ReadError> {
+        let Message::FluidFields(f) = m else {
+            return Ok(());
+        };
         if f.time <= t_load + 1e-12 {
             base = Some(f.p.clone());
         }
@@ -541,7 +539,9 @@ fn isochrones(
                 best[k] = Some((f.time, (f.time - t).abs(), f.p.clone()));
             }
         }
-    }
+        Ok(())
+    })
+    .map_err(|e| e.to_string())?;
     let Some(base) = base else { return Ok(()) };
     let (i, j) = (g.n[0] / 2, g.n[1] / 2);
     let cells: Vec<(usize, f64)> = (0..g.n[2])

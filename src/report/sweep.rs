@@ -176,7 +176,7 @@ fn free_fluid_error(r: &RunDir) -> Option<(f64, f64, f64)> {
     (r.scene["analysis"]["type"] == "settling").then_some(())?;
     let p = scene.particles.iter().find(|p| p.id == id)?;
     let rho_p = scene.materials.get(&p.material)?.density;
-    let f = crate::run::native::build_fluid(&scene)?;
+    let f = crate::scene::solver::build_fluid(&scene)?;
     let w = f.fluid.water.or(f.fluid.air)?;
     let at = FluidAt {
         density: w.density,

@@ -1,8 +1,16 @@
-//! Running a scene: the native solver ([`native`]) or the external engines ([`external`]).
-//! Both leave the same outputs in the run folder.
+//! Running a scene: one run loop ([`skeleton`]) drives an [`engine::Engine`], the native
+//! solver ([`native`]) or the external engines ([`external`]), and the [`observers`]
+//! (outputs, recording, analysis, watchdog, progress) see its frames. Both modes leave the
+//! same outputs in the run folder.
 
+pub mod engine;
+pub mod error;
 pub mod external;
 pub mod native;
+pub mod observers;
+pub mod skeleton;
+
+pub use error::RunError;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};
@@ -32,6 +40,44 @@ impl Mode {
 pub struct RunOptions {
     pub out: PathBuf,
     pub progress: bool,
+}
+
+/// Where external mode finds its engines.
+pub struct Engines {
+    pub liggghts: PathBuf,
+    /// The OpenFOAM set-up, for a scene with a fluid.
+    pub openfoam: Option<external::openfoam::FoamSetup>,
+}
+
+/// Runs a validated scene in `mode` (`engines` for external mode) with every standard output,
+/// recording when `record` is given; the summary says how it ended.
+pub fn run(
+    scene: &crate::scene::Scene,
+    source: &str,
+    opts: &RunOptions,
+    engines: Option<&Engines>,
+    record: Option<crate::output::record::RecordOptions>,
+) -> crate::output::summary::Summary {
+    let spec = |analysis| skeleton::RunSpec {
+        scene,
+        source,
+        opts,
+        record,
+        extra: Vec::new(),
+        analysis,
+    };
+    match engines {
+        Some(e) => {
+            let mut engine = external::ExternalEngine::new(scene, &e.liggghts, e.openfoam.clone());
+            let analysis = crate::analysis::for_run(scene, engine.fluid());
+            skeleton::run(&mut engine, spec(analysis))
+        }
+        None => {
+            let mut engine = native::NativeEngine::new(scene);
+            let analysis = crate::analysis::for_run(scene, engine.model().fluid.as_ref());
+            skeleton::run(&mut engine, spec(analysis))
+        }
+    }
 }
 
 /// Prepares the run folder: refuses one that already holds a run unless `overwrite`.

@@ -51,6 +51,18 @@ pub struct Scene {
     pub analysis: Option<Analysis>,
 }
 
+impl Scene {
+    /// The ids trace.csv follows: `None` every particle, else the listed ones (none when
+    /// the scene has no `trace`).
+    pub fn traced_ids(&self) -> Option<Vec<u64>> {
+        match &self.trace {
+            None => Some(Vec::new()),
+            Some(Trace::All(_)) => None,
+            Some(Trace::Ids(ids)) => Some(ids.clone()),
+        }
+    }
+}
+
 /// The simulation box; particles leaving it are removed and counted.
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]

@@ -7,6 +7,7 @@ pub mod fluid_stability;
 pub mod format;
 pub mod names;
 pub mod overrides;
+pub mod solver;
 pub mod stability;
 pub mod validate;
 
@@ -15,6 +16,7 @@ use std::path::Path;
 pub use error::{SceneError, SceneErrors};
 pub use format::Scene;
 use serde_json::Value;
+pub use solver::v3;
 
 /// A scene argument: a file path, or the name of a built-in scene.
 pub fn load_source(arg: &str) -> Result<(Value, String), SceneErrors> {

@@ -119,14 +119,26 @@ pub fn initialise(model: &CoupledModel, state: &mut CoupledState) {
 
 /// One DEM step, preceded by an exchange when one is due.
 pub fn step(model: &CoupledModel, state: &mut CoupledState) {
-    if let Some(f) = &model.fluid {
-        if state.dem.steps.is_multiple_of(f.coupling.interval.max(1))
-            && state.exchanged_at != Some(state.dem.steps)
-        {
-            dem_initialise(&model.dem, &mut state.dem);
-            exchange_now(model, state);
-        }
+    exchange_if_due(model, state);
+    dem_only(model, state);
+}
+
+/// The exchange of this step, if one is due (every `coupling.interval` steps, once); true
+/// when it took place. [`step`] is this followed by [`dem_only`].
+pub fn exchange_if_due(model: &CoupledModel, state: &mut CoupledState) -> bool {
+    let Some(f) = &model.fluid else { return false };
+    if state.dem.steps.is_multiple_of(f.coupling.interval.max(1))
+        && state.exchanged_at != Some(state.dem.steps)
+    {
+        dem_initialise(&model.dem, &mut state.dem);
+        exchange_now(model, state);
+        return true;
     }
+    false
+}
+
+/// The DEM step alone, timed.
+pub fn dem_only(model: &CoupledModel, state: &mut CoupledState) {
     let t = Instant::now();
     dem_step(&model.dem, &mut state.dem);
     state.timings.dem += t.elapsed().as_secs_f64();

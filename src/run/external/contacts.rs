@@ -11,7 +11,7 @@ use native_solver::pipeline::ContactRecord;
 use native_solver::Vec3;
 
 use super::driver::Driver;
-use super::dry::Atom;
+use super::dump::Atoms;
 use super::input::{Input, ID_OFFSET};
 use crate::scene::format::Scene;
 
@@ -46,7 +46,7 @@ pub fn final_contacts(
     work: &Path,
     scene: &Scene,
     inp: &Input,
-    atoms: &[Atom],
+    atoms: &Atoms,
 ) -> Result<Vec<ContactRecord>, String> {
     let cols: Vec<String> = (1..=12).map(|k| format!("c_bridge_pairs[{k}]")).collect();
     let fmt = ["%.17g"; 12].join(" ");
@@ -60,7 +60,13 @@ pub fn final_contacts(
         ));
     }
     lg.command(&cmd, "@bridge contacts")?;
-    let by_id: HashMap<u64, &Atom> = atoms.iter().map(|a| (a.id, a)).collect();
+    // Index of each id, for radii and positions.
+    let by_id: HashMap<u64, usize> = atoms
+        .id
+        .iter()
+        .enumerate()
+        .map(|(k, &id)| (id, k))
+        .collect();
     let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
         let p = work.join(name);
         let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
@@ -84,8 +90,8 @@ pub fn final_contacts(
         let d = xi - xj;
         let n = d.normalize();
         let (ri, rj) = (
-            by_id.get(&i).map_or(0.0, |a| a.radius),
-            by_id.get(&j).map_or(0.0, |a| a.radius),
+            by_id.get(&i).map_or(0.0, |&k| atoms.radius[k]),
+            by_id.get(&j).map_or(0.0, |&k| atoms.radius[k]),
         );
         let overlap = ri + rj - d.norm();
         out.push(ContactRecord {
@@ -97,7 +103,7 @@ pub fn final_contacts(
             point: xi - (ri - 0.5 * overlap) * n,
         });
     }
-    let (model, _, _) = crate::run::native::build_model(scene);
+    let (model, _, _) = crate::scene::solver::build_model(scene);
     for (fix, sources) in &inp.wall_fixes {
         for r in read(&format!("walls.{fix}.txt"))? {
             if r.len() < 4 {
@@ -108,23 +114,24 @@ pub fn final_contacts(
                 continue;
             }
             let id = (r[0] as u64).saturating_sub(ID_OFFSET);
-            let Some(a) = by_id.get(&id) else { continue };
+            let Some(&k) = by_id.get(&id) else { continue };
+            let (pos, radius) = (atoms.pos[k], atoms.radius[k]);
             // The wall of this fix the particle touches: centre distance closest to r.
             let best = model
                 .walls
                 .iter()
                 .filter(|w| sources.contains(&w.source))
-                .filter_map(|w| w.distance(&a.pos, a.radius).map(|(d, n)| (d, n, w.source)))
-                .min_by(|x, y| (x.0 - a.radius).abs().total_cmp(&(y.0 - a.radius).abs()));
-            let (d, normal, source) = best.unwrap_or((a.radius, force.normalize(), sources[0]));
-            let overlap = a.radius - d;
+                .filter_map(|w| w.distance(&pos, radius).map(|(d, n)| (d, n, w.source)))
+                .min_by(|x, y| (x.0 - radius).abs().total_cmp(&(y.0 - radius).abs()));
+            let (d, normal, source) = best.unwrap_or((radius, force.normalize(), sources[0]));
+            let overlap = radius - d;
             out.push(ContactRecord {
                 i: id,
                 j: None,
                 wall: Some(source),
                 force,
                 normal,
-                point: a.pos - (a.radius - 0.5 * overlap) * normal,
+                point: pos - (radius - 0.5 * overlap) * normal,
             });
         }
     }

@@ -1,23 +1,42 @@
 //! External mode: LIGGGHTS for the particles and an interFoam-derived OpenFOAM solver for the
-//! fluid, with bridge exchanging void fractions and forces between them.
+//! fluid, with bridge exchanging void fractions and forces between them ([`engine`]).
 //!
-//! Dry scenes (no `fluid`) run now: [`dry`] drives the stock `liggghts` binary over its
-//! stdin ([`driver`]) with an input generated from the scene ([`input`]). Scenes with a fluid
-//! still stop with [`NOT_YET`].
+//! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene;
+//! - [`driver`]: the stock `liggghts` binary driven over its stdin;
+//! - [`dump`]: its particle state read back;
+//! - [`exchange`]: the coupling step between the two engines, with the native coupling code;
+//! - [`openfoam`]: the OpenFOAM case and the FIFO driver of bridgeInterFoam;
+//! - [`contacts`]: contacts_final.csv from LIGGGHTS' local computes;
+//! - [`liggghts`]: finding the binary, templates, data files, log parsing.
 
 pub mod contacts;
-pub mod coupled;
 pub mod driver;
-pub mod dry;
+pub mod dump;
+pub mod engine;
+pub mod exchange;
 pub mod input;
 pub mod liggghts;
 pub mod openfoam;
 
-pub const NOT_YET: &str =
-    "external mode (LIGGGHTS + OpenFOAM) is not available in this build yet: \
-run the scene with --native (the default) for now";
+pub use engine::ExternalEngine;
+
+use crate::scene::format::Scene;
+use crate::scene::solver::build_model;
 
 /// The `liggghts` binary for external mode, or the message saying how to install it.
 pub fn liggghts_or_hint() -> Result<std::path::PathBuf, String> {
     liggghts::find_liggghts().ok_or_else(|| liggghts::INSTALL_HINT.to_string())
+}
+
+/// The DEM models that run in LIGGGHTS: the native list of the same scene, with the engine
+/// named and without bridge's own neighbour search.
+pub(crate) fn modules(scene: &Scene) -> Vec<String> {
+    let (model, _, _) = build_model(scene);
+    let mut m: Vec<String> = model
+        .modules()
+        .into_iter()
+        .filter(|x| !x.starts_with("neighbours:"))
+        .collect();
+    m.insert(1, "engine:liggghts".into());
+    m
 }

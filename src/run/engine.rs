@@ -1,0 +1,155 @@
+//! What a mode is to the run skeleton ([`super::skeleton`]): an [`Engine`] that steps and
+//! shows its state as [`Frame`]s, and [`Observer`]s (outputs, recorder, analyses, watchdog,
+//! stop criteria, progress) that see those frames. Each mode's own code is only how it
+//! steps and how it reads its state; everything a run does around that is written once.
+
+use std::path::Path;
+
+use native_solver::cfd::grid::Grid;
+use native_solver::pipeline::ContactRecord;
+use serde_json::{Map, Value};
+
+use super::error::RunError;
+use super::Mode;
+use crate::output::frame::{ExchangeFrame, Frame};
+use crate::output::summary::Summary;
+
+/// How far an [`Engine::advance`] got.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Advance {
+    /// The target step.
+    Reached,
+    /// Ctrl-C or SIGTERM: stopped at a step before the target.
+    Interrupted,
+}
+
+/// The counters of summary.json.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Counts {
+    pub time: f64,
+    pub steps: u64,
+    pub cfd_steps: u64,
+    pub exchanges: u64,
+    pub particles: usize,
+    /// Particles that left the domain.
+    pub removed: u64,
+    /// Particles a pour inserted so far (None without a pour).
+    pub inserted: Option<u64>,
+}
+
+/// What the observers want of exchanges, so an engine builds no frame nobody reads.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct ExchangeNeeds {
+    /// An [`ExchangeFrame`] at every exchange.
+    pub frames: bool,
+    /// ... with the fluid's cell fields.
+    pub fields: bool,
+}
+
+/// Where an engine hands its exchanges while it advances.
+pub trait ExchangeSink {
+    fn needs(&self) -> ExchangeNeeds;
+    fn exchange(&mut self, x: &ExchangeFrame) -> Result<(), RunError>;
+}
+
+/// A mode's engine: the native solver, or LIGGGHTS with OpenFOAM.
+pub trait Engine {
+    fn mode(&self) -> Mode;
+    /// The models that run, for summary.json.
+    fn modules(&self) -> Vec<String>;
+    /// Worker threads (native) or processes (external).
+    fn threads(&self) -> usize;
+    /// Material names by index (the order of [`Frame`] material indices).
+    fn materials(&self) -> &[String];
+    /// The fluid grid of a coupled run.
+    fn grid(&self) -> Option<&Grid>;
+    /// Brings the engine to step 0 in the run folder `out`: engines started, lists built,
+    /// the first exchange done.
+    fn start(&mut self, out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError>;
+    /// Advances to DEM step `target`, exchanging on the way; returns early when interrupted.
+    fn advance(&mut self, target: u64, sink: &mut dyn ExchangeSink) -> Result<Advance, RunError>;
+    /// The state now.
+    fn frame(&mut self) -> Frame<'_>;
+    fn counts(&self) -> Counts;
+    /// The contacts now (contacts_final.csv); None when the engine can no longer say (it
+    /// failed).
+    fn contacts(&mut self) -> Result<Option<Vec<ContactRecord>>, RunError>;
+    /// The engine's own figures for summary.json (timings, solver figures).
+    fn metrics(&mut self, m: &mut Map<String, Value>);
+    /// Stops the engine's processes (a no-op natively); called once, whatever happened.
+    fn close(&mut self);
+}
+
+/// Whether the run goes on after an output.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Control {
+    Continue,
+    /// A stop criterion was met: the reason goes to summary.json (`stopped_by`).
+    Stop(String),
+}
+
+/// Something that watches a run: an output file, the recorder, an analysis, the watchdog.
+pub trait Observer {
+    /// At the start and at every output time (and at an interruption).
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError>;
+    fn needs(&self) -> ExchangeNeeds {
+        ExchangeNeeds::default()
+    }
+    fn exchange(&mut self, _x: &ExchangeFrame) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// At the end, whatever happened: flush, close, add metrics and files.
+    fn finish(&mut self, _summary: &mut Summary, _out: &Path) -> Result<(), RunError> {
+        Ok(())
+    }
+}
+
+/// The observers of one run, in the order they see each frame.
+#[derive(Default)]
+pub struct Observers(pub Vec<Box<dyn Observer>>);
+
+impl ExchangeSink for Observers {
+    fn needs(&self) -> ExchangeNeeds {
+        self.0.iter().fold(ExchangeNeeds::default(), |a, o| {
+            let n = o.needs();
+            ExchangeNeeds {
+                frames: a.frames || n.frames,
+                fields: a.fields || n.fields,
+            }
+        })
+    }
+
+    fn exchange(&mut self, x: &ExchangeFrame) -> Result<(), RunError> {
+        for o in &mut self.0 {
+            o.exchange(x)?;
+        }
+        Ok(())
+    }
+}
+
+impl Observers {
+    /// Every observer sees the frame; the first stop asked for wins.
+    pub fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        let mut control = Control::Continue;
+        for o in &mut self.0 {
+            if let Control::Stop(why) = o.output(f)? {
+                if control == Control::Continue {
+                    control = Control::Stop(why);
+                }
+            }
+        }
+        Ok(control)
+    }
+
+    /// Every observer finishes; the first error is kept.
+    pub fn finish(&mut self, summary: &mut Summary, out: &Path) -> Result<(), RunError> {
+        let mut first = Ok(());
+        for o in &mut self.0 {
+            let r = o.finish(summary, out);
+            if first.is_ok() {
+                first = r;
+            }
+        }
+        first
+    }
+}

@@ -1,0 +1,40 @@
+//! Why a run failed. The message is what `bridge run` prints and summary.json keeps.
+
+use std::path::PathBuf;
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunError {
+    /// An output could not be written (disk full, folder removed, permissions).
+    #[error("writing outputs in {}: {source}", dir.display())]
+    Output {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    /// LIGGGHTS or OpenFOAM failed, hung or could not be started; the message names the
+    /// engine and quotes its log.
+    #[error("{0}")]
+    Engine(String),
+    /// The run became unstable: a non-finite value or a growing energy, with where.
+    #[error("{0}")]
+    Unstable(String),
+    /// The scene asks for something the mode cannot do.
+    #[error("{0}")]
+    Unsupported(String),
+}
+
+impl RunError {
+    /// An I/O error writing into the run folder `dir`.
+    pub fn output(dir: &std::path::Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+        move |source| RunError::Output {
+            dir: dir.to_path_buf(),
+            source,
+        }
+    }
+}
+
+impl From<String> for RunError {
+    /// The drivers' messages (they name the engine).
+    fn from(s: String) -> Self {
+        RunError::Engine(s)
+    }
+}

@@ -1,0 +1,360 @@
+//! `bridge run --external`: LIGGGHTS, and with a fluid bridgeInterFoam, as an [`Engine`] of
+//! the run skeleton. The stock `liggghts` binary is driven over its stdin ([`Driver`]) with
+//! an input generated from the scene ([`input`]): `run N pre no post no` up to the next
+//! output or exchange, `write_dump ... sort id` for the state ([`dump`]). With a fluid, the
+//! exchange of [`FluidSide`] follows every chunk that ends on a coupling step (so an output
+//! at such a step shows the fluid after that exchange).
+
+use std::path::{Path, PathBuf};
+
+use serde_json::{json, Map, Value};
+
+use native_solver::cfd::grid::Grid;
+use native_solver::pipeline::ContactRecord;
+
+use super::driver::Driver;
+use super::dump::{self, Atoms};
+use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
+use super::input::{self, Input};
+use super::openfoam::{self, FoamDriver, FoamSetup};
+use crate::output::fluid::totals_of_cells;
+use crate::output::frame::{EnergyRow, ExchangeFrame, ExchangeScalars, FluidFrame, Frame};
+use crate::run::engine::{Advance, Counts, Engine, ExchangeSink};
+use crate::run::error::RunError;
+use crate::run::{interrupted, Mode};
+use crate::scene::format::*;
+use crate::scene::solver::{build_fluid, material_names};
+use crate::scene::v3;
+
+pub struct ExternalEngine {
+    scene: Scene,
+    exe: PathBuf,
+    foam_setup: Option<FoamSetup>,
+    names: Vec<String>,
+    /// Density per material index.
+    density: Vec<f64>,
+    inp: Option<Input>,
+    work: PathBuf,
+    lg: Option<Driver>,
+    atoms: Atoms,
+    /// Dumps written so far.
+    chunk: u64,
+    fluid: Option<FluidSide>,
+    exchanges: u64,
+    seconds_liggghts: f64,
+    /// An engine failed: its state can no longer be asked for.
+    failed: bool,
+}
+
+impl ExternalEngine {
+    /// The engine for a validated scene: LIGGGHTS `exe`, and OpenFOAM's `foam` set-up for a
+    /// scene with a fluid.
+    pub fn new(scene: &Scene, exe: &Path, foam: Option<FoamSetup>) -> Self {
+        let names = material_names(scene);
+        let density = names.iter().map(|n| scene.materials[n].density).collect();
+        Self {
+            scene: scene.clone(),
+            exe: exe.to_path_buf(),
+            foam_setup: foam,
+            names,
+            density,
+            inp: None,
+            work: PathBuf::new(),
+            lg: None,
+            atoms: Atoms::default(),
+            chunk: 0,
+            fluid: build_fluid(scene).map(FluidSide::new),
+            exchanges: 0,
+            seconds_liggghts: 0.0,
+            failed: false,
+        }
+    }
+
+    /// The fluid coupling of a scene with a fluid.
+    pub fn fluid(&self) -> Option<&native_solver::pipeline::coupled::FluidCoupling> {
+        self.fluid.as_ref().map(|f| &f.fc)
+    }
+
+    /// Sends `commands` and reads the dump they end with into the state.
+    fn run_chunk(&mut self, commands: &str) -> Result<(), RunError> {
+        let file = format!("dump.{}.txt", self.chunk);
+        let lg = self
+            .lg
+            .as_mut()
+            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+        let t = std::time::Instant::now();
+        let r = lg.command(
+            &format!("{commands}\n{}", dump::write_dump_command(&file)),
+            &format!("@bridge {}", self.chunk),
+        );
+        self.seconds_liggghts += t.elapsed().as_secs_f64();
+        r.inspect_err(|_| self.failed = true)?;
+        let path = self.work.join(&file);
+        let (step, atoms) = dump::read(&path, self.names.len())?;
+        let _ = std::fs::remove_file(&path);
+        self.atoms = atoms;
+        self.atoms.steps = step;
+        self.atoms.time = step as f64 * self.scene.time.dt;
+        self.chunk += 1;
+        Ok(())
+    }
+
+    /// The LIGGGHTS working folder: input, data file, meshes, and the coupling atomfiles.
+    fn write_inputs(&mut self, out: &Path) -> Result<(), RunError> {
+        let io = RunError::output(out);
+        let inp = input::build(&self.scene).map_err(RunError::Unsupported)?;
+        self.names = inp.names.clone();
+        self.density = self
+            .names
+            .iter()
+            .map(|n| self.scene.materials[n].density)
+            .collect();
+        self.work = std::fs::canonicalize(out).map_err(&io)?.join("liggghts");
+        std::fs::create_dir_all(&self.work).map_err(&io)?;
+        let mut script = inp.script.clone();
+        if let Some(f) = &self.fluid {
+            // The atomfiles are appended to: start them afresh (an overwritten run folder).
+            let _ = std::fs::remove_dir_all(self.work.join("coupling"));
+            std::fs::create_dir_all(self.work.join("coupling")).map_err(&io)?;
+            script.push_str(&coupling_section());
+            let ids: Vec<u64> = self.scene.particles.iter().map(|p| p.id).collect();
+            let zeros = vec![0.0; ids.len()];
+            super::exchange::append_sets(&self.work, &ids, [&zeros; 7]).map_err(&io)?;
+            let _ = f;
+        }
+        std::fs::write(self.work.join("in.liggghts"), script).map_err(&io)?;
+        std::fs::write(self.work.join("particles.data"), &inp.data).map_err(&io)?;
+        for (f, stl) in &inp.meshes {
+            std::fs::write(self.work.join(f), stl).map_err(&io)?;
+        }
+        self.inp = Some(inp);
+        Ok(())
+    }
+
+    /// OpenFOAM's case, meshed, and the solver started at the particles' void fraction.
+    fn start_fluid(&mut self, out: &Path) -> Result<(), RunError> {
+        let (Some(f), Some(setup)) = (&mut self.fluid, &self.foam_setup) else {
+            return Ok(());
+        };
+        let io = RunError::output(out);
+        let dir = std::fs::canonicalize(out).map_err(&io)?;
+        let case = dir.join("openfoam");
+        std::fs::create_dir_all(&case).map_err(&io)?;
+        openfoam::make_case(setup, &self.scene, &f.fc, &case)?;
+        let (_, eps0) = f.void_fractions(&self.atoms);
+        f.foam = Some(FoamDriver::start(
+            setup,
+            &case,
+            &dir.join("openfoam.log"),
+            &eps0,
+        )?);
+        Ok(())
+    }
+
+    /// The exchange of the current step, then LIGGGHTS takes the new forces (`next`).
+    fn exchange(&mut self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        let Some(f) = &mut self.fluid else {
+            return Ok(());
+        };
+        f.exchange(self.exchanges, &self.atoms, &self.work)
+            .inspect_err(|_| self.failed = true)?;
+        self.exchanges += 1;
+        let lg = self
+            .lg
+            .as_mut()
+            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+        let t = std::time::Instant::now();
+        let r = lg.command(
+            &format!("next {}", COUPLING_VARS.join(" ")),
+            &format!("@bridge next {}", self.exchanges),
+        );
+        self.seconds_liggghts += t.elapsed().as_secs_f64();
+        r.inspect_err(|_| self.failed = true)?;
+        self.publish(sink)
+    }
+
+    fn publish(&self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        let (Some(f), needs) = (&self.fluid, sink.needs()) else {
+            return Ok(());
+        };
+        let Some(vf) = &f.last_vf else { return Ok(()) };
+        if !needs.frames {
+            return Ok(());
+        }
+        let view = self.atoms.view();
+        let totals = totals_of_cells(&f.fc.fluid, &f.fields, &f.fluid_eps, vf.floored);
+        let ke = EnergyRow::of_spheres(&view, &self.density, &v3(&self.scene.gravity)).kinetic();
+        let frame = ExchangeFrame {
+            time: self.atoms.time,
+            step: self.atoms.steps,
+            exchange: self.exchanges,
+            particles: view,
+            forces: &f.handed,
+            force_ids: &self.atoms.id,
+            semi_implicit: f.fc.coupling.treatment
+                == native_solver::coupling::DragTreatment::SemiImplicit,
+            void_fraction: vf,
+            method: f.fc.coupling.void_fraction.name(),
+            scalars: ExchangeScalars {
+                particle_kinetic_energy: ke,
+                fluid_kinetic_energy: totals.kinetic_energy,
+                water_volume: totals.water_volume,
+                seconds_dem: self.seconds_liggghts,
+                seconds_fluid: f.seconds_openfoam,
+                seconds_exchange: f.seconds_exchange,
+                ..Default::default()
+            },
+            fluid: needs.fields.then_some(FluidFrame {
+                grid: &f.fc.fluid.grid,
+                cells: Some((&f.fields, &f.fluid_eps)),
+                totals,
+            }),
+        };
+        sink.exchange(&frame)
+    }
+
+    fn interval(&self) -> Option<u64> {
+        self.fluid.as_ref().map(|f| f.fc.coupling.interval.max(1))
+    }
+}
+
+impl Engine for ExternalEngine {
+    fn mode(&self) -> Mode {
+        Mode::External
+    }
+
+    fn modules(&self) -> Vec<String> {
+        let mut m = super::modules(&self.scene);
+        if let Some(f) = &self.fluid {
+            m.push("engine:openfoam:bridgeInterFoam".into());
+            m.extend(f.fc.fluid.modules());
+            m.extend(f.fc.coupling.modules());
+        }
+        m
+    }
+
+    fn threads(&self) -> usize {
+        1
+    }
+
+    fn materials(&self) -> &[String] {
+        &self.names
+    }
+
+    fn grid(&self) -> Option<&Grid> {
+        self.fluid.as_ref().map(|f| &f.fc.fluid.grid)
+    }
+
+    fn start(&mut self, out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        self.write_inputs(out)?;
+        let log = std::fs::canonicalize(out)
+            .map_err(RunError::output(out))?
+            .join("liggghts.log");
+        self.lg = Some(Driver::start(&self.exe, &self.work, &log)?);
+        self.run_chunk("include in.liggghts\nrun 0")?;
+        self.start_fluid(out)?;
+        self.exchange(sink)
+    }
+
+    fn advance(&mut self, target: u64, sink: &mut dyn ExchangeSink) -> Result<Advance, RunError> {
+        while self.atoms.steps < target {
+            if interrupted() {
+                return Ok(Advance::Interrupted);
+            }
+            let now = self.atoms.steps;
+            let next = match self.interval() {
+                Some(k) => ((now / k + 1) * k).min(target),
+                None => target,
+            };
+            self.run_chunk(&format!("run {} pre no post no", next - now))?;
+            if self
+                .interval()
+                .is_some_and(|k| self.atoms.steps.is_multiple_of(k))
+            {
+                self.exchange(sink)?;
+            }
+        }
+        Ok(Advance::Reached)
+    }
+
+    fn frame(&mut self) -> Frame<'_> {
+        let view = self.atoms.view();
+        let energy = EnergyRow::of_spheres(&view, &self.density, &v3(&self.scene.gravity));
+        let fluid = self.fluid.as_ref().map(|f| {
+            let floored = f.last_vf.as_ref().map_or(0, |v| v.floored);
+            FluidFrame {
+                grid: &f.fc.fluid.grid,
+                cells: Some((&f.fields, &f.fluid_eps)),
+                totals: totals_of_cells(&f.fc.fluid, &f.fields, &f.fluid_eps, floored),
+            }
+        });
+        Frame {
+            time: self.atoms.time,
+            step: self.atoms.steps,
+            particles: view,
+            energy: Some(energy),
+            fluid,
+            beta: self
+                .fluid
+                .as_ref()
+                .map_or(&[], |f| f.handed.beta.as_slice()),
+            void_fraction: self
+                .fluid
+                .as_ref()
+                .and_then(|f| f.last_vf.as_ref())
+                .map(|v| v.eps.as_slice()),
+        }
+    }
+
+    fn counts(&self) -> Counts {
+        let initial: std::collections::HashSet<u64> =
+            self.scene.particles.iter().map(|p| p.id).collect();
+        let present: std::collections::HashSet<u64> = self.atoms.id.iter().copied().collect();
+        Counts {
+            time: self.atoms.time,
+            steps: self.atoms.steps,
+            cfd_steps: self.fluid.as_ref().map_or(0, |f| f.cfd_steps),
+            exchanges: self.exchanges,
+            particles: self.atoms.len(),
+            // Particles LIGGGHTS lost through the domain walls (poured ones are not counted).
+            removed: initial.difference(&present).count() as u64,
+            inserted: self
+                .scene
+                .pour
+                .as_ref()
+                .map(|_| present.difference(&initial).count() as u64),
+        }
+    }
+
+    fn contacts(&mut self) -> Result<Option<Vec<ContactRecord>>, RunError> {
+        let (Some(lg), Some(inp), false) = (&mut self.lg, &self.inp, self.failed) else {
+            return Ok(None);
+        };
+        let c = super::contacts::final_contacts(lg, &self.work, &self.scene, inp, &self.atoms)?;
+        Ok(Some(c))
+    }
+
+    fn metrics(&mut self, m: &mut Map<String, Value>) {
+        m.insert("seconds_liggghts".into(), json!(self.seconds_liggghts));
+        let Some(f) = &self.fluid else { return };
+        let floored = f.last_vf.as_ref().map_or(0, |v| v.floored);
+        let t = totals_of_cells(&f.fc.fluid, &f.fields, &f.fluid_eps, floored);
+        m.insert("water_volume".into(), json!(t.water_volume));
+        m.insert("fluid_max_speed".into(), json!(t.max_speed));
+        m.insert(
+            "fluid_dt".into(),
+            json!(f.fc.coupling.interval as f64 * self.scene.time.dt),
+        );
+        m.insert("seconds_openfoam".into(), json!(f.seconds_openfoam));
+        m.insert("seconds_exchange".into(), json!(f.seconds_exchange));
+    }
+
+    fn close(&mut self) {
+        if let Some(lg) = self.lg.take() {
+            lg.finish();
+        }
+        if let Some(foam) = self.fluid.as_mut().and_then(|f| f.foam.take()) {
+            foam.finish();
+        }
+    }
+}

@@ -1,0 +1,258 @@
+//! The observers every run has ([`super::engine::Observer`]): the output files, the
+//! recording, the scene's analysis, the finite-value watchdog and the progress display.
+//! They see frames, not engines, so each is written once for every mode.
+
+use std::path::{Path, PathBuf};
+
+use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+
+use native_solver::cfd::grid::Grid;
+
+use super::engine::{Control, ExchangeNeeds, Observer};
+use super::error::RunError;
+use crate::analysis::{self, Analyser, Snapshot};
+use crate::output::csv::{EnergyWriter, TraceWriter};
+use crate::output::fluid::{probe_cells, FluidVtk, FluidWriter, ProbeCell, ProbeWriter};
+use crate::output::frame::{ExchangeFrame, Frame};
+use crate::output::record::Recorder;
+use crate::output::summary::Summary;
+use crate::output::vtk::VtkSeries;
+use crate::scene::{v3, Scene};
+
+/// trace.csv, energy.csv, the particle VTK series and, with a fluid, probes.csv, fluid.csv
+/// and the fluid VTK series.
+pub struct Files {
+    dir: PathBuf,
+    trace: TraceWriter,
+    trace_ids: Option<Vec<u64>>,
+    energy: EnergyWriter,
+    vtk: Option<VtkSeries>,
+    probes: Option<ProbeWriter>,
+    totals: Option<FluidWriter>,
+    fluid_vtk: Option<FluidVtk>,
+}
+
+/// Which files a [`Files`] writes.
+pub struct FilesSpec {
+    /// trace.csv's ids (None: every particle).
+    pub trace_ids: Option<Vec<u64>>,
+    /// The particle VTK series.
+    pub vtk: bool,
+    /// probes.csv, with these probes.
+    pub probes: Option<Vec<ProbeCell>>,
+    /// fluid.csv.
+    pub fluid: bool,
+    /// The fluid VTK series.
+    pub fluid_vtk: bool,
+}
+
+impl Files {
+    /// The files of a run of `scene` (`grid`: its fluid's).
+    pub fn create(scene: &Scene, grid: Option<&Grid>, out: &Path) -> Result<Self, RunError> {
+        let probes: Vec<(String, native_solver::Vec3)> = scene
+            .fluid
+            .iter()
+            .flat_map(|f| f.probes.iter().map(|p| (p.name.clone(), v3(&p.position))))
+            .collect();
+        let spec = FilesSpec {
+            trace_ids: scene.traced_ids(),
+            vtk: scene.output.vtk,
+            probes: grid.map(|g| probe_cells(g, &probes)),
+            fluid: grid.is_some(),
+            fluid_vtk: scene.output.vtk && grid.is_some(),
+        };
+        Self::new(spec, out).map_err(RunError::output(out))
+    }
+
+    pub fn new(s: FilesSpec, out: &Path) -> std::io::Result<Self> {
+        Ok(Self {
+            dir: out.to_path_buf(),
+            trace: TraceWriter::create(&out.join("trace.csv"))?,
+            trace_ids: s.trace_ids,
+            energy: EnergyWriter::create(&out.join("energy.csv"))?,
+            vtk: s.vtk.then(|| VtkSeries::create(out)).transpose()?,
+            probes: s
+                .probes
+                .map(|p| ProbeWriter::create(&out.join("probes.csv"), p))
+                .transpose()?,
+            totals: s
+                .fluid
+                .then(|| FluidWriter::create(&out.join("fluid.csv")))
+                .transpose()?,
+            fluid_vtk: s.fluid_vtk.then(|| FluidVtk::create(out)).transpose()?,
+        })
+    }
+
+    /// Appends one frame to every file.
+    pub fn write(&mut self, f: &Frame) -> std::io::Result<()> {
+        self.trace.append(f, self.trace_ids.as_deref())?;
+        if let Some(e) = &f.energy {
+            self.energy.append(f.time, e)?;
+        }
+        if let Some(v) = &mut self.vtk {
+            v.write_frame(f.time, &f.particles)?;
+        }
+        if let Some(fl) = &f.fluid {
+            if let Some(p) = &mut self.probes {
+                p.append(f.time, fl)?;
+            }
+            if let Some(t) = &mut self.totals {
+                t.append(f.time, &fl.totals)?;
+            }
+            if let Some(v) = &mut self.fluid_vtk {
+                v.write_frame(f.time, fl)?;
+            }
+        }
+        Ok(())
+    }
+}
+
+impl Observer for Files {
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        self.write(f).map_err(RunError::output(&self.dir))?;
+        Ok(Control::Continue)
+    }
+}
+
+/// run.mcap.
+pub struct Recording {
+    dir: PathBuf,
+    rec: Option<Recorder>,
+}
+
+impl Recording {
+    pub fn new(rec: Recorder, out: &Path) -> Self {
+        Self {
+            dir: out.to_path_buf(),
+            rec: Some(rec),
+        }
+    }
+}
+
+impl Observer for Recording {
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        if let Some(r) = &mut self.rec {
+            r.output(f).map_err(RunError::output(&self.dir))?;
+        }
+        Ok(Control::Continue)
+    }
+
+    fn needs(&self) -> ExchangeNeeds {
+        ExchangeNeeds {
+            frames: self.rec.is_some(),
+            fields: self.rec.as_ref().is_some_and(|r| r.wants_exchange_fields()),
+        }
+    }
+
+    fn exchange(&mut self, x: &ExchangeFrame) -> Result<(), RunError> {
+        if let Some(r) = &mut self.rec {
+            r.exchange(x).map_err(RunError::output(&self.dir))?;
+        }
+        Ok(())
+    }
+
+    fn finish(&mut self, _s: &mut Summary, _out: &Path) -> Result<(), RunError> {
+        match self.rec.take() {
+            Some(r) => r.finish().map_err(RunError::output(&self.dir)),
+            None => Ok(()),
+        }
+    }
+}
+
+/// The scene's benchmark analysis: it watches every output and adds its metrics and
+/// reference files at the end.
+pub struct Analysis(pub Box<dyn Analyser>);
+
+impl Observer for Analysis {
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        self.0.observe(&Snapshot {
+            time: f.time,
+            ids: f.particles.id,
+            pos: f.particles.pos,
+            vel: f.particles.vel,
+            radius: f.particles.radius,
+            beta: f.beta,
+            p: f.fluid.and_then(|fl| fl.cells).map(|(c, _)| c.p.as_slice()),
+            eps: f.void_fraction,
+        });
+        Ok(Control::Continue)
+    }
+
+    fn finish(&mut self, s: &mut Summary, out: &Path) -> Result<(), RunError> {
+        analysis::finish(self.0.as_ref(), &mut s.metrics, out).map_err(|e| RunError::Output {
+            dir: out.to_path_buf(),
+            source: std::io::Error::other(e),
+        })
+    }
+}
+
+/// Stops a run at the first non-finite particle position or velocity or fluid value, naming
+/// the particle or cell and the time; outputs written before stay.
+pub struct Finite {
+    /// What to change, for the message ("reduce time.dt ...").
+    pub hint: &'static str,
+}
+
+impl Observer for Finite {
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        if let Some((c, _)) = f.fluid.and_then(|fl| fl.cells) {
+            let fl = f.fluid.expect("a fluid");
+            let bad = (0..c.p.len())
+                .find(|&k| !(c.p[k].is_finite() && c.u[k].iter().all(|x| x.is_finite())));
+            if let Some(k) = bad {
+                return Err(RunError::Unstable(format!(
+                    "the fluid became non-finite at t = {:.6e} s in cell {:?}: the run became unstable (`bridge check` gives the safe coupling interval and time step)",
+                    f.time,
+                    fl.grid.coords(k)
+                )));
+            }
+        }
+        let p = &f.particles;
+        for k in 0..p.len() {
+            if !(p.pos[k].iter().all(|x| x.is_finite()) && p.vel[k].iter().all(|x| x.is_finite())) {
+                return Err(RunError::Unstable(format!(
+                    "particle {} has a non-finite position or velocity at t = {:.6e} s: the run became unstable ({})",
+                    p.id[k], f.time, self.hint
+                )));
+            }
+        }
+        Ok(Control::Continue)
+    }
+}
+
+/// The progress bar on a terminal (nothing otherwise).
+pub struct Progress {
+    bar: ProgressBar,
+}
+
+impl Progress {
+    pub fn new(name: &str, steps: u64, terminal: bool) -> Self {
+        let bar = if terminal {
+            let b = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
+            b.set_style(
+                ProgressStyle::with_template(
+                    "{spinner} {msg} [{bar:40}] {percent}% t={prefix} eta {eta}",
+                )
+                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+            );
+            b.set_message(name.to_string());
+            b
+        } else {
+            ProgressBar::hidden()
+        };
+        Self { bar }
+    }
+}
+
+impl Observer for Progress {
+    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
+        self.bar.set_position(f.step);
+        self.bar.set_prefix(format!("{:.4}", f.time));
+        Ok(Control::Continue)
+    }
+
+    fn finish(&mut self, _s: &mut Summary, _out: &Path) -> Result<(), RunError> {
+        self.bar.finish_and_clear();
+        Ok(())
+    }
+}
