@@ -5,6 +5,7 @@
 
 pub mod consolidation;
 pub mod impact;
+pub mod sandpile;
 pub mod settling;
 pub mod terzaghi;
 

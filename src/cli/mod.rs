@@ -1,6 +1,7 @@
 //! The command line. Exit status: 0 success, 1 a failed run or an invalid scene, 2 a usage
 //! error (clap's own exit code for bad arguments).
 
+pub mod analyze;
 pub mod bench;
 pub mod bench_fluid;
 pub mod check;
@@ -45,6 +46,8 @@ pub enum Command {
     Compare(compare::CompareArgs),
     /// Run a grid of settings and plot error against cost (Pareto front).
     Sweep(sweep::SweepArgs),
+    /// Analyse a run's final state (`bridge analyze sandpile RUN_DIR`).
+    Analyze(analyze::AnalyzeArgs),
 }
 
 pub fn main() -> i32 {
@@ -77,5 +80,6 @@ pub fn main() -> i32 {
         Command::Replay(a) => replay::main(a),
         Command::Compare(a) => compare::main(a),
         Command::Sweep(a) => sweep::main(a),
+        Command::Analyze(a) => analyze::main(a),
     }
 }
