@@ -14,15 +14,16 @@
 //!   se(sigma_k) = sqrt(sum_c F_c,z^2) / A_k,
 //!
 //! which counts both the number of contacts and the scatter of their forces; with N
-//! similar forces it is sigma_k / sqrt(N). Wall forces are correlated over several
+//! similar forces it is sigma_k / sqrt(N). An empty ring gets one mean contact force (over
+//! all rings) over its area as its error. Wall forces are correlated over several
 //! diameters, so rings are at least two mean diameters wide (R_c / 10 where wider).
 //!
-//! Normalised by the unit weight times H_a (mod.rs says which unit weight): the dip stress is
-//! the centre ring's, the peak stress the largest ring's, and the relative pressure dip is
-//! (peak - dip) / peak (Table 2, note a), with
-//! se = (dip/peak) sqrt((se_dip/dip)^2 + (se_peak/peak)^2). When the centre ring is the peak
-//! the dip is 0 and its error is the centre ring's relative error se_dip/dip (the smallest
-//! dip the centre ring could show).
+//! Normalised by the unit weight times H_a ([`super::unit_weight`] says which unit weight):
+//! the dip stress is the centre ring's, the peak stress the largest ring's, and the relative
+//! pressure dip is (peak - dip) / peak (Table 2, note a), with
+//! se = sqrt((se_dip / peak)^2 + (dip se_peak / peak^2)^2) (independent rings). When the
+//! centre ring is the peak the dip is 0 and its error is the centre ring's relative error
+//! se_dip / dip (the smallest dip the centre ring could show).
 
 use serde::{Deserialize, Serialize};
 
@@ -78,11 +79,19 @@ pub fn profile(r: &[f64], fz: &[f64], r_outer: f64, width: f64, scale: f64) -> P
         sum2[k] += fi * fi;
         count[k] += 1;
     }
+    let total: usize = count.iter().sum();
+    let mean_force = sum.iter().sum::<f64>() / total.max(1) as f64;
     let rings: Vec<Ring> = (0..n)
         .map(|k| {
             let (a, b) = (k as f64 * width, (k + 1) as f64 * width);
             let area = std::f64::consts::PI * (b * b - a * a);
-            let (s, e) = (sum[k] / area, sum2[k].sqrt() / area);
+            // An empty ring: the error is one mean contact's force over its area.
+            let e = if count[k] == 0 {
+                mean_force.abs()
+            } else {
+                sum2[k].sqrt()
+            } / area;
+            let s = sum[k] / area;
             Ring {
                 r_inner: a,
                 r_outer: b,
@@ -111,8 +120,7 @@ pub fn profile(r: &[f64], fz: &[f64], r_outer: f64, width: f64, scale: f64) -> P
         (0.0, if d > 0.0 { ed / d } else { f64::NAN })
     } else {
         let rel = (p - d) / p;
-        let err = (d / p) * ((ed / d).powi(2) + (ep / p).powi(2)).sqrt();
-        (rel, if d > 0.0 { err } else { ep / p })
+        (rel, ((ed / p).powi(2) + (d * ep / (p * p)).powi(2)).sqrt())
     };
     Profile {
         ring_width: width,
@@ -179,6 +187,16 @@ mod tests {
             dips_ok >= 95,
             "{dips_ok} of {trials} profiles show no significant dip"
         );
+    }
+
+    #[test]
+    fn an_empty_ring_has_the_error_of_one_mean_contact() {
+        let p = profile(&[0.5, 0.6], &[1.0, 3.0], 1.0, 0.25, 1.0);
+        let a0 = std::f64::consts::PI * 0.0625;
+        assert_eq!(p.rings[0].contacts, 0);
+        assert!((p.rings[0].stress_err - 2.0 / a0).abs() < 1e-12);
+        assert_eq!(p.dip_stress, 0.0);
+        assert!((p.relative_pressure_dip - 1.0).abs() < 1e-15);
     }
 
     #[test]
