@@ -265,6 +265,25 @@ fn a_lattice_cone_with_a_uniform_load_gives_its_slope_and_a_flat_base_profile() 
     for name in bridge::analysis::sandpile::OUTPUTS {
         assert!(dir.path().join(name).exists(), "{name} not written");
     }
+    // The same pile under water: the buoyant unit weight (rho_s - rho_w) g (1 - n), so the
+    // normalised pressures grow by rho_s / (rho_s - rho_w); with the water surface below the
+    // panel it is dry again.
+    let mut wet = scene(panel_walls(big_r));
+    wet["fluid"] = json!({"cells": [4, 4, 4], "phases": {"water": {"density": 998.2, "viscosity": 1e-3}, "air": {"density": 1.2, "viscosity": 1.8e-5}}, "water_level": 0.04});
+    std::fs::write(dir.path().join("scene.json"), wet.to_string()).unwrap();
+    let w = report(dir.path());
+    assert_eq!(w["case"]["wet"], json!(true));
+    let ratio = w["unit_weight"].as_f64().unwrap() / r["unit_weight"].as_f64().unwrap();
+    assert!((ratio - (2700.0 - 998.2) / 2700.0).abs() < 1e-12, "{ratio}");
+    let grow = w["peak_stress"].as_f64().unwrap() / r["peak_stress"].as_f64().unwrap();
+    assert!((grow - 2700.0 / (2700.0 - 998.2)).abs() < 1e-9, "{grow}");
+    wet["fluid"]["water_level"] = json!(-0.005);
+    std::fs::write(dir.path().join("scene.json"), wet.to_string()).unwrap();
+    let d = report(dir.path());
+    assert_eq!(d["case"]["wet"], json!(false));
+    // Dry in air: (rho_s - rho_air) g (1 - n).
+    let ratio = d["unit_weight"].as_f64().unwrap() / r["unit_weight"].as_f64().unwrap();
+    assert!((ratio - (2700.0 - 1.2) / 2700.0).abs() < 1e-12, "{ratio}");
 }
 
 fn error_of(dir: &Path) -> String {

@@ -146,13 +146,6 @@ impl Polyhedron {
             .fold(0.0, f64::max)
     }
 
-    /// Whether a face of at least `min_area` carries this tag.
-    pub fn has_face(&self, pred: impl Fn(Tag) -> bool, min_area: f64) -> bool {
-        self.faces
-            .iter()
-            .any(|f| pred(f.tag) && area(&f.verts, &f.n) > min_area)
-    }
-
     /// Whether `p` is inside (within eps of every face plane).
     pub fn contains(&self, p: &Vec3, eps: f64) -> bool {
         !self.faces.is_empty() && self.faces.iter().all(|f| f.n.dot(p) - f.d <= eps)

@@ -33,6 +33,9 @@ pub struct VoidSummary {
     pub excluded_below_baffle: usize,
     /// Above the baffle height, but with a face on the container (free surface, rim, panel).
     pub excluded_boundary: usize,
+    /// Above the baffle height with an empty cell (a sphere engulfed by overlapping larger
+    /// ones has no point of least power).
+    pub excluded_empty: usize,
     pub average_void_ratio: f64,
     /// Mean and standard deviation of the counted local void ratios.
     pub mean_local: f64,
@@ -115,7 +118,7 @@ pub fn measure(pile: &Pile, panel_radius: f64, baffle_height: f64, repose: &Repo
     let mut e = Vec::with_capacity(cells.len());
     let mut counted = Vec::with_capacity(cells.len());
     let mut slice = Vec::new();
-    let (mut below, mut boundary) = (0, 0);
+    let (mut below, mut boundary, mut empties) = (0, 0, 0);
     let (mut vc, mut vs) = (0.0, 0.0);
     let (mut vc_all, mut vs_all) = (0.0, 0.0);
     let mut locals = Vec::new();
@@ -123,11 +126,13 @@ pub fn measure(pile: &Pile, panel_radius: f64, baffle_height: f64, repose: &Repo
         let solid = 4.0 / 3.0 * std::f64::consts::PI * pile.radius[k].powi(3);
         let ek = cell.volume / solid - 1.0;
         let is_below = pile.local[k].z < baffle_height;
-        let ok = !is_below && cell.boundaries == 0;
+        let empty = cell.volume <= 0.0;
+        let ok = !is_below && cell.boundaries == 0 && !empty;
         vc_all += cell.volume;
         vs_all += solid;
         below += is_below as usize;
         boundary += (!is_below && cell.boundaries != 0) as usize;
+        empties += (!is_below && cell.boundaries == 0 && empty) as usize;
         if ok {
             vc += cell.volume;
             vs += solid;
@@ -163,6 +168,7 @@ pub fn measure(pile: &Pile, panel_radius: f64, baffle_height: f64, repose: &Repo
         counted: locals.len(),
         excluded_below_baffle: below,
         excluded_boundary: boundary,
+        excluded_empty: empties,
         average_void_ratio: if vs > 0.0 { (vc - vs) / vs } else { f64::NAN },
         mean_local: mean,
         std_local: var.sqrt(),
