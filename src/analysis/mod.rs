@@ -87,6 +87,8 @@ pub fn for_scene(scene: &Scene, ctx: &Context) -> Option<Box<dyn Analyser>> {
         Analysis::Impact { particle } => {
             Some(Box::new(impact::Impact::new(scene, ctx, *particle)?))
         }
+        // At the end of the run, on the run folder: crate::run::sandpile_end.
+        Analysis::Sandpile => None,
         Analysis::Consolidation {
             particle,
             surcharge,

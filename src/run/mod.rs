@@ -8,7 +8,9 @@ pub mod error;
 pub mod external;
 pub mod native;
 pub mod observers;
+pub mod sandpile_end;
 pub mod skeleton;
+pub mod stop;
 
 pub use error::RunError;
 
@@ -49,6 +51,23 @@ pub struct Engines {
     pub openfoam: Option<external::openfoam::FoamSetup>,
 }
 
+/// The observers a scene asks for beyond the standard ones: its `stop` criterion, and the
+/// sandpile analysis at the end of a run whose `analysis` is `sandpile`.
+fn scene_observers(
+    scene: &crate::scene::Scene,
+    materials: &[String],
+    out: &Path,
+) -> Vec<Box<dyn engine::Observer>> {
+    let mut v: Vec<Box<dyn engine::Observer>> = Vec::new();
+    if let Some(s) = stop::KineticStop::new(scene, materials, out) {
+        v.push(Box::new(s));
+    }
+    if scene.analysis == Some(crate::scene::format::Analysis::Sandpile) {
+        v.push(Box::new(sandpile_end::SandpileEnd));
+    }
+    v
+}
+
 /// Runs a validated scene in `mode` (`engines` for external mode) with every standard output,
 /// recording when `record` is given; the summary says how it ended.
 pub fn run(
@@ -58,24 +77,27 @@ pub fn run(
     engines: Option<&Engines>,
     record: Option<crate::output::record::RecordOptions>,
 ) -> crate::output::summary::Summary {
-    let spec = |analysis| skeleton::RunSpec {
+    use engine::Engine;
+    let spec = |analysis, materials: &[String]| skeleton::RunSpec {
         scene,
         source,
         opts,
         record,
-        extra: Vec::new(),
+        extra: scene_observers(scene, materials, &opts.out),
         analysis,
     };
     match engines {
         Some(e) => {
             let mut engine = external::ExternalEngine::new(scene, &e.liggghts, e.openfoam.clone());
             let analysis = crate::analysis::for_run(scene, engine.fluid());
-            skeleton::run(&mut engine, spec(analysis))
+            let s = spec(analysis, engine.materials());
+            skeleton::run(&mut engine, s)
         }
         None => {
             let mut engine = native::NativeEngine::new(scene);
             let analysis = crate::analysis::for_run(scene, engine.model().fluid.as_ref());
-            skeleton::run(&mut engine, spec(analysis))
+            let s = spec(analysis, engine.materials());
+            skeleton::run(&mut engine, s)
         }
     }
 }

@@ -98,6 +98,9 @@ pub fn explain_serde_message(msg: &str) -> String {
             };
         }
     }
+    if msg.contains("untagged enum StopRegion") {
+        return "must be \"panel\", \"all\", {\"type\": \"box\", \"min\", \"max\"} or {\"type\": \"cylinder\", \"center\", \"radius\", \"height\"[, \"axis\"]}".into();
+    }
     if msg.contains("untagged enum Trace") {
         return "must be a list of particle ids or \"all\"".into();
     }

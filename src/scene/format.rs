@@ -49,6 +49,9 @@ pub struct Scene {
     /// A benchmark analysis whose metrics and references go into summary.json.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub analysis: Option<Analysis>,
+    /// A criterion that ends the run before `time.end` (the pile at rest).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub stop: Option<Stop>,
 }
 
 impl Scene {
@@ -499,6 +502,38 @@ impl Default for Coupling {
     }
 }
 
+/// Ends a run before `time.end` once the particles of a region are at rest: checked at
+/// every output from `min_time` on (and not before a pour's last particle is due).
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Stop {
+    /// Translational + rotational kinetic energy (J) of the region's particles below which
+    /// the run ends.
+    pub kinetic_energy_below: f64,
+    /// Whose kinetic energy: `"panel"`, `"all"` or a box or cylinder.
+    pub region: StopRegion,
+    /// No stop before this time (s).
+    #[serde(default)]
+    pub min_time: f64,
+}
+
+/// The particles a [`Stop`] measures.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(untagged)]
+pub enum StopRegion {
+    Named(StopRegionName),
+    Shape(RegionSpec),
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq)]
+#[serde(rename_all = "snake_case")]
+pub enum StopRegionName {
+    /// The centres over the first `disc` wall: above its plane, within its radius.
+    Panel,
+    /// Every particle.
+    All,
+}
+
 /// Benchmark analyses (their metrics and analytical references).
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(tag = "type", rename_all = "snake_case", deny_unknown_fields)]
@@ -513,6 +548,10 @@ pub enum Analysis {
         /// The particle followed.
         particle: u64,
     },
+    /// The sandpile analyses of the paper's section 4 on the final packing
+    /// (`bridge analyze sandpile`), run when the run ends: sandpile.json, its figures, and
+    /// the Table 2 quantities in summary.json.
+    Sandpile,
     /// One-dimensional consolidation of a column (paper section 3.2).
     Consolidation {
         /// The top particle, which carries the surcharge load.

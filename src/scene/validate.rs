@@ -7,6 +7,8 @@ use super::error::{closest, SceneError, SceneErrors};
 use super::format::*;
 use super::names::{self, Kind};
 
+mod stop;
+
 struct Checker<'a> {
     scene: &'a Scene,
     errors: Vec<SceneError>,
@@ -343,6 +345,7 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         }
     }
     check_fluid(&mut c, &ids);
+    stop::check(&mut c);
 
     if c.errors.is_empty() {
         // The time-step limit needs a scene that is otherwise sound.

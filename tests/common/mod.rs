@@ -113,3 +113,34 @@ pub fn slope(x: &[f64], y: &[f64]) -> f64 {
     let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
     sxy / sxx
 }
+
+/// True when `liggghts` is on the PATH; false (after printing why) when the test must skip.
+/// With BRIDGE_REQUIRE_EXTERNAL=1 a missing LIGGGHTS fails the test instead.
+pub fn need_liggghts(test: &str) -> bool {
+    let found = std::env::var_os("PATH")
+        .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))
+        .unwrap_or(false);
+    if found {
+        return true;
+    }
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        panic!("{test}: liggghts is not installed but BRIDGE_REQUIRE_EXTERNAL=1 (apt-get install liggghts)");
+    }
+    println!("skipping {test}: liggghts is not installed (apt-get install liggghts; set BRIDGE_REQUIRE_EXTERNAL=1 to make this a failure)");
+    false
+}
+
+/// True when external mode is set up (LIGGGHTS and OpenFOAM, `bridge setup --check`);
+/// false (after printing why) when the test must skip, a failure with
+/// BRIDGE_REQUIRE_EXTERNAL=1.
+pub fn need_external(test: &str) -> bool {
+    let out = bridge().args(["setup", "--check"]).output().unwrap();
+    if out.status.success() {
+        return true;
+    }
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1");
+    }
+    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
+    false
+}
