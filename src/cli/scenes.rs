@@ -19,8 +19,13 @@ pub enum ScenesAction {
 pub fn main(a: ScenesArgs) -> i32 {
     match a.action {
         None => {
+            let width = builtin::list()
+                .iter()
+                .map(|b| b.name.len())
+                .max()
+                .unwrap_or(0);
             for b in builtin::list() {
-                println!("{:<10} {}", b.name, b.summary);
+                println!("{:<width$} {}", b.name, b.summary);
             }
             0
         }
@@ -30,7 +35,7 @@ pub fn main(a: ScenesArgs) -> i32 {
                 0
             }
             None => {
-                let names: Vec<&str> = builtin::list().iter().map(|b| b.name).collect();
+                let names: Vec<&str> = builtin::list().iter().map(|b| b.name.as_str()).collect();
                 eprintln!(
                     "error: no built-in scene '{name}' (built-ins: {})",
                     names.join(", ")

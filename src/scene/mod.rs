@@ -27,9 +27,9 @@ pub fn load_source(arg: &str) -> Result<(Value, String), SceneErrors> {
         })?;
         Ok((parse_json(&text, arg)?, arg.to_string()))
     } else if let Some(text) = builtin::get(arg) {
-        Ok((parse_json(text, arg)?, format!("built-in:{arg}")))
+        Ok((parse_json(&text, arg)?, format!("built-in:{arg}")))
     } else {
-        let names: Vec<&str> = builtin::list().iter().map(|b| b.name).collect();
+        let names: Vec<&str> = builtin::list().iter().map(|b| b.name.as_str()).collect();
         let hint = match error::closest(arg, names.iter().copied()) {
             Some(c) => format!("; did you mean the built-in '{c}'?"),
             None => format!(" (built-ins: {})", names.join(", ")),
