@@ -37,6 +37,8 @@ pub struct ExternalEngine {
     work: PathBuf,
     lg: Option<Driver>,
     atoms: Atoms,
+    /// Every particle id LIGGGHTS has reported: those missing now left the domain.
+    ever: std::collections::HashSet<u64>,
     /// Dumps written so far.
     chunk: u64,
     fluid: Option<FluidSide>,
@@ -62,6 +64,7 @@ impl ExternalEngine {
             work: PathBuf::new(),
             lg: None,
             atoms: Atoms::default(),
+            ever: Default::default(),
             chunk: 0,
             fluid: build_fluid(scene).map(FluidSide::new),
             exchanges: 0,
@@ -92,6 +95,7 @@ impl ExternalEngine {
         let path = self.work.join(&file);
         let (step, atoms) = dump::read(&path, self.names.len())?;
         let _ = std::fs::remove_file(&path);
+        self.ever.extend(atoms.id.iter().copied());
         self.atoms = atoms;
         self.atoms.steps = step;
         self.atoms.time = step as f64 * self.scene.time.dt;
@@ -310,19 +314,23 @@ impl Engine for ExternalEngine {
         let initial: std::collections::HashSet<u64> =
             self.scene.particles.iter().map(|p| p.id).collect();
         let present: std::collections::HashSet<u64> = self.atoms.id.iter().copied().collect();
+        // LIGGGHTS deletes the atoms that leave the domain without a word: every id it ever
+        // reported (and every initial one) that is gone now was removed, poured ones
+        // included (ids are not reused: new atoms take the next tags while the lost ones
+        // are older). Atoms inserted and lost between two dumps are not seen.
+        let ever: std::collections::HashSet<u64> = self.ever.union(&initial).copied().collect();
         Counts {
             time: self.atoms.time,
             steps: self.atoms.steps,
             cfd_steps: self.fluid.as_ref().map_or(0, |f| f.cfd_steps),
             exchanges: self.exchanges,
             particles: self.atoms.len(),
-            // Particles LIGGGHTS lost through the domain walls (poured ones are not counted).
-            removed: initial.difference(&present).count() as u64,
+            removed: ever.difference(&present).count() as u64,
             inserted: self
                 .scene
                 .pour
                 .as_ref()
-                .map(|_| present.difference(&initial).count() as u64),
+                .map(|_| ever.difference(&initial).count() as u64),
         }
     }
 

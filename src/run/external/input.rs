@@ -165,14 +165,9 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         mass_n[k] += 1;
     }
     if let Some(p) = &scene.pour {
-        if p.size_distribution.is_some() {
-            return Err(
-                "external mode does not support pour.size_distribution yet (monosized pours only)"
-                    .into(),
-            );
-        }
         let k = index[p.material.as_str()];
-        mass_sum[k] += mass(p.diameter.unwrap_or(0.0), mats[k].density);
+        let d = super::pour_sizes::representative_diameter(p);
+        mass_sum[k] += mass(d, mats[k].density);
         mass_n[k] += 1;
     }
     let rep_mass: Vec<f64> = (0..m)
@@ -441,7 +436,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let mut pour = String::new();
     if let Some(p) = &scene.pour {
         let t = ptype(&p.material);
-        let d = p.diameter.unwrap_or(0.0);
         let region = match &p.region {
             RegionSpec::Box { min, max } => format!(
                 "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
@@ -475,19 +469,11 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         }
         let v = &p.velocity;
         let _ = writeln!(pour, "{region}");
+        pour.push_str(&super::pour_sizes::templates(p, t, mats[t - 1].density));
         let _ = writeln!(
             pour,
-            "fix pts all particletemplate/sphere 15485863 atom_type {t} density constant {:e} radius constant {:e}",
-            mats[t - 1].density,
-            0.5 * d
-        );
-        let _ = writeln!(
-            pour,
-            "fix pdd all particledistribution/discrete 32452843 1 pts 1.0"
-        );
-        let _ = writeln!(
-            pour,
-            "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
+            "fix ins all insert/rate/region seed {} distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
+            super::pour_sizes::insertion_seed(p.seed),
             p.count,
             p.rate,
             v[0],
@@ -518,7 +504,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         .particles
         .iter()
         .map(|p| p.diameter)
-        .chain(scene.pour.as_ref().and_then(|p| p.diameter))
+        .chain(scene.pour.as_ref().map(super::pour_sizes::largest_diameter))
         .fold(0.0, f64::max);
     let script = render(
         TEMPLATE,

@@ -17,6 +17,7 @@ pub mod exchange;
 pub mod input;
 pub mod liggghts;
 pub mod openfoam;
+pub mod pour_sizes;
 
 pub use engine::ExternalEngine;
 
