@@ -10,6 +10,7 @@ pub mod replay;
 pub mod run;
 pub mod scenes;
 pub mod setup;
+pub mod study;
 pub mod sweep;
 
 use clap::{Parser, Subcommand};
@@ -48,6 +49,9 @@ pub enum Command {
     Sweep(sweep::SweepArgs),
     /// Analyse a run's final state (`bridge analyze sandpile RUN_DIR`).
     Analyze(analyze::AnalyzeArgs),
+    /// Run the paper's sandpile cases and report them beside its Table 2
+    /// (`bridge study sandpile --small --out DIR`).
+    Study(study::StudyArgs),
 }
 
 pub fn main() -> i32 {
@@ -81,5 +85,6 @@ pub fn main() -> i32 {
         Command::Compare(a) => compare::main(a),
         Command::Sweep(a) => sweep::main(a),
         Command::Analyze(a) => analyze::main(a),
+        Command::Study(a) => study::main(a),
     }
 }

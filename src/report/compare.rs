@@ -636,10 +636,20 @@ pub fn compare(
 ) -> Result<Comparison, String> {
     let ra = RunDir::open(a)?;
     let rb = b.map(RunDir::open).transpose()?;
-    let (diffs, plots) = match &rb {
+    let (mut diffs, mut plots) = match &rb {
         Some(rb) => runs(&ra, rb),
         None => analytic(&ra)?,
     };
+    let mut sandpile_table = None;
+    if let Some(r) = rb
+        .as_ref()
+        .and_then(|rb| super::compare_sandpile::compare(&ra, rb))
+    {
+        let (d, t, p) = r?;
+        diffs.extend(d);
+        plots.extend(p);
+        sandpile_table = Some(t);
+    }
     if diffs.is_empty() {
         return Err("nothing to compare: no common traced particles, probes or metrics".into());
     }
@@ -708,6 +718,7 @@ pub fn compare(
                 .collect(),
         ));
     }
+    tables.extend(sandpile_table);
     tables.push((
         "Quantities".into(),
         [

@@ -4,8 +4,11 @@
 //! as SVG files) and a JSON file of the numbers.
 
 pub mod compare;
+pub mod compare_sandpile;
 pub mod plot;
+pub mod study;
 pub mod sweep;
+pub mod sweep_sandpile;
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};

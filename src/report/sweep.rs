@@ -10,7 +10,12 @@
 //!   terminal_velocity_reference - 1|; consolidation, `terzaghi_rms` (RMS of U - U_Terzaghi
 //!   over 0 <= Tv <= 2);
 //! - `--reference finest`: against the most expensive run of the grid (largest wall time),
-//!   the largest `rms_rel` of the `trace.*` quantities of [`super::compare::runs`].
+//!   the largest `rms_rel` of the `trace.*` quantities of [`super::compare::runs`];
+//! - `--reference stiffest` (sandpiles): the Table 2 quantities against the stiffest run with
+//!   the same other settings ([`super::sweep_sandpile`]).
+//!
+//! `--vary a+b=[va,vb],[va2,vb2]` varies linked paths together (a modulus and the time step
+//! it allows, a particle count and the panel that holds it).
 
 use std::path::{Path, PathBuf};
 use std::process::Command;
@@ -34,6 +39,8 @@ pub enum SweepMode {
 pub enum Reference {
     Analytic,
     Finest,
+    /// Sandpiles: the Table 2 quantities against the stiffest run ([`super::sweep_sandpile`]).
+    Stiffest,
 }
 
 /// `--vary PATH=v1,v2,...`: values split at the commas outside brackets, so
@@ -69,10 +76,51 @@ impl std::str::FromStr for Vary {
         if path.trim().is_empty() || values.iter().any(|v| v.is_empty()) {
             return Err(format!("'{s}': an empty path or value"));
         }
-        Ok(Vary {
+        let v = Vary {
             path: path.trim().into(),
             values,
-        })
+        };
+        for x in &v.values {
+            v.assignments(x)?;
+        }
+        Ok(v)
+    }
+}
+
+impl Vary {
+    /// The paths this varies together: `a+b+c` links three paths, whose values are arrays
+    /// `[va,vb,vc]` (e.g. a Young's modulus, the wall's, and the time step it allows).
+    pub fn paths(&self) -> Vec<&str> {
+        self.path.split('+').map(str::trim).collect()
+    }
+
+    /// The `--set` assignments of one value.
+    pub fn assignments(&self, value: &str) -> Result<Vec<(String, String)>, String> {
+        let paths = self.paths();
+        if paths.len() == 1 {
+            return Ok(vec![(self.path.clone(), value.to_string())]);
+        }
+        let items = match serde_json::from_str::<Value>(value) {
+            Ok(Value::Array(a)) if a.len() == paths.len() => a,
+            _ => {
+                return Err(format!(
+                    "{}: the linked paths need each value as an array of {} values, got '{value}'",
+                    self.path,
+                    paths.len()
+                ))
+            }
+        };
+        Ok(paths
+            .iter()
+            .zip(items)
+            .map(|(p, x)| {
+                let text = match x {
+                    Value::String(s) => s,
+                    other => other.to_string(),
+                };
+                (p.to_string(), text)
+            })
+            .collect())
     }
 }
 
@@ -108,7 +156,8 @@ pub struct SweepOptions {
     pub resume: bool,
 }
 
-/// Every combination of the varied values, the first path slowest.
+/// Every combination of the varied values, the first path slowest; a linked vary gives
+/// all its paths' assignments at each of its values.
 pub fn grid(vary: &[Vary]) -> Vec<Vec<(String, String)>> {
     let mut g: Vec<Vec<(String, String)>> = vec![Vec::new()];
     for v in vary {
@@ -117,7 +166,7 @@ pub fn grid(vary: &[Vary]) -> Vec<Vec<(String, String)>> {
             .flat_map(|p| {
                 v.values.iter().map(move |x| {
                     let mut q = p.clone();
-                    q.push((v.path.clone(), x.clone()));
+                    q.extend(v.assignments(x).unwrap_or_default());
                     q
                 })
             })
@@ -126,12 +175,21 @@ pub fn grid(vary: &[Vary]) -> Vec<Vec<(String, String)>> {
     g
 }
 
-fn label(settings: &[(String, String)]) -> String {
+/// `path=value` of each varied setting (the first path of a linked vary stands for it).
+fn label_with(settings: &[(String, String)], followers: &[&str]) -> String {
     settings
         .iter()
+        .filter(|(p, _)| !followers.contains(&p.as_str()))
         .map(|(p, v)| format!("{}={v}", p.rsplit('.').next().unwrap_or(p)))
         .collect::<Vec<_>>()
         .join(" ")
+}
+
+/// The paths of linked varies after their first.
+pub fn followers(vary: &[Vary]) -> Vec<&str> {
+    vary.iter()
+        .flat_map(|v| v.paths().into_iter().skip(1))
+        .collect()
 }
 
 fn safe(s: &str) -> String {
@@ -275,6 +333,8 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
     let jobs = o.jobs.max(1);
     let threads = (cores / jobs).max(1);
+    let follow = followers(&o.vary);
+    let label = |s: &[(String, String)]| label_with(s, &follow);
     let mut points: Vec<Point> = Vec::new();
     for &external in &modes {
         for (k, settings) in g.iter().enumerate() {
@@ -405,6 +465,7 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
                 }
             }
         }
+        Reference::Stiffest => super::sweep_sandpile::errors(&mut points, &runs),
         Reference::Finest => {
             let finest = (0..points.len())
                 .filter(|&k| points[k].status == "ran")
@@ -436,6 +497,7 @@ fn error_definition(r: &Reference) -> &'static str {
     match r {
         Reference::Analytic => "settling: |terminal_velocity / terminal_velocity_reference - 1|; consolidation: terzaghi_rms (RMS of U - U_Terzaghi over 0 <= Tv <= 2)",
         Reference::Finest => "the largest rms_rel of the trace quantities against the most expensive run of the grid",
+        Reference::Stiffest => super::sweep_sandpile::DEFINITION,
     }
 }
 
@@ -444,8 +506,10 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
     std::fs::create_dir_all(&o.out).map_err(io)?;
     let mut csv = String::from("label,mode");
     for v in &o.vary {
-        csv.push(',');
-        csv.push_str(&v.path);
+        for p in v.paths() {
+            csv.push(',');
+            csv.push_str(p);
+        }
     }
     csv.push_str(",status,wall_seconds,error,pareto,run");
     let quantities: Vec<String> = {
@@ -603,7 +667,13 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
             "Cost: the wall time of each run on this machine (no recording, no VTK).".into(),
             format!("Pareto-optimal settings: {}.", front.join("; ")),
         ],
-        tables: vec![("Runs".into(), head, rows)],
+        tables: {
+            let mut t = vec![("Runs".into(), head, rows)];
+            if o.reference == Reference::Stiffest {
+                t.push(super::sweep_sandpile::table(points));
+            }
+            t
+        },
         plots,
     }
     .write(&o.out)
