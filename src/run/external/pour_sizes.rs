@@ -1,13 +1,17 @@
-//! A pour's sizes and seed in LIGGGHTS terms: one `particletemplate/sphere` per segment of
-//! the scene's cumulative size curve, each with radii uniform over the segment (`radius
-//! uniform mass` or `uniform number`, so the curve is linear in d within it, as the native
-//! pour draws it) and weighted by the segment's fraction in a
-//! `particledistribution/discrete/massbased` (or `numberbased`); and an insertion seed from
+//! A pour's sizes and seed in LIGGGHTS terms. LIGGGHTS 3.8's `particletemplate/sphere` takes
+//! only `radius constant`, so a size curve becomes a discrete distribution: each segment of
+//! the scene's cumulative curve (within which the native pour draws d uniformly, by mass or by
+//! number) is cut into [`SUB_BINS`] equal sub-intervals, one constant-radius template at each
+//! middle with a quarter of the segment's fraction, weighted in a
+//! `particledistribution/discrete/massbased` (or `numberbased`). The insertion seed comes from
 //! the scene's `pour.seed` (LIGGGHTS wants primes above 10000).
 
 use std::fmt::Write;
 
 use crate::scene::format::{DistributionBasis, Pour};
+
+/// Constant sizes per segment of a size curve.
+pub const SUB_BINS: usize = 4;
 
 /// The pour's representative diameter: its diameter, or the mean of its curve's segment
 /// middles weighted by their fractions.
@@ -76,20 +80,23 @@ pub fn templates(p: &Pour, t: usize, rho: f64) -> String {
         DistributionBasis::Number => "number",
     };
     let mut pairs = Vec::new();
-    for (k, w) in curve.windows(2).enumerate() {
+    for w in curve.windows(2) {
         let frac = w[1][1] - w[0][1];
         if frac <= 0.0 {
             continue;
         }
-        let id = format!("pts{}", k + 1);
-        let _ = writeln!(
-            s,
-            "fix {id} all particletemplate/sphere {} atom_type {t} density constant {rho:e} radius uniform {basis} {:e} {:e}",
-            prime_from(15_485_863, k as u64),
-            0.5 * w[0][0],
-            0.5 * w[1][0]
-        );
-        pairs.push(format!("{id} {frac:e}"));
+        for j in 0..SUB_BINS {
+            let x = (j as f64 + 0.5) / SUB_BINS as f64;
+            let d = w[0][0] + x * (w[1][0] - w[0][0]);
+            let id = format!("pts{}", pairs.len() + 1);
+            let _ = writeln!(
+                s,
+                "fix {id} all particletemplate/sphere {} atom_type {t} density constant {rho:e} radius constant {:e}",
+                prime_from(15_485_863, pairs.len() as u64),
+                0.5 * d
+            );
+            pairs.push(format!("{id} {:e}", frac / SUB_BINS as f64));
+        }
     }
     let _ = writeln!(
         s,
@@ -103,6 +110,37 @@ pub fn templates(p: &Pour, t: usize, rho: f64) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_curve_becomes_constant_templates_with_its_fractions() {
+        let p: Pour = serde_json::from_value(serde_json::json!({
+            "region": {"type": "box", "min": [0, 0, 0], "max": [1, 1, 1]},
+            "count": 10, "rate": 1, "material": "sand",
+            "size_distribution": [[0.001, 0], [0.002, 0.25], [0.003, 1]]
+        }))
+        .unwrap();
+        let t = templates(&p, 1, 2700.0);
+        let radii: Vec<f64> = t
+            .lines()
+            .filter_map(|l| l.split("radius constant ").nth(1))
+            .map(|r| r.parse().unwrap())
+            .collect();
+        assert_eq!(radii.len(), 2 * SUB_BINS);
+        // Sub-bin middles: 1.125 mm ... 2.875 mm diameters.
+        assert!((radii[0] - 0.5 * 1.125e-3).abs() < 1e-12, "{radii:?}");
+        assert!((radii[7] - 0.5 * 2.875e-3).abs() < 1e-12, "{radii:?}");
+        let pdd = t.lines().last().unwrap();
+        assert!(pdd.starts_with("fix pdd all particledistribution/discrete/massbased 32452843 8 "));
+        let w: Vec<f64> = pdd
+            .split_whitespace()
+            .skip(7)
+            .skip(1)
+            .step_by(2)
+            .map(|x| x.parse().unwrap())
+            .collect();
+        assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{w:?}");
+        assert!((w[0] - 0.0625).abs() < 1e-12 && (w[7] - 0.1875).abs() < 1e-12);
+    }
 
     #[test]
     fn seeds_are_distinct_primes() {
