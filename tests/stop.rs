@@ -170,7 +170,7 @@ fn bad_stop_fields_are_refused_naming_them() {
         e.contains("stop.kinetic_energy_below: must be a positive number"),
         "{e}"
     );
-    assert!(e.contains("stop.min_time: is later than time.end"), "{e}");
+    assert!(!e.contains("stop.min_time"), "a min_time after time.end is allowed: {e}");
     s["stop"]["kinetic_energy_below"] = 1e-9.into();
     s["stop"]["min_time"] = 0.0.into();
     s["stop"]["region"] = "panel".into();

@@ -19,15 +19,8 @@ pub(super) fn check(c: &mut Checker) {
     let Some(stop) = &scene.stop else { return };
     c.positive("stop.kinetic_energy_below", stop.kinetic_energy_below);
     c.non_negative("stop.min_time", stop.min_time);
-    if stop.min_time > scene.time.end {
-        c.err(
-            "stop.min_time",
-            format!(
-                "is later than time.end ({} > {}): the criterion could never end the run",
-                stop.min_time, scene.time.end
-            ),
-        );
-    }
+    // A min_time after time.end is allowed: a run shortened with --set time.end=... just
+    // ends at time.end.
     match &stop.region {
         StopRegion::Named(StopRegionName::Panel) if !has_disc => c.err(
             "stop.region",
