@@ -11,6 +11,10 @@ pub struct CheckArgs {
     /// Override a scene field by its dotted path (repeatable).
     #[arg(long = "set", value_name = "PATH=VALUE")]
     pub sets: Vec<String>,
+    /// Also check what external mode makes of the scene: whether LIGGGHTS can take it, and
+    /// per wall sent as a mesh its facet count and largest distance from the exact surface.
+    #[arg(long)]
+    pub external: bool,
 }
 
 pub fn main(a: CheckArgs) -> i32 {
@@ -126,6 +130,12 @@ pub fn main(a: CheckArgs) -> i32 {
             println!("warning: {w}");
         }
     }
+    if a.external && validation.is_ok() {
+        if let Err(e) = external_walls(&sc) {
+            eprintln!("error: external mode: {e}");
+            return 1;
+        }
+    }
     match validation {
         Ok(()) => {
             println!("OK");
@@ -135,5 +145,68 @@ pub fn main(a: CheckArgs) -> i32 {
             eprint!("error: {e}");
             1
         }
+    }
+}
+
+/// How external mode sends each wall to LIGGGHTS; Err where it cannot run the scene.
+fn external_walls(sc: &crate::scene::format::Scene) -> Result<(), String> {
+    use crate::run::external::{input, wall_mesh};
+    input::build(sc)?;
+    let meshes = wall_mesh::build(sc)?;
+    let r_min = wall_mesh::smallest_radius(sc);
+    println!(
+        "external mode: {} of {} walls go to LIGGGHTS as triangle meshes, N segments round with N the smallest count (at least {}) that keeps the mesh within {}% of the smallest particle radius{} of the exact surface; the others are exact LIGGGHTS primitives",
+        meshes.len(),
+        sc.walls.len(),
+        wall_mesh::MIN_SEGMENTS,
+        100.0 * wall_mesh::ERROR_FRACTION,
+        r_min.map(|r| format!(" ({r:.3e} m)")).unwrap_or_default()
+    );
+    for (k, w) in sc.walls.iter().enumerate() {
+        let Some(m) = meshes.iter().find(|m| m.source == k) else {
+            let what = match w {
+                crate::scene::format::WallSpec::Domain { .. } => "six planes",
+                _ => "plane",
+            };
+            println!("  walls[{k}] {}: exact primitive ({what})", kind(w));
+            continue;
+        };
+        let dev = wall_mesh::deviation(m);
+        let round = if m.segments > 0 {
+            let rows = if m.rows == 1 { "row" } else { "rows" };
+            format!(" ({} round, {} {rows})", m.segments, m.rows)
+        } else {
+            " (its polygon in the domain)".into()
+        };
+        let rel = r_min
+            .map(|r| format!(" = {:.3}% of the smallest particle radius", 100.0 * dev / r))
+            .unwrap_or_default();
+        println!(
+            "  walls[{k}] {}: mesh of {} facets{round}; largest distance to the exact surface {dev:.3e} m{rel}",
+            m.kind,
+            m.triangles.len()
+        );
+        if let Some(r) = r_min {
+            if dev > wall_mesh::ERROR_FRACTION * r * (1.0 + 1e-9) {
+                println!(
+                    "warning: walls[{k}]: the mesh is capped at {} segments round; its distance to the exact surface exceeds {}% of the smallest particle radius",
+                    wall_mesh::MAX_SEGMENTS,
+                    100.0 * wall_mesh::ERROR_FRACTION
+                );
+            }
+        }
+    }
+    Ok(())
+}
+
+fn kind(w: &crate::scene::format::WallSpec) -> &'static str {
+    use crate::scene::format::WallSpec::*;
+    match w {
+        Plane { .. } => "plane",
+        Domain { .. } => "domain",
+        Cylinder { .. } => "cylinder",
+        Cone { .. } => "cone",
+        Disc { .. } => "disc",
+        Ring { .. } => "ring",
     }
 }

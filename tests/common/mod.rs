@@ -113,3 +113,22 @@ pub fn slope(x: &[f64], y: &[f64]) -> f64 {
     let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
     sxy / sxx
 }
+
+fn liggghts_installed() -> bool {
+    std::env::var_os("PATH")
+        .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))
+        .unwrap_or(false)
+}
+
+/// True when an external-mode test may go on; false (after printing why) when it must skip.
+/// With `BRIDGE_REQUIRE_EXTERNAL=1` a missing `liggghts` is a failure instead.
+pub fn need_liggghts(test: &str) -> bool {
+    if liggghts_installed() {
+        return true;
+    }
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        panic!("{test}: liggghts is not installed but BRIDGE_REQUIRE_EXTERNAL=1 (apt-get install liggghts)");
+    }
+    println!("skipping {test}: liggghts is not installed (apt-get install liggghts; set BRIDGE_REQUIRE_EXTERNAL=1 to make this a failure)");
+    false
+}

@@ -1,8 +1,11 @@
 //! contacts_final.csv in external mode: particle pairs from LIGGGHTS' `compute
-//! pair/gran/local` (positions, ids, force on the first atom), wall contacts from the
-//! per-atom wall forces every `fix wall/gran` stores (`store_force yes`). The wall a force
-//! comes from, its normal and the contact point are taken from the scene's wall geometry
-//! (the native walls), so the rows read like the native mode's.
+//! pair/gran/local` (positions, ids, force on the first atom); contacts with primitive walls
+//! from the per-atom wall forces every primitive `fix wall/gran` stores (`store_force yes`);
+//! contacts with mesh walls from `compute wall/gran/local` (contact point, atom position,
+//! mesh index in the mesh fix, triangle id, atom id, force on the atom), one row per
+//! triangle, summed per atom and mesh, so the mesh names the scene wall. The normal and the
+//! contact point are taken from the scene's wall geometry (the native walls), so the rows
+//! read like the native mode's.
 
 use std::collections::HashMap;
 use std::path::Path;
@@ -59,6 +62,13 @@ pub fn final_contacts(
             "write_dump all custom walls.{fix}.txt id f_force_{fix}[1] f_force_{fix}[2] f_force_{fix}[3] modify sort id format \"%d %.17g %.17g %.17g\"\n"
         ));
     }
+    if !inp.mesh_walls.is_empty() {
+        let cols: Vec<String> = (1..=12).map(|k| format!("c_bridge_walls[{k}]")).collect();
+        cmd.push_str(&format!(
+            "write_dump all local meshes.final.txt {} modify format \"{fmt}\"\n",
+            cols.join(" ")
+        ));
+    }
     lg.command(&cmd, "@bridge contacts")?;
     let by_id: HashMap<u64, &Atom> = atoms.iter().map(|a| (a.id, a)).collect();
     let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
@@ -98,35 +108,53 @@ pub fn final_contacts(
         });
     }
     let (model, _, _) = crate::run::native::build_model(scene);
+    // (atom id, scene walls to choose from, force on the atom).
+    let mut wall_forces: Vec<(u64, Vec<usize>, Vec3)> = Vec::new();
     for (fix, sources) in &inp.wall_fixes {
         for r in read(&format!("walls.{fix}.txt"))? {
-            if r.len() < 4 {
-                continue;
+            if r.len() >= 4 {
+                wall_forces.push((r[0] as u64, sources.clone(), Vec3::new(r[1], r[2], r[3])));
             }
-            let force = Vec3::new(r[1], r[2], r[3]);
-            if force.norm() == 0.0 {
-                continue;
-            }
-            let id = (r[0] as u64).saturating_sub(ID_OFFSET);
-            let Some(a) = by_id.get(&id) else { continue };
-            // The wall of this fix the particle touches: centre distance closest to r.
-            let best = model
-                .walls
-                .iter()
-                .filter(|w| sources.contains(&w.source))
-                .filter_map(|w| w.distance(&a.pos, a.radius).map(|(d, n)| (d, n, w.source)))
-                .min_by(|x, y| (x.0 - a.radius).abs().total_cmp(&(y.0 - a.radius).abs()));
-            let (d, normal, source) = best.unwrap_or((a.radius, force.normalize(), sources[0]));
-            let overlap = a.radius - d;
-            out.push(ContactRecord {
-                i: id,
-                j: None,
-                wall: Some(source),
-                force,
-                normal,
-                point: a.pos - (a.radius - 0.5 * overlap) * normal,
-            });
         }
+    }
+    if !inp.mesh_walls.is_empty() {
+        let mut per_mesh: std::collections::BTreeMap<(u64, usize), Vec3> = Default::default();
+        for r in read("meshes.final.txt")? {
+            if r.len() < 12 {
+                continue;
+            }
+            let Some(&wall) = inp.mesh_walls.get(r[6] as usize) else {
+                continue;
+            };
+            *per_mesh.entry((r[8] as u64, wall)).or_insert(Vec3::zeros()) +=
+                Vec3::new(r[9], r[10], r[11]);
+        }
+        wall_forces.extend(per_mesh.into_iter().map(|((id, w), f)| (id, vec![w], f)));
+    }
+    for (atom, sources, force) in &wall_forces {
+        if force.norm() == 0.0 {
+            continue;
+        }
+        let force = *force;
+        let id = atom.saturating_sub(ID_OFFSET);
+        let Some(a) = by_id.get(&id) else { continue };
+        // The wall the particle touches: centre distance closest to r.
+        let best = model
+            .walls
+            .iter()
+            .filter(|w| sources.contains(&w.source))
+            .filter_map(|w| w.distance(&a.pos, a.radius).map(|(d, n)| (d, n, w.source)))
+            .min_by(|x, y| (x.0 - a.radius).abs().total_cmp(&(y.0 - a.radius).abs()));
+        let (d, normal, source) = best.unwrap_or((a.radius, force.normalize(), sources[0]));
+        let overlap = a.radius - d;
+        out.push(ContactRecord {
+            i: id,
+            j: None,
+            wall: Some(source),
+            force,
+            normal,
+            point: a.pos - (a.radius - 0.5 * overlap) * normal,
+        });
     }
     Ok(out)
 }

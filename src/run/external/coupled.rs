@@ -150,6 +150,7 @@ pub fn run(
         crate::output::fluid::native_cells(&fc.fluid, &native)
     };
     let mut cfd_steps = 0u64;
+    let mut lig_inserted = None;
     let result = (|| -> Result<Status, String> {
         let out = &opts.out;
         let io = |e: std::io::Error| format!("writing outputs in {}: {e}", out.display());
@@ -543,6 +544,7 @@ pub fn run(
         let contacts = super::contacts::final_contacts(&mut lg, &work, scene, &inp, &state.atoms)?;
         crate::output::csv::write_contacts(&out.join("contacts_final.csv"), &contacts)
             .map_err(io)?;
+        lig_inserted = super::counts::inserted(&mut lg, scene)?;
         lg.finish();
         of.finish();
         if let Some(r) = rec.take() {
@@ -567,13 +569,12 @@ pub fn run(
     summary.dem_steps = state.steps;
     summary.cfd_steps = cfd_steps;
     summary.particles = state.atoms.len();
-    let present: std::collections::HashSet<u64> = state.atoms.iter().map(|a| a.id).collect();
-    summary.removed = scene
-        .particles
-        .iter()
-        .filter(|p| !present.contains(&p.id))
-        .count() as u64;
+    let (removed, inserted) = super::counts::tally(scene, &state.atoms, lig_inserted);
+    summary.removed = removed;
     let mm = &mut summary.metrics;
+    if let Some(n) = inserted {
+        mm.insert("inserted".into(), json!(n));
+    }
     let water_volume: f64 = match &last_vf {
         Some(vf) if fc.coupling.two_way => (0..grid.cells())
             .map(|c| vf.eps[c] * fields.alpha[c] * grid.cell_volume())

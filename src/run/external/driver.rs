@@ -136,6 +136,11 @@ impl Driver {
 
     /// Sends commands and waits until LIGGGHTS prints `marker` as a line of its own.
     pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), String> {
+        self.command_output(commands, marker).map(|_| ())
+    }
+
+    /// [`Driver::command`], returning the lines LIGGGHTS printed before the marker.
+    pub fn command_output(&mut self, commands: &str, marker: &str) -> Result<Vec<String>, String> {
         let text = format!("{commands}\nprint \"{marker}\"\n");
         let sent = match self.stdin.as_mut() {
             Some(s) => s.write_all(text.as_bytes()).and_then(|_| s.flush()),
@@ -149,15 +154,17 @@ impl Driver {
             )));
         }
         let mut last = Instant::now();
+        let mut printed = Vec::new();
         loop {
             let left = self.timeout.saturating_sub(last.elapsed());
             match self.lines.recv_timeout(left) {
                 Ok(Line::Out(l)) | Ok(Line::Err(l)) => {
                     last = Instant::now();
                     if l.trim() == marker {
-                        return Ok(());
+                        return Ok(printed);
                     }
                     let error = l.trim_start().starts_with("ERROR");
+                    printed.push(l.clone());
                     self.remember(l.clone());
                     if error {
                         return Err(self.fail(format!("reported an error: {}", l.trim())));

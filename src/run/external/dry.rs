@@ -177,6 +177,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
         steps: 0,
         atoms: Vec::new(),
     };
+    let mut lig_inserted = None;
     let result = (|| -> Result<Status, String> {
         let out = &opts.out;
         let io = |e: std::io::Error| format!("writing outputs in {}: {e}", out.display());
@@ -270,6 +271,7 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
         let contacts = super::contacts::final_contacts(&mut lg, &work, scene, &inp, &state.atoms)?;
         crate::output::csv::write_contacts(&out.join("contacts_final.csv"), &contacts)
             .map_err(io)?;
+        lig_inserted = super::counts::inserted(&mut lg, scene)?;
         lg.finish();
         Ok(status)
     })();
@@ -289,22 +291,8 @@ pub fn run(scene: &Scene, source: &str, opts: &RunOptions, exe: &Path) -> Summar
     summary.simulated_time = state.time;
     summary.dem_steps = state.steps;
     summary.particles = state.atoms.len();
-    let inserted = scene.pour.as_ref().map(|_| {
-        let initial: std::collections::HashSet<u64> =
-            scene.particles.iter().map(|p| p.id).collect();
-        state
-            .atoms
-            .iter()
-            .filter(|a| !initial.contains(&a.id))
-            .count()
-    });
-    let present: std::collections::HashSet<u64> = state.atoms.iter().map(|a| a.id).collect();
-    // Particles LIGGGHTS lost through the domain walls (poured ones are not counted).
-    summary.removed = scene
-        .particles
-        .iter()
-        .filter(|p| !present.contains(&p.id))
-        .count() as u64;
+    let (removed, inserted) = super::counts::tally(scene, &state.atoms, lig_inserted);
+    summary.removed = removed;
     let m = density.len().max(1);
     let (mut kin, mut vmax) = (0.0, 0.0f64);
     for a in &state.atoms {

@@ -23,8 +23,11 @@ pub const TEMPLATE: &str = include_str!("../../../liggghts-templates/dry.in");
 
 /// Everything to write into the LIGGGHTS working folder.
 pub struct Input {
-    /// Wall fixes (id) and the scene walls each stands for.
+    /// Primitive wall fixes (id) and the scene walls each stands for.
     pub wall_fixes: Vec<(String, Vec<usize>)>,
+    /// The scene wall of each mesh of the mesh fix, in its order (`compute wall/gran/local`
+    /// numbers them from 0).
+    pub mesh_walls: Vec<usize>,
     pub script: String,
     pub data: String,
     /// (file name, ASCII STL).
@@ -39,92 +42,38 @@ fn v3(a: &V3) -> Vec3 {
 
 /// The axis (0, 1, 2) and sign of a vector along x, y or z.
 fn axis_of(v: &V3) -> Option<(usize, f64)> {
-    let n = v3(v);
-    let len = n.norm();
-    (0..3)
-        .find(|&k| (n[k].abs() - len).abs() <= 1e-12 * len && len > 0.0)
-        .map(|k| (k, n[k].signum()))
+    super::wall_mesh::axis_of(v).map(|k| (k, v[k].signum()))
 }
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// Unit vectors (u, w) completing `a` to an orthonormal basis.
-fn basis(a: Vec3) -> (Vec3, Vec3) {
-    let t = if a.x.abs() < 0.9 {
-        Vec3::x()
-    } else {
-        Vec3::y()
-    };
-    let u = a.cross(&t).normalize();
-    (u, a.cross(&u))
+/// The smallest prime >= n (n below 2^31).
+fn next_prime(n: u64) -> u64 {
+    let prime = |m: u64| m >= 2 && (2..).take_while(|d| d * d <= m).all(|d| !m.is_multiple_of(d));
+    (n..)
+        .find(|&m| prime(m))
+        .expect("a prime follows every number")
 }
 
-struct Stl {
-    text: String,
-}
-
-impl Stl {
-    fn new() -> Self {
-        Self {
-            text: "solid bridge\n".into(),
+/// A particle behind a one-sided plane by more than its radius passes it in the native
+/// solver; LIGGGHTS' planes and meshes are two-sided and would stop it: refuse.
+fn one_sided_plane_is_in_front(
+    scene: &Scene,
+    k: usize,
+    point: &V3,
+    normal: &V3,
+) -> Result<(), String> {
+    let n = v3(normal).normalize();
+    for p in &scene.particles {
+        let d = (v3(&p.position) - v3(point)).dot(&n);
+        if d < -0.5 * p.diameter {
+            return Err(format!(
+                "walls[{k}]: particle {} lies behind this one-sided plane ({d:e} m from it); the native solver lets it pass, but LIGGGHTS' walls are two-sided and would stop it: move the particle in front of the plane or remove the plane",
+                p.id
+            ));
         }
     }
-    fn tri(&mut self, a: Vec3, b: Vec3, c: Vec3) {
-        let n = (b - a).cross(&(c - a));
-        let n = if n.norm() > 0.0 { n.normalize() } else { n };
-        let _ = writeln!(
-            self.text,
-            " facet normal {:e} {:e} {:e}\n  outer loop",
-            n.x, n.y, n.z
-        );
-        for p in [a, b, c] {
-            let _ = writeln!(self.text, "   vertex {:e} {:e} {:e}", p.x, p.y, p.z);
-        }
-        self.text.push_str("  endloop\n endfacet\n");
-    }
-    fn finish(mut self) -> String {
-        self.text.push_str("endsolid bridge\n");
-        self.text
-    }
-}
-
-/// Segments round a circle for the meshes: chord error below 1e-3 of the radius.
-const SEGMENTS: usize = 72;
-
-/// Lateral surface of a frustum (radius r0 at `c`, r1 at `c + h a`).
-fn frustum(c: Vec3, a: Vec3, r0: f64, r1: f64, h: f64) -> String {
-    let (u, w) = basis(a);
-    let mut s = Stl::new();
-    let at = |r: f64, z: f64, k: usize| {
-        let t = 2.0 * PI * k as f64 / SEGMENTS as f64;
-        c + z * a + r * (t.cos() * u + t.sin() * w)
-    };
-    for k in 0..SEGMENTS {
-        let (p0, p1) = (at(r0, 0.0, k), at(r0, 0.0, k + 1));
-        let (q0, q1) = (at(r1, h, k), at(r1, h, k + 1));
-        if r0 > 0.0 {
-            s.tri(p0, p1, q1);
-        }
-        if r1 > 0.0 {
-            s.tri(p0, q1, q0);
-        }
-    }
-    s.finish()
-}
-
-fn disc(c: Vec3, n: Vec3, r: f64) -> String {
-    let (u, w) = basis(n);
-    let mut s = Stl::new();
-    for k in 0..SEGMENTS {
-        let t0 = 2.0 * PI * k as f64 / SEGMENTS as f64;
-        let t1 = 2.0 * PI * (k + 1) as f64 / SEGMENTS as f64;
-        s.tri(
-            c,
-            c + r * (t0.cos() * u + t0.sin() * w),
-            c + r * (t1.cos() * u + t1.sin() * w),
-        );
-    }
-    s.finish()
+    Ok(())
 }
 
 fn per_type(values: impl Iterator<Item = f64>) -> String {
@@ -316,7 +265,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     };
 
     let mut walls = String::new();
-    let mut meshes = Vec::new();
     let mut n_wall = 0;
     let mut wall_fixes: Vec<(String, Vec<usize>)> = Vec::new();
     // `store_force yes`: the wall force on each atom, for contacts_final.csv.
@@ -328,19 +276,22 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         );
         wall_fixes.push((format!("wall{n_wall}"), vec![source]));
     };
+    // Bounded walls and oblique planes go as meshes; planes normal to x, y or z and the
+    // domain's faces stay exact primitives.
+    let meshes = super::wall_mesh::build(scene)?;
     for (k, w) in scene.walls.iter().enumerate() {
         let t = wtype(w.material());
         match w {
             WallSpec::Plane { point, normal, .. } => {
-                let (ax, _) = axis_of(normal).ok_or_else(|| {
-                    format!("walls[{k}]: external mode supports planes normal to x, y or z only")
-                })?;
-                primitive(
-                    &mut walls,
-                    t,
-                    format!("{}plane {:e}", AXES[ax], point[ax]),
-                    k,
-                );
+                one_sided_plane_is_in_front(scene, k, point, normal)?;
+                if let Some((ax, _)) = axis_of(normal) {
+                    primitive(
+                        &mut walls,
+                        t,
+                        format!("{}plane {:e}", AXES[ax], point[ax]),
+                        k,
+                    );
+                }
             }
             WallSpec::Domain { .. } => {
                 for ax in 0..3 {
@@ -358,84 +309,29 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                     );
                 }
             }
-            WallSpec::Cylinder {
-                center,
-                axis,
-                radius,
-                ..
-            } => {
-                // LIGGGHTS' cylinder primitive is infinitely long: the scene's height is not
-                // enforced (particles above it are still held).
-                let (ax, _) = axis_of(axis).ok_or_else(|| {
-                    format!("walls[{k}]: external mode supports cylinders along x, y or z only")
-                })?;
-                let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
-                let (a, b) = (a.min(b), a.max(b));
-                primitive(
-                    &mut walls,
-                    t,
-                    format!(
-                        "{}cylinder {:e} {:e} {:e}",
-                        AXES[ax], radius, center[a], center[b]
-                    ),
-                    k,
-                );
-            }
-            WallSpec::Cone {
-                center,
-                axis,
-                radius_bottom,
-                radius_top,
-                height,
-                ..
-            } => meshes.push((
-                k,
-                t,
-                frustum(
-                    v3(center),
-                    v3(axis).normalize(),
-                    *radius_bottom,
-                    *radius_top,
-                    *height,
-                ),
-            )),
-            WallSpec::Ring {
-                center,
-                axis,
-                radius,
-                height,
-                ..
-            } => meshes.push((
-                k,
-                t,
-                frustum(v3(center), v3(axis).normalize(), *radius, *radius, *height),
-            )),
-            WallSpec::Disc {
-                center,
-                normal,
-                radius,
-                ..
-            } => meshes.push((k, t, disc(v3(center), v3(normal).normalize(), *radius))),
+            _ => {}
         }
     }
-    // LIGGGHTS takes all mesh walls in one fix wall/gran.
+    // LIGGGHTS takes all mesh walls in one fix wall/gran; `compute wall/gran/local` (after
+    // it, see below) names the mesh of each contact for contacts_final.csv.
     let mut files = Vec::new();
     let mut mesh_ids = Vec::new();
-    let mesh_sources: Vec<usize> = meshes.iter().map(|m| m.0).collect();
-    for (k, t, stl) in meshes {
+    let mesh_walls: Vec<usize> = meshes.iter().map(|m| m.source).collect();
+    for m in &meshes {
+        let k = m.source;
         let file = format!("wall{k}.stl");
+        let t = wtype(scene.walls[k].material());
         let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
         mesh_ids.push(format!("mesh{k}"));
-        files.push((file, stl));
+        files.push((file, m.stl()));
     }
     if !mesh_ids.is_empty() {
         let _ = writeln!(
             walls,
-            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {} store_force yes{settings}",
+            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {}{settings}",
             mesh_ids.len(),
             mesh_ids.join(" ")
         );
-        wall_fixes.push(("meshwalls".into(), mesh_sources));
     }
 
     let mut pour = String::new();
@@ -474,26 +370,33 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             return Err("external mode does not support pour.start > 0 yet".into());
         }
         let v = &p.velocity;
+        // LIGGGHTS wants prime seeds above 10000; each pour.seed gives its own three.
+        let seed = |salt: u64| next_prime(10_000 + 1_000 * (p.seed % 2_000_000) + salt);
         let _ = writeln!(pour, "{region}");
         let _ = writeln!(
             pour,
-            "fix pts all particletemplate/sphere 15485863 atom_type {t} density constant {:e} radius constant {:e}",
+            "fix pts all particletemplate/sphere {} atom_type {t} density constant {:e} radius constant {:e}",
+            seed(300),
             mats[t - 1].density,
             0.5 * d
         );
         let _ = writeln!(
             pour,
-            "fix pdd all particledistribution/discrete 32452843 1 pts 1.0"
+            "fix pdd all particledistribution/discrete {} 1 pts 1.0",
+            seed(600)
         );
         let _ = writeln!(
             pour,
-            "fix ins all insert/rate/region seed 49979687 distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
+            "fix ins all insert/rate/region seed {} distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
+            seed(0),
             p.count,
             p.rate,
             v[0],
             v[1],
             v[2],
         );
+        // The number inserted so far, for summary.json's `inserted` and `removed`.
+        let _ = writeln!(pour, "variable {} equal f_ins[1]", super::counts::INSERTED);
     } else {
         pour.push_str("# none");
     }
@@ -540,6 +443,9 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let mut script = script;
     // Pair contacts for contacts_final.csv (must exist before the first run).
     script.push_str("compute bridge_pairs all pair/gran/local pos id force\n");
+    if !mesh_walls.is_empty() {
+        script.push_str("compute bridge_walls all wall/gran/local pos id force\n");
+    }
     if let Ok(extra) = std::env::var("BRIDGE_LIGGGHTS_EXTRA") {
         script.push_str("# From $BRIDGE_LIGGGHTS_EXTRA\n");
         script.push_str(&extra);
@@ -560,6 +466,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         .collect();
     Ok(Input {
         wall_fixes,
+        mesh_walls,
         script,
         data: data_file(domain_lo, domain_hi, nt, &atoms),
         meshes: files,

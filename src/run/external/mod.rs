@@ -6,12 +6,14 @@
 //! still stop with [`NOT_YET`].
 
 pub mod contacts;
+pub mod counts;
 pub mod coupled;
 pub mod driver;
 pub mod dry;
 pub mod input;
 pub mod liggghts;
 pub mod openfoam;
+pub mod wall_mesh;
 
 pub const NOT_YET: &str =
     "external mode (LIGGGHTS + OpenFOAM) is not available in this build yet: \
