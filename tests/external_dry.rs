@@ -286,3 +286,45 @@ fn external_contacts_match_native() {
         assert!((fa - fb).abs() <= 1e-6 * fa.abs(), "fz {fa} against {fb}");
     }
 }
+
+/// A pour into a box without walls: every particle falls out. External mode counts what
+/// the pour inserted (LIGGGHTS' own count) and what left the box, as the native mode does.
+#[test]
+fn external_counts_inserted_and_removed_like_native() {
+    if !need_liggghts("external_counts_inserted_and_removed_like_native") {
+        return;
+    }
+    let mut scene = json!({
+        "name": "pour-through",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [-0.005, -0.005, 0], "max": [0.005, 0.005, 0.01]},
+        "time": {"dt": 1e-5, "end": 0.08, "output_interval": 0.01},
+        "materials": {"m": {"density": 2500, "youngs_modulus": 5e6, "poisson_ratio": 0.3, "restitution": 0.5, "friction": 0.3}},
+        "contact": {"model": "hertz"},
+        "pour": {"region": {"type": "box", "min": [-0.004, -0.004, 0.006], "max": [0.004, 0.004, 0.009]},
+            "count": 20, "rate": 4000, "interval": 0.001, "diameter": 0.001, "material": "m"},
+        "output": {"vtk": false}
+    });
+    // Inserted at 6-9 mm in the first 5 ms: at 0.08 s all have fallen out of the box (free
+    // fall: 29-31 mm); at 0.04 s (6.0-7.8 mm of fall) those inserted low are out and those
+    // inserted high are not: inserted = removed + present either way.
+    for (end, all_gone) in [(0.08, true), (0.04, false)] {
+        scene["time"]["end"] = json!(end);
+        for mode in [&[][..], &["--external"][..]] {
+            let r = run_scene(&scene, mode);
+            assert_eq!(r.code(), 0, "{}", r.stderr());
+            let s = r.summary();
+            let (n, removed) = (
+                s["particles"].as_u64().unwrap(),
+                s["removed"].as_u64().unwrap(),
+            );
+            assert_eq!(s["metrics"]["inserted"], 20, "{mode:?} {s}");
+            assert_eq!(n + removed, 20, "{mode:?} {s}");
+            if all_gone {
+                assert_eq!(removed, 20, "{mode:?} {s}");
+            } else {
+                assert!(removed > 0 && n > 0, "{mode:?} {s}");
+            }
+        }
+    }
+}

@@ -49,7 +49,12 @@ const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// The smallest prime >= n (n below 2^31).
 fn next_prime(n: u64) -> u64 {
-    let prime = |m: u64| m >= 2 && (2..).take_while(|d| d * d <= m).all(|d| !m.is_multiple_of(d));
+    let prime = |m: u64| {
+        m >= 2
+            && (2..)
+                .take_while(|d| d * d <= m)
+                .all(|d| !m.is_multiple_of(d))
+    };
     (n..)
         .find(|&m| prime(m))
         .expect("a prime follows every number")
