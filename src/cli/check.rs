@@ -171,7 +171,7 @@ fn external_walls(sc: &crate::scene::format::Scene) -> Result<(), String> {
             println!("  walls[{k}] {}: exact primitive ({what})", kind(w));
             continue;
         };
-        let dev = wall_mesh::deviation(m);
+        let dev = crate::run::external::mesh_deviation::deviation(m);
         let round = if m.segments > 0 {
             let rows = if m.rows == 1 { "row" } else { "rows" };
             format!(" ({} round, {} {rows})", m.segments, m.rows)

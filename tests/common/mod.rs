@@ -6,6 +6,8 @@ use std::process::{Command, Output};
 
 use serde_json::Value;
 
+pub mod walls;
+
 pub fn bridge() -> Command {
     Command::new(env!("CARGO_BIN_EXE_bridge"))
 }

@@ -12,6 +12,7 @@ pub mod driver;
 pub mod dry;
 pub mod input;
 pub mod liggghts;
+pub mod mesh_deviation;
 pub mod openfoam;
 pub mod wall_mesh;
 
