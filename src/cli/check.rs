@@ -132,7 +132,7 @@ pub fn main(a: CheckArgs) -> i32 {
     }
     if a.external && validation.is_ok() {
         if let Err(e) = external_walls(&sc) {
-            eprintln!("error: external mode: {e}");
+            eprintln!("error: {e}");
             return 1;
         }
     }

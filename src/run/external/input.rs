@@ -390,18 +390,32 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             "fix pdd all particledistribution/discrete {} 1 pts 1.0",
             seed(600)
         );
+        // The native schedule (native-solver/src/dem/insertion.rs): at t = k interval the
+        // pour owes floor(rate t) + 1 particles, so one at t = 0, then rate * interval per
+        // event. LIGGGHTS' insert/rate/region puts rate * interval in at its first event:
+        // one fix for the first particle at the first step, one for the rest from the
+        // second event on. `all_in yes`: spheres wholly inside the region, as natively.
+        let common = format!(
+            "distributiontemplate pdd particlerate {:e} insert_every {every} overlapcheck yes all_in yes vel constant {:e} {:e} {:e} region pour",
+            p.rate, v[0], v[1], v[2]
+        );
         let _ = writeln!(
             pour,
-            "fix ins all insert/rate/region seed {} distributiontemplate pdd nparticles {} particlerate {:e} insert_every {every} overlapcheck yes vel constant {:e} {:e} {:e} region pour",
-            seed(0),
-            p.count,
-            p.rate,
-            v[0],
-            v[1],
-            v[2],
+            "fix ins0 all insert/rate/region seed {} nparticles 1 {common}",
+            seed(900)
         );
+        let mut inserted = "f_ins0[1]".to_string();
+        if p.count > 1 {
+            let _ = writeln!(
+                pour,
+                "fix ins all insert/rate/region seed {} nparticles {} start {every} {common}",
+                seed(0),
+                p.count - 1
+            );
+            inserted.push_str("+f_ins[1]");
+        }
         // The number inserted so far, for summary.json's `inserted` and `removed`.
-        let _ = writeln!(pour, "variable {} equal f_ins[1]", super::counts::INSERTED);
+        let _ = writeln!(pour, "variable {} equal {inserted}", super::counts::INSERTED);
     } else {
         pour.push_str("# none");
     }
