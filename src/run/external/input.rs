@@ -415,7 +415,11 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             inserted.push_str("+f_ins[1]");
         }
         // The number inserted so far, for summary.json's `inserted` and `removed`.
-        let _ = writeln!(pour, "variable {} equal {inserted}", super::counts::INSERTED);
+        let _ = writeln!(
+            pour,
+            "variable {} equal {inserted}",
+            super::counts::INSERTED
+        );
     } else {
         pour.push_str("# none");
     }
