@@ -72,7 +72,7 @@ pub trait Engine {
     fn frame(&mut self) -> Frame<'_>;
     fn counts(&self) -> Counts;
     /// The contacts now (contacts_final.csv); None when the engine can no longer say (it
-    /// failed).
+    /// failed). Called once, at the end: an engine may also read its last counters here.
     fn contacts(&mut self) -> Result<Option<Vec<ContactRecord>>, RunError>;
     /// The engine's own figures for summary.json (timings, solver figures).
     fn metrics(&mut self, m: &mut Map<String, Value>);

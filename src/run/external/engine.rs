@@ -42,6 +42,8 @@ pub struct ExternalEngine {
     fluid: Option<FluidSide>,
     exchanges: u64,
     seconds_liggghts: f64,
+    /// The pour's inserted count as LIGGGHTS reports it (asked at the end).
+    lig_inserted: Option<u64>,
     /// An engine failed: its state can no longer be asked for.
     failed: bool,
 }
@@ -66,6 +68,7 @@ impl ExternalEngine {
             fluid: build_fluid(scene).map(FluidSide::new),
             exchanges: 0,
             seconds_liggghts: 0.0,
+            lig_inserted: None,
             failed: false,
         }
     }
@@ -307,22 +310,16 @@ impl Engine for ExternalEngine {
     }
 
     fn counts(&self) -> Counts {
-        let initial: std::collections::HashSet<u64> =
-            self.scene.particles.iter().map(|p| p.id).collect();
-        let present: std::collections::HashSet<u64> = self.atoms.id.iter().copied().collect();
+        let (removed, inserted) =
+            super::counts::tally(&self.scene, &self.atoms, self.lig_inserted);
         Counts {
             time: self.atoms.time,
             steps: self.atoms.steps,
             cfd_steps: self.fluid.as_ref().map_or(0, |f| f.cfd_steps),
             exchanges: self.exchanges,
             particles: self.atoms.len(),
-            // Particles LIGGGHTS lost through the domain walls (poured ones are not counted).
-            removed: initial.difference(&present).count() as u64,
-            inserted: self
-                .scene
-                .pour
-                .as_ref()
-                .map(|_| present.difference(&initial).count() as u64),
+            removed,
+            inserted,
         }
     }
 
@@ -331,6 +328,7 @@ impl Engine for ExternalEngine {
             return Ok(None);
         };
         let c = super::contacts::final_contacts(lg, &self.work, &self.scene, inp, &self.atoms)?;
+        self.lig_inserted = super::counts::inserted(lg, &self.scene)?;
         Ok(Some(c))
     }
 
