@@ -122,6 +122,17 @@ pub fn main(a: CheckArgs) -> i32 {
             "  void fraction: a lone particle makes {:.4} in its cell; a packed bed about 0.36-0.45; floor {}",
             f.lone_particle_void_fraction, cp.void_fraction_min
         );
+        if let Some(r) = crate::scene::free_surface::rise(&sc) {
+            println!(
+                "  free surface: the particles that can end up under water ({:.3e} m^3) raise it by up to {:.2} mm, to {:.4} m; headroom to the {} top {:.2} mm, needed {:.2} mm (rise + one cell)",
+                r.displaced,
+                1e3 * r.rise,
+                r.level,
+                if r.top_open { "open" } else { "closed" },
+                1e3 * r.headroom,
+                1e3 * r.needed
+            );
+        }
         for w in &f.warnings {
             println!("warning: {w}");
         }

@@ -205,7 +205,7 @@ pub fn replay(recording: &Path, out: &Path, vtk: bool) -> Result<Replayed, Strin
                     use std::io::Write;
                     writeln!(
                         w,
-                        "{},{},{},{},{},{},{},{},{},{},{}",
+                        "{},{},{},{},{},{},{},{},{},{},{},{}",
                         f.time,
                         f.water_volume,
                         f.kinetic_energy,
@@ -216,7 +216,8 @@ pub fn replay(recording: &Path, out: &Path, vtk: bool) -> Result<Replayed, Strin
                         f.pressure_residual,
                         f.continuity_error,
                         f.alpha_clipped,
-                        f.floored_cells
+                        f.floored_cells,
+                        f.water_outflow
                     )
                     .map_err(io)?;
                 }

@@ -15,7 +15,7 @@ use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
-pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells";
+pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells,water_outflow";
 
 /// A probe: its name and the cell it reads.
 pub struct ProbeCell {
@@ -93,7 +93,7 @@ impl FluidWriter {
         let l = &s.last;
         writeln!(
             self.out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             time,
             s.water_volume(model),
             s.kinetic_energy(model),
@@ -104,7 +104,8 @@ impl FluidWriter {
             l.pressure.relative_residual,
             l.continuity_error,
             l.alpha_clipped,
-            floored
+            floored,
+            s.water_outflow
         )?;
         self.out.flush()
     }

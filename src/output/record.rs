@@ -162,6 +162,8 @@ pub struct FluidTotalsMsg {
     pub continuity_error: f64,
     pub alpha_clipped: f64,
     pub floored_cells: usize,
+    /// Net water volume that has left through open faces since the start (m^3).
+    pub water_outflow: f64,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -220,6 +222,9 @@ pub struct ExchangeScalarsMsg {
     pub particle_kinetic_energy: f64,
     pub fluid_kinetic_energy: f64,
     pub water_volume: f64,
+    /// Net water volume that has left through open faces since the start (m^3); null in
+    /// external recordings (OpenFOAM's patch fluxes are not read back).
+    pub water_outflow: Option<f64>,
     pub balance_error: f64,
     /// Cumulative seconds of each side so far.
     pub seconds_dem: f64,
@@ -311,6 +316,7 @@ pub fn schema(name: &str) -> Value {
             ("continuity_error", num()),
             ("alpha_clipped", num()),
             ("floored_cells", int()),
+            ("water_outflow", num()),
         ]),
         "bridge.FluidFields" => obj(&[
             ("time", num()),
@@ -358,6 +364,7 @@ pub fn schema(name: &str) -> Value {
             ("particle_kinetic_energy", num()),
             ("fluid_kinetic_energy", num()),
             ("water_volume", num()),
+            ("water_outflow", json!({"type": ["number", "null"]})),
             ("balance_error", num()),
             ("seconds_dem", num()),
             ("seconds_fluid", num()),
@@ -590,6 +597,7 @@ impl Recorder {
                     continuity_error: l.continuity_error,
                     alpha_clipped: l.alpha_clipped,
                     floored_cells: state.void_fraction.as_ref().map_or(0, |v| v.floored),
+                    water_outflow: fs.water_outflow,
                 },
             )?;
             if self.fields == FieldsEvery::Output {
@@ -714,6 +722,7 @@ impl Recorder {
                     particle_kinetic_energy: ke.kinetic(),
                     fluid_kinetic_energy: fs.kinetic_energy(m),
                     water_volume: fs.water_volume(m),
+                    water_outflow: Some(fs.water_outflow),
                     balance_error: state.balance.relative_error(),
                     seconds_dem: state.timings.dem,
                     seconds_fluid: state.timings.fluid,

@@ -3,6 +3,7 @@
 
 pub mod external;
 pub mod native;
+pub mod watchdog;
 
 use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicBool, Ordering};

@@ -507,6 +507,7 @@ pub fn run_recorded(
             None => None,
         };
         coupled::initialise(&model, &mut state);
+        let mut watch = super::watchdog::NativeWatch::new(&model, &state);
         outputs.write_coupled(&model, &state).map_err(io)?;
         if let Some(r) = &mut rec {
             r.after_step(&model, &state).map_err(io)?;
@@ -523,6 +524,14 @@ pub fn run_recorded(
             coupled::step(&model, &mut state);
             if let Some(r) = &mut rec {
                 r.after_step(&model, &state).map_err(io)?;
+            }
+            // The fluid watchdog (src/run/watchdog.rs): a failure keeps this state's outputs.
+            if let Err(e) = watch
+                .as_mut()
+                .map_or(Ok(()), |w| w.after_step(&model, &state))
+            {
+                outputs.write_coupled(&model, &state).map_err(io)?;
+                return Err(e);
             }
             if state.dem.steps.is_multiple_of(every) || state.dem.steps == steps {
                 check_finite(&state)?;
@@ -612,6 +621,7 @@ fn coupled_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<Strin
     };
     m.insert("fluid_dt".into(), json!(model.fluid_dt()));
     m.insert("water_volume".into(), json!(fs.water_volume(&f.fluid)));
+    m.insert("water_outflow".into(), json!(fs.water_outflow));
     m.insert("fluid_max_speed".into(), json!(fs.max_speed(&f.fluid)));
     m.insert(
         "exchange_balance_error".into(),

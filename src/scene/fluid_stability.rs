@@ -6,7 +6,8 @@
 //! - particle relaxation time m / beta at the terminal speed in the densest phase against
 //!   the fluid step: explicit drag needs dt_f <= tau_p (the held force overshoots beyond);
 //!   semi-implicit drag is stable at any ratio;
-//! - cell size over particle diameter and the void fraction a lone particle makes.
+//! - cell size over particle diameter and the void fraction a lone particle makes;
+//! - how far the particles raise the free surface ([`super::free_surface`]).
 //!
 //! Every error names the field to change and gives the largest safe value.
 
@@ -154,6 +155,7 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             "cells ({h_min:.3e} m) are smaller than the particles ({d_max:.3e} m): the unresolved method is outside its range; cells of 3 diameters or more are advised"
         ));
     }
+    r.warnings.extend(super::free_surface::warnings(scene));
     if 1.0 - std::f64::consts::PI / 6.0 * d_max.powi(3) / vc < cp.void_fraction_min {
         r.warnings.push(format!(
             "one particle fills more of a cell than the void fraction floor {} allows: the floor will cap it",

@@ -5,6 +5,7 @@ pub mod builtin;
 pub mod error;
 pub mod fluid_stability;
 pub mod format;
+pub mod free_surface;
 pub mod overrides;
 pub mod stability;
 pub mod validate;

@@ -117,6 +117,9 @@ pub struct StepStats {
     pub alpha_clipped: f64,
     /// Largest |div(eps U) + d(eps)/dt| V after the projection (m^3/s).
     pub continuity_error: f64,
+    /// Net water volume that left through open faces in this step (m^3; negative:
+    /// entered); the fluid volume for one phase.
+    pub water_outflow: f64,
 }
 
 /// Everything about the fluid that evolves.
@@ -136,6 +139,10 @@ pub struct FluidState {
     pub time: f64,
     pub steps: u64,
     pub last: StepStats,
+    /// Net water volume that has left through open faces since the start (m^3; negative:
+    /// more entered than left): `water_volume() + water_outflow` stays at its initial
+    /// value (with d(eps)/dt in the continuity equation; to round-off and `alpha_clipped`).
+    pub water_outflow: f64,
 }
 
 impl FluidState {
@@ -165,6 +172,7 @@ impl FluidState {
             time: 0.0,
             steps: 0,
             last: StepStats::default(),
+            water_outflow: 0.0,
         };
         s.p = hydrostatic(model, &s);
         s
@@ -294,6 +302,7 @@ pub fn advance(
     }
     state.time += dt;
     state.steps += 1;
+    state.water_outflow += stats.water_outflow;
     state.last = stats;
 }
 
@@ -342,7 +351,7 @@ fn substep(
                     if model.boundaries[2 * a + 1] == Boundary::Open {
                         let c = coef / (0.5 * g.h[a]);
                         op.diag[l] += c;
-                        b[l] += c * open_pressure(model, &rho, l, a, true);
+                        b[l] += c * open_pressure(model, &rho, l, a, true, state.u[a][f]);
                     }
                 }
                 (None, Some(r)) => {
@@ -350,7 +359,7 @@ fn substep(
                     if model.boundaries[2 * a] == Boundary::Open {
                         let c = coef / (0.5 * g.h[a]);
                         op.diag[r] += c;
-                        b[r] += c * open_pressure(model, &rho, r, a, false);
+                        b[r] += c * open_pressure(model, &rho, r, a, false, -state.u[a][f]);
                     }
                 }
                 (None, None) => {}
@@ -379,11 +388,11 @@ fn substep(
                     *uf -= pred.b[a][f] * (state.p[r] - state.p[l]) / g.h[a];
                 }
                 (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, l, a, true);
+                    let pb = open_pressure(model, &rho, l, a, true, state.u[a][f]);
                     *uf -= pred.b[a][f] * (pb - state.p[l]) / (0.5 * g.h[a]);
                 }
                 (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, r, a, false);
+                    let pb = open_pressure(model, &rho, r, a, false, -state.u[a][f]);
                     *uf -= pred.b[a][f] * (state.p[r] - pb) / (0.5 * g.h[a]);
                 }
                 _ => {}
@@ -412,21 +421,58 @@ fn substep(
         .map(|c| (div[c] + (ev1[c] - state.eps_volume[c]) * vol / dt).abs())
         .fold(0.0, f64::max);
     stats.continuity_error = stats.continuity_error.max(cont);
-    // 3. Water fraction.
+    // 3. Water fraction, and what left through the open faces.
     if let Some(alpha) = &mut state.alpha {
-        stats.alpha_clipped += vof::transport(model, alpha, &state.eps_volume, ev1, &phi, dt);
+        let moved = vof::transport(model, alpha, &state.eps_volume, ev1, &phi, dt);
+        stats.alpha_clipped += moved.clipped;
+        stats.water_outflow += moved.outflow;
+    } else {
+        stats.water_outflow += boundary_outflow(g, &phi) * dt;
     }
     state.u = u;
     state.eps.copy_from_slice(eps1);
     state.eps_volume.copy_from_slice(ev1);
 }
 
-/// Pressure on an open face next to `cell`: p_rgh = 0 there.
-fn open_pressure(model: &FluidModel, rho: &[f64], cell: usize, a: usize, max_side: bool) -> f64 {
+/// Net outward volumetric flux through the domain's boundary faces (m^3/s): only open
+/// faces carry one.
+fn boundary_outflow(g: &Grid, phi: &[Vec<f64>; 3]) -> f64 {
+    let mut out = 0.0;
+    for a in 0..3 {
+        for (f, &x) in phi[a].iter().enumerate() {
+            let k = face_coords(g, a, f)[a];
+            if k == 0 {
+                out -= x;
+            } else if k == g.n[a] {
+                out += x;
+            }
+        }
+    }
+    out
+}
+
+/// Pressure on an open face next to `cell`, interFoam's `totalPressure` with p0 = 0 on
+/// p_rgh: p_rgh = 0 where the fluid leaves, p_rgh = -1/2 rho_in u_n^2 where it enters
+/// (rho_in: the density of what enters, air for two phases), with `outward` the face's
+/// outward normal velocity at the start of the step (lagged, so the operator stays
+/// linear).
+fn open_pressure(
+    model: &FluidModel,
+    rho: &[f64],
+    cell: usize,
+    a: usize,
+    max_side: bool,
+    outward: f64,
+) -> f64 {
     let g = &model.grid;
     let mut x = g.centre(g.coords(cell));
     x[a] += if max_side { 0.5 } else { -0.5 } * g.h[a];
-    rho[cell] * model.gravity.dot(&(x - model.x_top))
+    let dynamic = if outward < 0.0 {
+        0.5 * model.mixture(vof::INLET_ALPHA).0 * outward * outward
+    } else {
+        0.0
+    };
+    rho[cell] * model.gravity.dot(&(x - model.x_top)) - dynamic
 }
 
 /// Lattice coordinates of face `f` normal to `a`.

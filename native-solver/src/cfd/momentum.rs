@@ -7,7 +7,8 @@
 //! implicit K keeps the drag stable for any fluid step. The face coefficient
 //! b = 1 / (eps rho / dt + K) is what the pressure correction uses: u = u* - b grad p.
 //! Advection is first-order upwind; ghost values at walls give no slip (wall), zero
-//! stress (slip, open).
+//! stress (slip), and on open faces zero gradient where the fluid leaves and no
+//! tangential velocity where it enters (interFoam's `pressureInletOutletVelocity`).
 
 use super::grid::{Boundary, Grid};
 use super::{face_cells, face_coords, FluidModel, FluidState, Sources};
@@ -24,13 +25,14 @@ pub struct Predicted {
 fn neighbour(
     g: &Grid,
     model: &FluidModel,
-    ua: &[f64],
+    u: &[Vec<f64>; 3],
     a: usize,
     f: [usize; 3],
     d: usize,
     up: bool,
     here: f64,
 ) -> f64 {
+    let ua = &u[a];
     let limit = if d == a { g.n[d] } else { g.n[d] - 1 };
     if up && f[d] < limit {
         let mut x = f;
@@ -46,8 +48,34 @@ fn neighbour(
     } else {
         match model.boundaries[2 * d + up as usize] {
             Boundary::Wall => -here,
-            Boundary::Slip | Boundary::Open => here,
+            Boundary::Slip => here,
+            // interFoam's pressureInletOutletVelocity: zero gradient where the fluid
+            // leaves, no tangential velocity where it enters.
+            Boundary::Open if inflow_at(g, u, a, f, d, up) => -here,
+            Boundary::Open => here,
         }
+    }
+}
+
+/// Whether the fluid enters through the open face normal to `d` (side `up`) next to the
+/// `a`-face at lattice position `f`: the mean outward normal velocity of the one or two
+/// boundary faces beside it is negative.
+fn inflow_at(g: &Grid, u: &[Vec<f64>; 3], a: usize, f: [usize; 3], d: usize, up: bool) -> bool {
+    let mut c = f;
+    c[d] = if up { g.n[d] } else { 0 };
+    let mut sum = 0.0;
+    for side in [0usize, 1] {
+        if (side == 0 && f[a] == 0) || (side == 1 && f[a] == g.n[a]) {
+            continue;
+        }
+        let mut x = c;
+        x[a] = f[a] - (side == 0) as usize;
+        sum += u[d][g.fidx(d, x)];
+    }
+    if up {
+        sum < 0.0
+    } else {
+        sum > 0.0
     }
 }
 
@@ -133,8 +161,8 @@ pub fn predict(
                     } else {
                         transverse(g, &state.u[d], a, d, fc)
                     };
-                    let plus = neighbour(g, model, ua, a, fc, d, true, here);
-                    let minus = neighbour(g, model, ua, a, fc, d, false, here);
+                    let plus = neighbour(g, model, &state.u, a, fc, d, true, here);
+                    let minus = neighbour(g, model, &state.u, a, fc, d, false, here);
                     adv += if vel > 0.0 {
                         vel * (here - minus)
                     } else {

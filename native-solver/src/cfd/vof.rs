@@ -3,13 +3,40 @@
 //! an upwind step (bounded, monotone) plus the largest share of an antidiffusive
 //! correction towards a compressive face value that keeps every cell within the bounds
 //! of its neighbourhood and within [0, 1]. The update is in flux form, so the water volume
-//! sum eps alpha V changes only by what crosses open faces. On open faces alpha is taken
-//! from the cell inside (zero gradient) in both directions.
+//! sum eps alpha V changes only by what crosses open faces. Open faces are interFoam's
+//! `inletOutlet` with inlet value 0: what leaves carries the water fraction of the cell
+//! inside (upwind), what enters is air. (Taking the inside value in both directions, as
+//! this module once did, let a circulation through the top of a full top layer bring in
+//! water where air belongs: water was created at the top of the domain and the potential
+//! energy it added drove the flow further, issue 15.)
 
 use super::{face_cells, face_coords, FluidModel};
 
-/// Advances `alpha` from void fraction `eps0` to `eps1` over `dt`. Returns the water
-/// volume changed by the final clip to [0, 1] (round-off).
+/// The water fraction of what enters through an open face: air (interFoam's
+/// `inletOutlet` with `inletValue 0`, as the external mode's alpha.water sets it).
+pub const INLET_ALPHA: f64 = 0.0;
+
+/// What one transport step moved across the domain's boundary and clipped.
+#[derive(Clone, Copy, Debug, Default, PartialEq)]
+pub struct Transported {
+    /// Water volume changed by the final clip to [0, 1] (m^3, round-off).
+    pub clipped: f64,
+    /// Net water volume that left through open faces (m^3; negative: entered).
+    pub outflow: f64,
+}
+
+/// Water fraction on a boundary face with outward volumetric flux `out` (m^3/s) next to
+/// a cell of water fraction `inside`: upwind on outflow, [`INLET_ALPHA`] on inflow.
+#[inline]
+pub fn boundary_alpha(out: f64, inside: f64) -> f64 {
+    if out > 0.0 {
+        inside
+    } else {
+        INLET_ALPHA
+    }
+}
+
+/// Advances `alpha` from void fraction `eps0` to `eps1` over `dt`.
 pub fn transport(
     model: &FluidModel,
     alpha: &mut [f64],
@@ -17,13 +44,14 @@ pub fn transport(
     eps1: &[f64],
     phi: &[Vec<f64>; 3],
     dt: f64,
-) -> f64 {
+) -> Transported {
     let g = &model.grid;
     let n = alpha.len();
     let vol = g.cell_volume();
     let lambda = 0.5 * (1.0 + model.compression.clamp(0.0, 1.0));
     // Low-order fluxes and antidiffusive fluxes per face, and the upwind update.
     let mut net_low = vec![0.0; n];
+    let mut outflow = 0.0;
     let mut anti: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
         let mut af = vec![0.0; phi[a].len()];
@@ -41,8 +69,17 @@ pub fn transport(
                     net_low[r] -= low;
                     af[f] = high - low;
                 }
-                (Some(l), None) => net_low[l] += ph * alpha[l],
-                (None, Some(r)) => net_low[r] -= ph * alpha[r],
+                // Boundary faces carry a flux only where they are open.
+                (Some(l), None) => {
+                    let w = ph * boundary_alpha(ph, alpha[l]);
+                    net_low[l] += w;
+                    outflow += w * dt;
+                }
+                (None, Some(r)) => {
+                    let w = -ph * boundary_alpha(-ph, alpha[r]);
+                    net_low[r] += w;
+                    outflow += w * dt;
+                }
                 (None, None) => {}
             }
         }
@@ -123,5 +160,5 @@ pub fn transport(
         clipped += (b - v) * eps1[c] * vol;
         alpha[c] = b;
     }
-    clipped
+    Transported { clipped, outflow }
 }

@@ -462,6 +462,7 @@ pub fn run(
                         water_volume: (0..grid.cells())
                             .map(|c| fluid_eps[c] * fields.alpha[c] * grid.cell_volume())
                             .sum(),
+                        water_outflow: None,
                         balance_error: 0.0,
                         seconds_dem: timing.liggghts,
                         seconds_fluid: timing.openfoam,
