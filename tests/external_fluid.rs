@@ -10,22 +10,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::bridge;
+use common::{bridge, need_external};
 use serde_json::Value;
-
-/// True when external mode is set up; false (after printing why) when the test must skip.
-fn need_external(test: &str) -> bool {
-    let out = bridge().args(["setup", "--check"]).output().unwrap();
-    if out.status.success() {
-        return true;
-    }
-    let why = String::from_utf8_lossy(&out.stdout);
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1:\n{why}");
-    }
-    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
-    false
-}
 
 fn run(mode: &str, scene: &str, sets: &[&str], out: &Path) -> Value {
     let mut c = bridge();

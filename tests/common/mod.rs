@@ -97,6 +97,21 @@ impl Csv {
     }
 }
 
+/// True when external mode is set up; false (after printing why) when the test must skip;
+/// a failure instead with BRIDGE_REQUIRE_EXTERNAL=1.
+pub fn need_external(test: &str) -> bool {
+    let out = bridge().args(["setup", "--check"]).output().unwrap();
+    if out.status.success() {
+        return true;
+    }
+    let why = String::from_utf8_lossy(&out.stdout);
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1:\n{why}");
+    }
+    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
+    false
+}
+
 /// Density, E, nu, e, mu, mu_r as a scene material.
 pub fn material(density: f64, e_mod: f64, nu: f64, e: f64, mu: f64, mu_r: f64) -> Value {
     serde_json::json!({

@@ -11,6 +11,11 @@
 //!
 //! Pressure `p` is the full pressure with p = 0 on open faces at the top; `p_rgh` is
 //! p - rho g.(x - x_top), the pressure less the hydrostatic part of the local density.
+//!
+//! Open faces follow interFoam's usual open set: `totalPressure` (p_rgh = 0 where the
+//! fluid leaves, -1/2 rho u_n^2 where it enters), `pressureInletOutletVelocity`
+//! ([`momentum`]) and `inletOutlet` for the water fraction ([`vof`]: what enters is air).
+//! [`FluidState::water_outflow`] sums the water that crossed them.
 
 // Loops over the three axes index several per-axis arrays at once.
 #![allow(clippy::needless_range_loop)]
