@@ -210,3 +210,38 @@ fn the_wet_pile_agrees_with_the_external_engines() {
         e.force
     );
 }
+
+#[test]
+fn check_warns_that_the_pour_lifts_the_water_to_the_open_top() {
+    let check = |s: &Value| {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("scene.json");
+        std::fs::write(&path, s.to_string()).unwrap();
+        let o = bridge().arg("check").arg(&path).output().unwrap();
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        String::from_utf8_lossy(&o.stdout).into_owned()
+    };
+    // 600 grains of 2 mm over 40 x 40 mm: 600 pi/6 (2 mm)^3 / 1600 mm^2 = 1.57 mm; with
+    // one 5 mm cell the surface needs 6.57 mm below the open top and has 3.
+    let text = check(&scene(1.0));
+    let warning = text
+        .lines()
+        .find(|l| l.starts_with("warning: the particles that can end up under water"))
+        .unwrap_or_else(|| panic!("no free-surface warning:\n{text}"));
+    for part in [
+        "by up to 1.57 mm",
+        "Headroom needed: 6.57 mm",
+        "available 3.00 mm",
+    ] {
+        assert!(warning.contains(part), "{part}: {warning}");
+    }
+    // 7 mm below the top, it is quiet; with a closed top, too.
+    let mut low = scene(1.0);
+    low["fluid"]["water_level"] = json!(0.028);
+    assert!(!check(&low).contains("raise the free surface"));
+    let mut closed = scene(1.0);
+    closed["fluid"]["boundaries"] = json!({"zmax": "wall", "xmax": "open"});
+    let text = check(&closed);
+    assert!(!text.contains("raise the free surface"), "{text}");
+    assert!(text.contains("touches the open xmax face"), "{text}");
+}
