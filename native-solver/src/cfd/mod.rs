@@ -14,7 +14,7 @@
 //!
 //! Open faces follow interFoam's usual open set: `totalPressure` (p_rgh = 0 where the
 //! fluid leaves, -1/2 rho u_n^2 where it enters), `pressureInletOutletVelocity`
-//! ([`momentum`]) and `inletOutlet` for the water fraction ([`vof`]: what enters is air).
+//! and `inletOutlet` for the water fraction: [`open_boundary`].
 //! [`FluidState::water_outflow`] sums the water that crossed them.
 
 // Loops over the three axes index several per-axis arrays at once.
@@ -22,11 +22,13 @@
 
 pub mod grid;
 pub mod momentum;
+pub mod open_boundary;
 pub mod pressure;
 pub mod vof;
 
 use crate::math::Vec3;
 use grid::{Boundaries, Boundary, Grid};
+use open_boundary::{boundary_outflow, open_pressure};
 use pressure::{Operator, SolveStats};
 
 /// One fluid phase.
@@ -437,47 +439,6 @@ fn substep(
     state.u = u;
     state.eps.copy_from_slice(eps1);
     state.eps_volume.copy_from_slice(ev1);
-}
-
-/// Net outward volumetric flux through the domain's boundary faces (m^3/s): only open
-/// faces carry one.
-fn boundary_outflow(g: &Grid, phi: &[Vec<f64>; 3]) -> f64 {
-    let mut out = 0.0;
-    for a in 0..3 {
-        for (f, &x) in phi[a].iter().enumerate() {
-            let k = face_coords(g, a, f)[a];
-            if k == 0 {
-                out -= x;
-            } else if k == g.n[a] {
-                out += x;
-            }
-        }
-    }
-    out
-}
-
-/// Pressure on an open face next to `cell`, interFoam's `totalPressure` with p0 = 0 on
-/// p_rgh: p_rgh = 0 where the fluid leaves, p_rgh = -1/2 rho_in u_n^2 where it enters
-/// (rho_in: the density of what enters, air for two phases), with `outward` the face's
-/// outward normal velocity at the start of the step (lagged, so the operator stays
-/// linear).
-fn open_pressure(
-    model: &FluidModel,
-    rho: &[f64],
-    cell: usize,
-    a: usize,
-    max_side: bool,
-    outward: f64,
-) -> f64 {
-    let g = &model.grid;
-    let mut x = g.centre(g.coords(cell));
-    x[a] += if max_side { 0.5 } else { -0.5 } * g.h[a];
-    let dynamic = if outward < 0.0 {
-        0.5 * model.mixture(vof::INLET_ALPHA).0 * outward * outward
-    } else {
-        0.0
-    };
-    rho[cell] * model.gravity.dot(&(x - model.x_top)) - dynamic
 }
 
 /// Lattice coordinates of face `f` normal to `a`.

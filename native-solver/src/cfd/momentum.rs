@@ -11,6 +11,7 @@
 //! tangential velocity where it enters (interFoam's `pressureInletOutletVelocity`).
 
 use super::grid::{Boundary, Grid};
+use super::open_boundary::inflow_at;
 use super::{face_cells, face_coords, FluidModel, FluidState, Sources};
 
 pub struct Predicted {
@@ -54,28 +55,6 @@ fn neighbour(
             Boundary::Open if inflow_at(g, u, a, f, d, up) => -here,
             Boundary::Open => here,
         }
-    }
-}
-
-/// Whether the fluid enters through the open face normal to `d` (side `up`) next to the
-/// `a`-face at lattice position `f`: the mean outward normal velocity of the one or two
-/// boundary faces beside it is negative.
-fn inflow_at(g: &Grid, u: &[Vec<f64>; 3], a: usize, f: [usize; 3], d: usize, up: bool) -> bool {
-    let mut c = f;
-    c[d] = if up { g.n[d] } else { 0 };
-    let mut sum = 0.0;
-    for side in [0usize, 1] {
-        if (side == 0 && f[a] == 0) || (side == 1 && f[a] == g.n[a]) {
-            continue;
-        }
-        let mut x = c;
-        x[a] = f[a] - (side == 0) as usize;
-        sum += u[d][g.fidx(d, x)];
-    }
-    if up {
-        sum < 0.0
-    } else {
-        sum > 0.0
     }
 }
 
