@@ -150,6 +150,7 @@ fn totals_of(t: &FluidTotalsMsg) -> FluidTotals {
         continuity_error: t.continuity_error,
         alpha_clipped: t.alpha_clipped,
         floored_cells: t.floored_cells,
+        water_outflow: t.water_outflow,
     }
 }
 

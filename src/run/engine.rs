@@ -141,6 +141,13 @@ impl Observers {
         Ok(control)
     }
 
+    /// Every observer sees the frame, whatever the others say (a failing run's last state).
+    pub fn output_best_effort(&mut self, f: &Frame) {
+        for o in &mut self.0 {
+            let _ = o.output(f);
+        }
+    }
+
     /// Every observer finishes; the first error is kept.
     pub fn finish(&mut self, summary: &mut Summary, out: &Path) -> Result<(), RunError> {
         let mut first = Ok(());

@@ -9,6 +9,7 @@ pub mod external;
 pub mod native;
 pub mod observers;
 pub mod skeleton;
+pub mod watchdog;
 
 pub use error::RunError;
 

@@ -11,17 +11,24 @@
 //!
 //! Pressure `p` is the full pressure with p = 0 on open faces at the top; `p_rgh` is
 //! p - rho g.(x - x_top), the pressure less the hydrostatic part of the local density.
+//!
+//! Open faces follow interFoam's usual open set: `totalPressure` (p_rgh = 0 where the
+//! fluid leaves, -1/2 rho u_n^2 where it enters), `pressureInletOutletVelocity`
+//! and `inletOutlet` for the water fraction: [`open_boundary`].
+//! [`FluidState::water_outflow`] sums the water that crossed them.
 
 // Loops over the three axes index several per-axis arrays at once.
 #![allow(clippy::needless_range_loop)]
 
 pub mod grid;
 pub mod momentum;
+pub mod open_boundary;
 pub mod pressure;
 pub mod vof;
 
 use crate::math::Vec3;
 use grid::{Boundaries, Boundary, Grid};
+use open_boundary::{boundary_outflow, open_pressure};
 use pressure::{Operator, SolveStats};
 
 /// One fluid phase.
@@ -117,6 +124,9 @@ pub struct StepStats {
     pub alpha_clipped: f64,
     /// Largest |div(eps U) + d(eps)/dt| V after the projection (m^3/s).
     pub continuity_error: f64,
+    /// Net water volume that left through open faces in this step (m^3; negative:
+    /// entered); the fluid volume for one phase.
+    pub water_outflow: f64,
 }
 
 /// Everything about the fluid that evolves.
@@ -136,6 +146,10 @@ pub struct FluidState {
     pub time: f64,
     pub steps: u64,
     pub last: StepStats,
+    /// Net water volume that has left through open faces since the start (m^3; negative:
+    /// more entered than left): `water_volume() + water_outflow` stays at its initial
+    /// value (with d(eps)/dt in the continuity equation; to round-off and `alpha_clipped`).
+    pub water_outflow: f64,
 }
 
 impl FluidState {
@@ -165,6 +179,7 @@ impl FluidState {
             time: 0.0,
             steps: 0,
             last: StepStats::default(),
+            water_outflow: 0.0,
         };
         s.p = hydrostatic(model, &s);
         s
@@ -294,6 +309,7 @@ pub fn advance(
     }
     state.time += dt;
     state.steps += 1;
+    state.water_outflow += stats.water_outflow;
     state.last = stats;
 }
 
@@ -342,7 +358,7 @@ fn substep(
                     if model.boundaries[2 * a + 1] == Boundary::Open {
                         let c = coef / (0.5 * g.h[a]);
                         op.diag[l] += c;
-                        b[l] += c * open_pressure(model, &rho, l, a, true);
+                        b[l] += c * open_pressure(model, &rho, l, a, true, state.u[a][f]);
                     }
                 }
                 (None, Some(r)) => {
@@ -350,7 +366,7 @@ fn substep(
                     if model.boundaries[2 * a] == Boundary::Open {
                         let c = coef / (0.5 * g.h[a]);
                         op.diag[r] += c;
-                        b[r] += c * open_pressure(model, &rho, r, a, false);
+                        b[r] += c * open_pressure(model, &rho, r, a, false, -state.u[a][f]);
                     }
                 }
                 (None, None) => {}
@@ -379,11 +395,11 @@ fn substep(
                     *uf -= pred.b[a][f] * (state.p[r] - state.p[l]) / g.h[a];
                 }
                 (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, l, a, true);
+                    let pb = open_pressure(model, &rho, l, a, true, state.u[a][f]);
                     *uf -= pred.b[a][f] * (pb - state.p[l]) / (0.5 * g.h[a]);
                 }
                 (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, r, a, false);
+                    let pb = open_pressure(model, &rho, r, a, false, -state.u[a][f]);
                     *uf -= pred.b[a][f] * (state.p[r] - pb) / (0.5 * g.h[a]);
                 }
                 _ => {}
@@ -412,21 +428,17 @@ fn substep(
         .map(|c| (div[c] + (ev1[c] - state.eps_volume[c]) * vol / dt).abs())
         .fold(0.0, f64::max);
     stats.continuity_error = stats.continuity_error.max(cont);
-    // 3. Water fraction.
+    // 3. Water fraction, and what left through the open faces.
     if let Some(alpha) = &mut state.alpha {
-        stats.alpha_clipped += vof::transport(model, alpha, &state.eps_volume, ev1, &phi, dt);
+        let moved = vof::transport(model, alpha, &state.eps_volume, ev1, &phi, dt);
+        stats.alpha_clipped += moved.clipped;
+        stats.water_outflow += moved.outflow;
+    } else {
+        stats.water_outflow += boundary_outflow(g, &phi) * dt;
     }
     state.u = u;
     state.eps.copy_from_slice(eps1);
     state.eps_volume.copy_from_slice(ev1);
-}
-
-/// Pressure on an open face next to `cell`: p_rgh = 0 there.
-fn open_pressure(model: &FluidModel, rho: &[f64], cell: usize, a: usize, max_side: bool) -> f64 {
-    let g = &model.grid;
-    let mut x = g.centre(g.coords(cell));
-    x[a] += if max_side { 0.5 } else { -0.5 } * g.h[a];
-    rho[cell] * model.gravity.dot(&(x - model.x_top))
 }
 
 /// Lattice coordinates of face `f` normal to `a`.

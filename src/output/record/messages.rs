@@ -132,6 +132,10 @@ pub struct FluidTotalsMsg {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub alpha_clipped: Option<f64>,
     pub floored_cells: usize,
+    /// Net water volume that has left through open faces since the start (m^3); absent in
+    /// external recordings (OpenFOAM's patch fluxes are not read back).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water_outflow: Option<f64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -197,6 +201,9 @@ pub struct ExchangeScalarsMsg {
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub fluid_kinetic_energy: Option<f64>,
     pub water_volume: f64,
+    /// As in [`FluidTotalsMsg`].
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub water_outflow: Option<f64>,
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub balance_error: Option<f64>,
     pub seconds_dem: f64,

@@ -310,8 +310,7 @@ impl Engine for ExternalEngine {
     }
 
     fn counts(&self) -> Counts {
-        let (removed, inserted) =
-            super::counts::tally(&self.scene, &self.atoms, self.lig_inserted);
+        let (removed, inserted) = super::counts::tally(&self.scene, &self.atoms, self.lig_inserted);
         Counts {
             time: self.atoms.time,
             steps: self.atoms.steps,
