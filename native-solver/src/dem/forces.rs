@@ -280,3 +280,10 @@ pub fn gather(
         one(i, f, t, c);
     }
 }
+
+impl ForceBuffers {
+    /// Bytes allocated by the buffers.
+    pub fn memory_bytes(&self) -> usize {
+        super::particles::vec_bytes(&self.pairs) + super::particles::vec_bytes(&self.walls)
+    }
+}

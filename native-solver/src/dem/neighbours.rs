@@ -267,3 +267,20 @@ impl CellGrid {
         }
     }
 }
+
+impl NeighbourList {
+    /// Bytes allocated by the lists.
+    pub fn memory_bytes(&self) -> usize {
+        use super::particles::vec_bytes;
+        vec_bytes(&self.pairs)
+            + vec_bytes(&self.history)
+            + vec_bytes(&self.i_start)
+            + vec_bytes(&self.j_start)
+            + vec_bytes(&self.j_pairs)
+            + vec_bytes(&self.wall_pairs)
+            + vec_bytes(&self.wall_history)
+            + vec_bytes(&self.w_start)
+            + vec_bytes(&self.pos_at_build)
+            + vec_bytes(&self.ids_at_build)
+    }
+}

@@ -127,3 +127,29 @@ impl Particles {
         self.radius.iter().cloned().fold(0.0, f64::max)
     }
 }
+
+/// Bytes allocated by a vector.
+pub fn vec_bytes<T>(v: &Vec<T>) -> usize {
+    v.capacity() * std::mem::size_of::<T>()
+}
+
+impl Particles {
+    /// Bytes allocated by every array.
+    pub fn memory_bytes(&self) -> usize {
+        vec_bytes(&self.id)
+            + vec_bytes(&self.pos)
+            + vec_bytes(&self.vel)
+            + vec_bytes(&self.omega)
+            + vec_bytes(&self.force)
+            + vec_bytes(&self.torque)
+            + vec_bytes(&self.radius)
+            + vec_bytes(&self.mass)
+            + vec_bytes(&self.inv_mass)
+            + vec_bytes(&self.inv_inertia)
+            + vec_bytes(&self.material)
+            + vec_bytes(&self.contacts)
+            + vec_bytes(&self.fluid_force)
+            + vec_bytes(&self.drag_beta)
+            + vec_bytes(&self.drag_u)
+    }
+}

@@ -168,6 +168,16 @@ impl DemState {
         )
     }
 
+    /// Particle-particle contacts (overlap > 0) of the last force evaluation.
+    pub fn pair_contacts(&self) -> usize {
+        self.forces.pairs.iter().filter(|f| f.overlap > 0.0).count()
+    }
+
+    /// Bytes held by the particles, the neighbour lists and the force buffers.
+    pub fn memory_bytes(&self) -> usize {
+        self.particles.memory_bytes() + self.neighbours.memory_bytes() + self.forces.memory_bytes()
+    }
+
     /// Contacts of the last force evaluation.
     pub fn contacts(&self, model: &DemModel) -> Vec<ContactRecord> {
         let p = &self.particles;

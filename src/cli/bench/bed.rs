@@ -1,22 +1,17 @@
-//! `bridge bench`: speed of the native solver in particle-steps per second.
-//!
 //! `bridge bench bed`: the settled bed of the foundation issue: 15,000 spheres of 2 mm
 //! (density 2700, Hertz, E = 70 GPa, nu = 0.3, e = 0.7, mu = 0.7, mu_r = 0.1 constant
-//! torque) in a 60 mm cylinder, dt = 5e-7 s, skin 0.5 mm, timed on 1 and 2 threads.
+//! torque) in a 60 mm cylinder, dt = 5e-7 s, skin 0.5 mm.
 //!
 //! The bed is made here, reproducibly (see [`settled_bed`]): a random cloud is poured at the
 //! final stiffness, quenched (at 10 g, then g) and left to relax freely. It is cached in
 //! `target/bench/` (delete it to rebuild). The same bed (same ids, positions, velocities,
-//! material, floor and cylinder, dt, skin, rolling model `cdt`) is then timed in LIGGGHTS,
-//! serial and under `mpirun -np 2`, when `liggghts` is installed (inputs and logs in
-//! `target/bench/liggghts-np*/`). Kinetic energy and coordination number are printed before
-//! and after the timed steps of every run: the bed must stay at rest.
-//! `BRIDGE_BENCH_DEBUG=1` prints the energies during preparation and timing.
+//! material, floor and cylinder, dt, skin, rolling model `cdt`) goes to LIGGGHTS through a
+//! data file and `liggghts-templates/bench_bed.in`. `BRIDGE_BENCH_DEBUG=1` prints the
+//! energies during preparation.
 
 use std::path::PathBuf;
 use std::time::Instant;
 
-use clap::{Args, Subcommand};
 use rand::{Rng, SeedableRng};
 
 use native_solver::dem::contact::{ContactModel, HertzMindlin};
@@ -28,42 +23,9 @@ use native_solver::math::Aabb;
 use native_solver::pipeline::{self, DemModel, DemState};
 use native_solver::Vec3;
 
-#[derive(Args, Debug)]
-pub struct BenchArgs {
-    #[command(subcommand)]
-    pub which: Option<Which>,
-}
-
-#[derive(Subcommand, Debug)]
-pub enum Which {
-    /// Fluid cell-steps per second, native against interFoam on the same meshes.
-    Fluid {
-        /// Fluid steps on the settling mesh.
-        #[arg(long, default_value_t = 200)]
-        steps: usize,
-        /// Fluid steps on the 100^3 box.
-        #[arg(long, default_value_t = 5)]
-        big_steps: usize,
-    },
-    /// Wall time of coupled scenes, native against external.
-    Coupled {
-        /// Scenes to run in both modes.
-        #[arg(long, value_delimiter = ',', default_value = "settling,consolidation")]
-        scenes: Vec<String>,
-    },
-    /// The settled 15,000-sphere bed (default).
-    Bed {
-        /// Number of spheres.
-        #[arg(long, default_value_t = 15_000)]
-        particles: usize,
-        /// Timed steps per thread count.
-        #[arg(long, default_value_t = 4_000)]
-        steps: u64,
-        /// Thread counts to time.
-        #[arg(long, value_delimiter = ',', default_value = "1,2")]
-        threads: Vec<usize>,
-    },
-}
+use super::liggghts::Case;
+use super::native::coordination;
+use crate::run::external::liggghts as lg;
 
 const D: f64 = 0.002;
 const CYL_R: f64 = 0.03;
@@ -198,11 +160,6 @@ fn to_inits(state: &DemState) -> Vec<ParticleInit> {
             material: 0,
         })
         .collect()
-}
-
-fn coordination(s: &DemState) -> f64 {
-    2.0 * s.forces.pairs.iter().filter(|f| f.overlap > 0.0).count() as f64
-        / s.particles.len().max(1) as f64
 }
 
 /// Local quench: a sphere moving against the force on it (past the bottom of its energy
@@ -416,87 +373,16 @@ fn settled_bed(n: usize) -> (Vec<ParticleInit>, f64) {
     (to_inits(&s), radius)
 }
 
-/// One timed run: speed and the state before and after the timed steps.
-struct Timing {
-    rate: f64,
-    ke_before: f64,
-    ke_after: f64,
-    coord_before: f64,
-    coord_after: f64,
-}
+const BED_TEMPLATE: &str = include_str!("../../../liggghts-templates/bench_bed.in");
 
-const WARMUP: u64 = 1_000;
+/// Warm-up steps before the timed ones (native and LIGGGHTS alike).
+pub const WARMUP: u64 = 1_000;
 
-fn time_native(stiff: &DemModel, bed: &[ParticleInit], steps: u64) -> Timing {
-    let mut s = DemState::new(stiff, bed);
-    pipeline::initialise(stiff, &mut s);
-    for _ in 0..WARMUP {
-        pipeline::step(stiff, &mut s);
-    }
-    let (ke_before, coord_before) = (s.energy(stiff).kinetic(), coordination(&s));
-    let t0 = Instant::now();
-    for k in 0..steps {
-        pipeline::step(stiff, &mut s);
-        if debug() && k.is_multiple_of(500) {
-            let e = s.energy(stiff);
-            let n = s.particles.len() as f64;
-            let vz = s.particles.vel.iter().map(|v| v.z).sum::<f64>() / n;
-            let z = s.particles.pos.iter().map(|v| v.z).sum::<f64>() / n;
-            let zmin = s.particles.pos.iter().map(|v| v.z).fold(1.0, f64::min);
-            let w = s.forces.walls.iter().filter(|f| f.overlap > 0.0).count();
-            let fz: f64 = s.forces.walls.iter().map(|f| f.force.z).sum();
-            eprintln!(
-                "step {k}: kinetic {:.3e} J, elastic {:.3e} J, coordination {:.2}, mean vz {vz:.3e} z {z:.6e} zmin {zmin:.6e} wall contacts {w} wall fz {fz:.3e}",
-                e.kinetic(),
-                e.elastic,
-                coordination(&s)
-            );
-        }
-    }
-    let secs = t0.elapsed().as_secs_f64();
-    if debug() {
-        let p = &s.particles;
-        let mut order: Vec<usize> = (0..p.len()).collect();
-        order.sort_by(|&a, &b| p.vel[b].norm().total_cmp(&p.vel[a].norm()));
-        for &k in order.iter().take(8) {
-            let r = (p.pos[k].x.powi(2) + p.pos[k].y.powi(2)).sqrt();
-            eprintln!(
-                "fastest: id {} at r {:.5} m, z {:.5} m, v ({:.3e}, {:.3e}, {:.3e}) m/s, {} contacts",
-                p.id[k], r, p.pos[k].z, p.vel[k].x, p.vel[k].y, p.vel[k].z, p.contacts[k]
-            );
-        }
-        let n = p.len() as f64;
-        eprintln!(
-            "mean vz {:.3e}, mean speed {:.3e}",
-            p.vel.iter().map(|v| v.z).sum::<f64>() / n,
-            p.vel.iter().map(|v| v.norm()).sum::<f64>() / n
-        );
-    }
-    Timing {
-        rate: (s.particles.len() as f64 * steps as f64) / secs,
-        ke_before,
-        ke_after: s.energy(stiff).kinetic(),
-        coord_before,
-        coord_after: coordination(&s),
-    }
-}
-
-const BED_TEMPLATE: &str = include_str!("../../liggghts-templates/bench_bed.in");
-
-/// The same bed, material, walls, dt and skin in LIGGGHTS (`procs` > 1: under mpirun), the
-/// same warm-up and timed steps; the speed is from LIGGGHTS' own loop time of the timed run.
-fn time_liggghts(
-    exe: &std::path::Path,
-    bed: &[ParticleInit],
-    radius: f64,
-    steps: u64,
-    procs: usize,
-) -> Result<Timing, String> {
-    use crate::run::external::liggghts as lg;
-    let dir = PathBuf::from("target")
-        .join("bench")
-        .join(format!("liggghts-np{procs}"));
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
+/// The settled bed of `n` spheres: the native model and particles, the same bed for
+/// LIGGGHTS, and a line describing it.
+pub fn case(n: usize) -> Result<(DemModel, Vec<ParticleInit>, Case, String), String> {
+    let (bed, radius) = settled_bed(n);
+    let stiff = model(70e9, 5e-7, radius, 0.5e-3);
     let m = sand(70e9);
     let atoms: Vec<lg::DataAtom> = bed
         .iter()
@@ -510,10 +396,8 @@ fn time_liggghts(
             omega: p.angular_velocity,
         })
         .collect();
-    let stiff = model(70e9, 5e-7, radius, 0.5e-3);
     let data = lg::data_file(stiff.domain.min, stiff.domain.max, 1, &atoms);
-    std::fs::write(dir.join("bed.data"), data).map_err(|e| e.to_string())?;
-    let input = lg::render(
+    let script = lg::render(
         BED_TEMPLATE,
         &[
             ("SKIN", stiff.skin.to_string()),
@@ -524,148 +408,18 @@ fn time_liggghts(
             ("ROLLING", m.rolling_friction.to_string()),
             ("DT", stiff.dt.to_string()),
             ("RADIUS", radius.to_string()),
-            ("THERMO", (steps / 4).max(1).to_string()),
-            ("WARMUP", WARMUP.to_string()),
-            ("STEPS", steps.to_string()),
         ],
     )?;
-    std::fs::write(dir.join("in.bed"), input).map_err(|e| e.to_string())?;
-    let mut cmd = if procs > 1 {
-        let mut c = std::process::Command::new("mpirun");
-        c.args(["--allow-run-as-root", "-np", &procs.to_string()])
-            .arg(exe);
-        c
-    } else {
-        std::process::Command::new(exe)
-    };
-    let out = cmd
-        .args(["-in", "in.bed", "-log", "liggghts.log"])
-        .current_dir(&dir)
-        .stdin(std::process::Stdio::null())
-        .output()
-        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
-    let text = String::from_utf8_lossy(&out.stdout);
-    if let Some(l) = text.lines().find(|l| l.starts_with("ERROR")) {
-        return Err(format!("LIGGGHTS: {l} (see {})", dir.display()));
-    }
-    let loops = lg::parse_loop_times(&text);
-    let timed = loops
-        .iter()
-        .find(|l| l.steps == steps && loops.len() >= 2)
-        .copied()
-        .ok_or_else(|| {
-            format!(
-                "LIGGGHTS gave no loop time for the timed run (exit {}); last lines:\n{}",
-                out.status,
-                lg::tail_lines(&dir.join("liggghts.log"), 8)
-            )
-        })?;
-    let thermo = lg::parse_thermo(&text);
-    let at = |step: u64| {
-        thermo
-            .iter()
-            .rev()
-            .find(|(s, _)| *s == step)
-            .map(|(_, v)| (v[1] + v[2], v[3]))
-            .unwrap_or((f64::NAN, f64::NAN))
-    };
-    let (ke_before, coord_before) = at(WARMUP);
-    let (ke_after, coord_after) = at(WARMUP + steps);
-    Ok(Timing {
-        rate: timed.atoms as f64 * steps as f64 / timed.seconds,
-        ke_before,
-        ke_after,
-        coord_before,
-        coord_after,
-    })
-}
-
-pub fn main(a: BenchArgs) -> i32 {
-    match &a.which {
-        Some(Which::Fluid { steps, big_steps }) => {
-            return super::bench_fluid::fluid(*steps, (*big_steps).max(2))
-        }
-        Some(Which::Coupled { scenes }) => return super::bench_fluid::coupled(scenes),
-        _ => {}
-    }
-    let Some(Which::Bed {
-        particles,
-        steps,
-        threads,
-    }) = a.which.or(Some(Which::Bed {
-        particles: 15_000,
-        steps: 4_000,
-        threads: vec![1, 2],
-    }))
-    else {
-        return 2;
-    };
-    let (bed, radius) = settled_bed(particles);
-    let stiff = model(70e9, 5e-7, radius, 0.5e-3);
     let top = bed.iter().map(|p| p.position.z).fold(0.0, f64::max) + 0.5 * D;
-    println!(
-        "bed: {} spheres of 2 mm, E = 70 GPa, dt = 5e-7 s, skin 0.5 mm, rolling cdt 0.1, bed top {:.1} mm; {WARMUP} warm-up + {steps} timed steps",
+    let what = format!(
+        "settled bed: {} spheres of 2 mm, E = 70 GPa, dt = 5e-7 s, skin 0.5 mm, rolling cdt 0.1, bed top {:.1} mm",
         bed.len(),
         top * 1e3
     );
-    let line = |name: &str, t: &Timing| {
-        println!(
-            "{name:<24} {:.3e} particle-steps/s   kinetic {:.2e} -> {:.2e} J, coordination {:.2} -> {:.2}",
-            t.rate, t.ke_before, t.ke_after, t.coord_before, t.coord_after
-        );
+    let case = Case {
+        name: format!("bed-{n}"),
+        script,
+        files: vec![("bed.data".into(), data)],
     };
-    let mut native = Vec::new();
-    for &t in &threads {
-        let pool = match rayon::ThreadPoolBuilder::new().num_threads(t).build() {
-            Ok(p) => p,
-            Err(e) => {
-                eprintln!("error: cannot start {t} threads: {e}");
-                return 1;
-            }
-        };
-        let timing = pool.install(|| time_native(&stiff, &bed, steps));
-        line(
-            &format!("native {t} thread{}", if t == 1 { "" } else { "s" }),
-            &timing,
-        );
-        native.push((t, timing));
-    }
-    let Some(exe) = crate::run::external::liggghts::find_liggghts() else {
-        println!(
-            "LIGGGHTS: not installed, native timed only ({})",
-            crate::run::external::liggghts::INSTALL_HINT
-        );
-        return 0;
-    };
-    let mut failed = false;
-    for (t, n) in &native {
-        if *t > 1 && crate::run::external::liggghts::find_on_path("mpirun").is_none() {
-            println!("LIGGGHTS -np {t}: mpirun not found (apt-get install openmpi-bin)");
-            continue;
-        }
-        match time_liggghts(&exe, &bed, radius, steps, *t) {
-            Ok(l) => {
-                line(
-                    &if *t == 1 {
-                        "LIGGGHTS serial".to_string()
-                    } else {
-                        format!("LIGGGHTS mpirun -np {t}")
-                    },
-                    &l,
-                );
-                println!(
-                    "  ratio native {t} thread{} / LIGGGHTS {} proc{}: {:.2}",
-                    if *t == 1 { "" } else { "s" },
-                    t,
-                    if *t == 1 { "" } else { "s" },
-                    n.rate / l.rate
-                );
-            }
-            Err(e) => {
-                eprintln!("error: LIGGGHTS on {t} process(es): {e}");
-                failed = true;
-            }
-        }
-    }
-    i32::from(failed)
+    Ok((stiff, bed, case, what))
 }

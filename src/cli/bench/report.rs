@@ -1,0 +1,74 @@
+//! What `bridge bench` prints: one line per run, then the ratios of the same case measured
+//! in the same run.
+
+use super::native::Timing;
+
+/// The runs of one case: native on each thread count, LIGGGHTS on each process count.
+#[derive(Default)]
+pub struct CaseRuns {
+    pub native: Vec<(usize, Timing)>,
+    pub liggghts: Vec<(usize, Timing)>,
+}
+
+fn plural(n: usize) -> &'static str {
+    if n == 1 {
+        ""
+    } else {
+        "s"
+    }
+}
+
+pub fn native_name(threads: usize) -> String {
+    format!("native {threads} thread{}", plural(threads))
+}
+
+pub fn liggghts_name(procs: usize) -> String {
+    if procs == 1 {
+        "LIGGGHTS serial".into()
+    } else {
+        format!("LIGGGHTS mpirun -np {procs}")
+    }
+}
+
+pub fn line(name: &str, t: &Timing) {
+    let mut extra = String::new();
+    if let Some(b) = t.builds {
+        extra.push_str(&format!(", {b} list builds"));
+    }
+    if let Some(b) = t.bytes_per_particle {
+        extra.push_str(&format!(", {b:.0} B/particle"));
+    }
+    println!(
+        "  {name:<24} {:>8.2} s  {:.3e} particle-steps/s  kinetic {:.2e} -> {:.2e} J, coordination {:.2} -> {:.2}, particles {} -> {}{extra}",
+        t.seconds,
+        t.rate(),
+        t.before.kinetic,
+        t.after.kinetic,
+        t.before.coordination,
+        t.after.coordination,
+        t.before.particles,
+        t.after.particles,
+    );
+}
+
+/// Speed ratio of two runs of the same steps: time of `b` over time of `a`.
+fn speedup(a: &Timing, b: &Timing) -> f64 {
+    b.seconds / a.seconds
+}
+
+/// Native on n threads against native on 1 and against LIGGGHTS on n processes.
+pub fn ratios(runs: &CaseRuns) {
+    let one = runs.native.iter().find(|(t, _)| *t == 1).map(|x| &x.1);
+    for (t, n) in &runs.native {
+        let mut parts = Vec::new();
+        if let Some(l) = runs.liggghts.iter().find(|(p, _)| p == t) {
+            parts.push(format!("{:.2}x {}", speedup(n, &l.1), liggghts_name(*t)));
+        }
+        if let (Some(o), true) = (one, *t > 1) {
+            parts.push(format!("{:.2}x native 1 thread", speedup(n, o)));
+        }
+        if !parts.is_empty() {
+            println!("  ratio {}: {}", native_name(*t), parts.join(", "));
+        }
+    }
+}
