@@ -358,16 +358,17 @@ fn metrics(model: &DemModel, state: &DemState) -> Map<String, Value> {
     let contacts = state.contacts(model);
     let pp = contacts.iter().filter(|c| c.j.is_some()).count();
     let mut max_overlap_ratio: f64 = 0.0;
-    for (k, f) in state.forces.pairs.iter().enumerate() {
-        if f.overlap > 0.0 {
-            let (i, j) = state.neighbours.pairs[k];
-            let r = p.radius[i as usize].min(p.radius[j as usize]);
+    let l = &state.neighbours.lists;
+    for (k, i, j) in l.pairs() {
+        let f = &state.forces.pairs[k];
+        if l.touching[k] != 0 && f.overlap > 0.0 {
+            let r = p.radius[i].min(p.radius[j]);
             max_overlap_ratio = max_overlap_ratio.max(f.overlap / r);
         }
     }
-    for (k, f) in state.forces.walls.iter().enumerate() {
-        if f.overlap > 0.0 {
-            let i = state.neighbours.wall_pairs[k].0 as usize;
+    for (k, i, _) in l.wall_pairs() {
+        let f = &state.forces.walls[k];
+        if l.wall_touching[k] != 0 && f.overlap > 0.0 {
             max_overlap_ratio = max_overlap_ratio.max(f.overlap / p.radius[i]);
         }
     }

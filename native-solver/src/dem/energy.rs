@@ -50,24 +50,23 @@ pub fn energy(
         };
         law.normal_energy(pp, delta, r_eff) + 0.5 * kt * s.norm_squared()
     };
-    for (k, &(i, j)) in nl.pairs.iter().enumerate() {
+    let l = &nl.lists;
+    for (k, i, j) in l.pairs() {
         let d = buf.pairs.get(k).map_or(0.0, |f| f.overlap);
-        if d > 0.0 {
-            let (i, j) = (i as usize, j as usize);
+        if l.touching[k] != 0 && d > 0.0 {
             let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
-            e.elastic += spring(d, r_eff, p.material[i], p.material[j], &nl.history[k].shear);
+            e.elastic += spring(d, r_eff, p.material[i], p.material[j], &l.shear[k]);
         }
     }
-    for (k, &(i, w)) in nl.wall_pairs.iter().enumerate() {
+    for (k, i, w) in l.wall_pairs() {
         let d = buf.walls.get(k).map_or(0.0, |f| f.overlap);
-        if d > 0.0 {
-            let i = i as usize;
+        if l.wall_touching[k] != 0 && d > 0.0 {
             e.elastic += spring(
                 d,
                 p.radius[i],
                 p.material[i],
-                walls[w as usize].material,
-                &nl.wall_history[k].shear,
+                walls[w].material,
+                &l.wall_shear[k],
             );
         }
     }

@@ -1,14 +1,40 @@
 //! Velocity Verlet (symplectic, second order), as LIGGGHTS `fix nve/sphere`:
 //! half kick with the forces of the last step, drift, new forces, half kick.
+//!
+//! The drift also tells whether the neighbour lists still hold (no particle moved more
+//! than half the skin since their build) and whether a particle left the domain, so that
+//! no other pass over the positions is needed in a step. The closing half kick is usually
+//! taken by the force evaluation itself (`forces::evaluate` with `kick`); [`kick`] is the
+//! same for steps with loads added after the contact forces.
 
+use super::neighbours::NeighbourList;
+use super::parallel::{self, Slices};
 use super::particles::Particles;
-use crate::math::Vec3;
+use crate::math::{Aabb, Vec3};
 
-#[cfg(feature = "parallel")]
-use rayon::prelude::*;
+/// What the drift found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Drift {
+    /// Some particle moved more than half the skin since the lists were built (or the
+    /// lists were built for other particles).
+    pub moved_too_far: bool,
+    /// Some particle is outside the domain.
+    pub outside: bool,
+}
 
-/// v += dt/2 F/m, w += dt/2 T/I, x += dt v.
-pub fn kick_drift(p: &mut Particles, dt: f64) {
+impl Drift {
+    fn or(self, o: Drift) -> Drift {
+        Drift {
+            moved_too_far: self.moved_too_far || o.moved_too_far,
+            outside: self.outside || o.outside,
+        }
+    }
+}
+
+type DriftPiece<'a> = ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, Vec3>);
+
+/// v += dt/2 F/m, w += dt/2 T/I, x += dt v; checks the lists `nl` and the `domain`.
+pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb) -> Drift {
     let h = 0.5 * dt;
     let Particles {
         pos,
@@ -20,34 +46,49 @@ pub fn kick_drift(p: &mut Particles, dt: f64) {
         inv_inertia,
         ..
     } = p;
-    #[cfg(feature = "parallel")]
-    {
-        pos.par_iter_mut()
-            .zip(vel.par_iter_mut())
-            .zip(omega.par_iter_mut())
-            .zip(force.par_iter())
-            .zip(torque.par_iter())
-            .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()))
-            .with_min_len(2048)
-            .for_each(|(((((x, v), w), f), t), (im, ii))| {
-                *v += (h * im) * f;
-                *w += (h * ii) * t;
-                *x += dt * *v;
-            });
-    }
-    #[cfg(not(feature = "parallel"))]
-    for (((((x, v), w), f), t), (im, ii)) in pos
-        .iter_mut()
-        .zip(vel.iter_mut())
-        .zip(omega.iter_mut())
-        .zip(force.iter())
-        .zip(torque.iter())
-        .zip(inv_mass.iter().zip(inv_inertia.iter()))
-    {
-        *v += (h * im) * f;
-        *w += (h * ii) * t;
-        *x += dt * *v;
-    }
+    let built = nl.pos_at_build();
+    let stale = built.len() != pos.len();
+    let piece = (
+        (
+            Slices {
+                start: 0,
+                data: pos.as_mut_slice(),
+            },
+            Slices {
+                start: 0,
+                data: vel.as_mut_slice(),
+            },
+        ),
+        Slices {
+            start: 0,
+            data: omega.as_mut_slice(),
+        },
+    );
+    parallel::run(
+        piece,
+        &|((x, v), w): DriftPiece| {
+            let mut d = Drift {
+                moved_too_far: stale,
+                outside: false,
+            };
+            for k in 0..x.data.len() {
+                let i = x.start + k;
+                let vk = &mut v.data[k];
+                *vk += (h * inv_mass[i]) * force[i];
+                w.data[k] += (h * inv_inertia[i]) * torque[i];
+                let xk = &mut x.data[k];
+                *xk += dt * *vk;
+                if !stale && nl.moved_too_far(xk, &built[i]) {
+                    d.moved_too_far = true;
+                }
+                if !domain.contains(xk) {
+                    d.outside = true;
+                }
+            }
+            d
+        },
+        &Drift::or,
+    )
 }
 
 /// v += dt/2 F/m, w += dt/2 T/I with the new forces.
@@ -62,30 +103,23 @@ pub fn kick(p: &mut Particles, dt: f64) {
         inv_inertia,
         ..
     } = p;
-    #[cfg(feature = "parallel")]
-    {
-        vel.par_iter_mut()
-            .zip(omega.par_iter_mut())
-            .zip(force.par_iter())
-            .zip(torque.par_iter())
-            .zip(inv_mass.par_iter().zip(inv_inertia.par_iter()))
-            .with_min_len(2048)
-            .for_each(|((((v, w), f), t), (im, ii))| {
-                *v += (h * im) * f;
-                *w += (h * ii) * t;
-            });
-    }
-    #[cfg(not(feature = "parallel"))]
-    for ((((v, w), f), t), (im, ii)) in vel
-        .iter_mut()
-        .zip(omega.iter_mut())
-        .zip(force.iter())
-        .zip(torque.iter())
-        .zip(inv_mass.iter().zip(inv_inertia.iter()))
-    {
-        *v += (h * im) * f;
-        *w += (h * ii) * t;
-    }
+    let piece = (
+        Slices {
+            start: 0,
+            data: vel.as_mut_slice(),
+        },
+        Slices {
+            start: 0,
+            data: omega.as_mut_slice(),
+        },
+    );
+    parallel::for_each(piece, &|(v, w): (Slices<Vec3>, Slices<Vec3>)| {
+        for k in 0..v.data.len() {
+            let i = v.start + k;
+            v.data[k] += (h * inv_mass[i]) * force[i];
+            w.data[k] += (h * inv_inertia[i]) * torque[i];
+        }
+    });
 }
 
 /// The half kicks with a semi-implicit drag beta (u_f - v): each half kick solves

@@ -12,6 +12,7 @@ pub mod insertion;
 pub mod integrator;
 pub mod material;
 pub mod neighbours;
+pub mod parallel;
 pub mod particles;
 pub mod rolling;
 pub mod stability;

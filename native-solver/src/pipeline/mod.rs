@@ -11,9 +11,9 @@ use std::collections::HashMap;
 
 use crate::dem::contact::{ContactLaw, ContactModel};
 use crate::dem::energy::{energy, Energy};
-use crate::dem::forces::{evaluate_pairs, gather, ForceBuffers, ForceContext};
+use crate::dem::forces::{evaluate, ForceBuffers, ForceContext};
 use crate::dem::insertion::{PourSpec, PourState};
-use crate::dem::integrator::{kick, kick_drag, kick_drift};
+use crate::dem::integrator::{self, kick_drag, kick_drift, Drift};
 use crate::dem::material::{Material, PairTable};
 use crate::dem::neighbours::NeighbourList;
 use crate::dem::particles::{ParticleInit, Particles};
@@ -134,7 +134,7 @@ impl DemState {
         let first_id = initial.iter().map(|p| p.id + 1).max().unwrap_or(0);
         Self {
             particles,
-            neighbours: NeighbourList::new(model.skin),
+            neighbours: NeighbourList::new(model.skin, model.rolling == RollingModel::Epsd),
             forces: ForceBuffers::default(),
             time: 0.0,
             start_time: 0.0,
@@ -170,7 +170,10 @@ impl DemState {
 
     /// Particle-particle contacts (overlap > 0) of the last force evaluation.
     pub fn pair_contacts(&self) -> usize {
-        self.forces.pairs.iter().filter(|f| f.overlap > 0.0).count()
+        let l = &self.neighbours.lists;
+        (0..l.pair_count())
+            .filter(|&k| l.touching[k] != 0 && self.forces.pairs[k].overlap > 0.0)
+            .count()
     }
 
     /// Bytes held by the particles, the neighbour lists and the force buffers.
@@ -181,11 +184,11 @@ impl DemState {
     /// Contacts of the last force evaluation.
     pub fn contacts(&self, model: &DemModel) -> Vec<ContactRecord> {
         let p = &self.particles;
+        let l = &self.neighbours.lists;
         let mut out = Vec::new();
-        for (k, &(i, j)) in self.neighbours.pairs.iter().enumerate() {
+        for (k, i, j) in l.pairs() {
             let f = &self.forces.pairs[k];
-            if f.overlap > 0.0 {
-                let (i, j) = (i as usize, j as usize);
+            if l.touching[k] != 0 && f.overlap > 0.0 {
                 let n = (p.pos[i] - p.pos[j]).normalize();
                 out.push(ContactRecord {
                     i: p.id[i],
@@ -197,17 +200,16 @@ impl DemState {
                 });
             }
         }
-        for (k, &(i, w)) in self.neighbours.wall_pairs.iter().enumerate() {
+        for (k, i, w) in l.wall_pairs() {
             let f = &self.forces.walls[k];
-            if f.overlap > 0.0 {
-                let i = i as usize;
-                let (_, n) = model.walls[w as usize]
+            if l.wall_touching[k] != 0 && f.overlap > 0.0 {
+                let (_, n) = model.walls[w]
                     .distance(&p.pos[i], p.radius[i])
                     .unwrap_or((0.0, Vec3::z()));
                 out.push(ContactRecord {
                     i: p.id[i],
                     j: None,
-                    wall: Some(model.walls[w as usize].source),
+                    wall: Some(model.walls[w].source),
                     force: f.force,
                     normal: n,
                     point: p.pos[i] - (p.radius[i] - 0.5 * f.overlap) * n,
@@ -234,49 +236,56 @@ fn rebuild(model: &DemModel, state: &mut DemState) {
     state
         .neighbours
         .rebuild(&mut state.particles, &model.walls, &model.domain);
-    let index = state.index_of();
-    state.load_index = model
-        .loads
-        .iter()
-        .map(|l| index.get(&l.particle).copied())
-        .collect();
+    if !model.loads.is_empty() {
+        let index = state.index_of();
+        state.load_index = model
+            .loads
+            .iter()
+            .map(|l| index.get(&l.particle).copied())
+            .collect();
+    }
 }
 
-fn compute_forces(model: &DemModel, state: &mut DemState) {
-    fn run<L: ContactLaw, R: RollingLaw>(law: &L, rolling: &R, model: &DemModel, s: &mut DemState) {
+/// Contact forces (and the closing half kick when `kick`: only without loads, which are
+/// added after the contact forces).
+fn compute_forces(model: &DemModel, state: &mut DemState, kick: bool) {
+    fn run<L: ContactLaw, R: RollingLaw>(
+        law: &L,
+        rolling: &R,
+        model: &DemModel,
+        s: &mut DemState,
+        kick: bool,
+    ) {
         let ctx = ForceContext {
             law,
             rolling,
             table: &model.table,
             walls: &model.walls,
             dt: model.dt,
+            gravity: model.gravity,
         };
-        evaluate_pairs(&ctx, &s.particles, &mut s.neighbours, &mut s.forces);
+        evaluate(
+            &ctx,
+            &mut s.particles,
+            &mut s.neighbours,
+            &mut s.forces,
+            kick,
+        );
     }
+    let k = kick && model.loads.is_empty();
     match (&model.contact, model.rolling) {
-        (ContactModel::Hertz(l), RollingModel::None) => run(l, &NoRolling, model, state),
+        (ContactModel::Hertz(l), RollingModel::None) => run(l, &NoRolling, model, state, k),
         (ContactModel::Hertz(l), RollingModel::ConstantTorque) => {
-            run(l, &ConstantTorque, model, state)
+            run(l, &ConstantTorque, model, state, k)
         }
-        (ContactModel::Hertz(l), RollingModel::Epsd) => run(l, &Epsd, model, state),
-        (ContactModel::Hooke(l), RollingModel::None) => run(l, &NoRolling, model, state),
+        (ContactModel::Hertz(l), RollingModel::Epsd) => run(l, &Epsd, model, state, k),
+        (ContactModel::Hooke(l), RollingModel::None) => run(l, &NoRolling, model, state, k),
         (ContactModel::Hooke(l), RollingModel::ConstantTorque) => {
-            run(l, &ConstantTorque, model, state)
+            run(l, &ConstantTorque, model, state, k)
         }
-        (ContactModel::Hooke(l), RollingModel::Epsd) => run(l, &Epsd, model, state),
+        (ContactModel::Hooke(l), RollingModel::Epsd) => run(l, &Epsd, model, state, k),
     }
     let p = &mut state.particles;
-    let g = model.gravity;
-    let mass = &p.mass;
-    let fluid = &p.fluid_force;
-    gather(
-        &state.neighbours,
-        &state.forces,
-        &mut p.force,
-        &mut p.torque,
-        &mut p.contacts,
-        |i| mass[i] * g + fluid[i],
-    );
     for (load, idx) in model.loads.iter().zip(&state.load_index) {
         if let Some(i) = idx {
             if state.time + 1e-12 >= load.from {
@@ -284,23 +293,27 @@ fn compute_forces(model: &DemModel, state: &mut DemState) {
             }
         }
     }
+    if kick && !k {
+        integrator::kick(p, model.dt);
+    }
 }
 
 /// Brings a fresh state to the start of stepping: lists built, forces evaluated.
 pub fn initialise(model: &DemModel, state: &mut DemState) {
     if !state.initialised {
-        insert_and_remove(model, state);
+        insert_and_remove(model, state, None);
         rebuild(model, state);
-        compute_forces(model, state);
+        compute_forces(model, state, false);
         state.initialised = true;
     }
 }
 
 /// Removes particles outside the domain and inserts what a pour owes; true if any changed.
-fn insert_and_remove(model: &DemModel, state: &mut DemState) -> bool {
+/// `outside`: whether a particle is outside, when the drift found out (else looked up).
+fn insert_and_remove(model: &DemModel, state: &mut DemState, outside: Option<bool>) -> bool {
     let mut changed = false;
     let p = &mut state.particles;
-    if p.pos.iter().any(|x| !model.domain.contains(x)) {
+    if outside.unwrap_or_else(|| p.pos.iter().any(|x| !model.domain.contains(x))) {
         let keep: Vec<bool> = p.pos.iter().map(|x| model.domain.contains(x)).collect();
         state.removed += keep.iter().filter(|k| !**k).count() as u64;
         p.retain(&keep);
@@ -318,23 +331,33 @@ fn insert_and_remove(model: &DemModel, state: &mut DemState) -> bool {
 /// Advances the state by one DEM step of `model.dt`.
 pub fn step(model: &DemModel, state: &mut DemState) {
     initialise(model, state);
-    if model.implicit_drag {
+    let drift = if model.implicit_drag {
         kick_drag(&mut state.particles, model.dt, true);
+        None
     } else {
-        kick_drift(&mut state.particles, model.dt);
-    }
+        Some(kick_drift(
+            &mut state.particles,
+            model.dt,
+            &state.neighbours,
+            &model.domain,
+        ))
+    };
     state.steps += 1;
     // Time from the step count: no drift from summing dt.
     state.time = state.start_time + state.steps as f64 * model.dt;
-    let changed = insert_and_remove(model, state);
-    if changed || state.neighbours.needs_rebuild(&state.particles) {
+    let changed = insert_and_remove(model, state, drift.map(|d| d.outside));
+    let stale = |s: &DemState| match drift {
+        Some(Drift { moved_too_far, .. }) => moved_too_far,
+        None => s.neighbours.needs_rebuild(&s.particles),
+    };
+    if changed || stale(state) {
         rebuild(model, state);
     }
-    compute_forces(model, state);
     if model.implicit_drag {
+        compute_forces(model, state, false);
         kick_drag(&mut state.particles, model.dt, false);
     } else {
-        kick(&mut state.particles, model.dt);
+        compute_forces(model, state, true);
     }
 }
 

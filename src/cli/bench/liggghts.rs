@@ -131,5 +131,6 @@ pub fn time(
         after,
         builds: None,
         bytes_per_particle: None,
+        cpu_seconds: None,
     })
 }

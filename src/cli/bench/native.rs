@@ -30,6 +30,17 @@ pub struct Timing {
     pub builds: Option<u64>,
     /// Bytes held by the DEM state per particle at the end (native only).
     pub bytes_per_particle: Option<f64>,
+    /// Time the calling thread spent on a core during the timed steps (native only, from
+    /// /proc/thread-self/schedstat): with one thread, the run's own cost whatever else
+    /// the machine does.
+    pub cpu_seconds: Option<f64>,
+}
+
+/// Seconds this thread has spent on a core (None where /proc does not say).
+fn thread_cpu() -> Option<f64> {
+    let s = std::fs::read_to_string("/proc/thread-self/schedstat").ok()?;
+    let ns: f64 = s.split_whitespace().next()?.parse().ok()?;
+    Some(ns * 1e-9)
 }
 
 impl Timing {
@@ -71,12 +82,14 @@ pub fn time(
         let before = snapshot(model, &s);
         let builds = s.neighbours.builds;
         let mut particle_steps = 0.0;
+        let cpu0 = thread_cpu();
         let t0 = Instant::now();
         for _ in 0..steps {
             pipeline::step(model, &mut s);
             particle_steps += s.particles.len() as f64;
         }
         let seconds = t0.elapsed().as_secs_f64();
+        let cpu_seconds = thread_cpu().zip(cpu0).map(|(b, a)| b - a);
         Timing {
             seconds,
             particle_steps,
@@ -84,6 +97,7 @@ pub fn time(
             after: snapshot(model, &s),
             builds: Some(s.neighbours.builds - builds),
             bytes_per_particle: Some(s.memory_bytes() as f64 / s.particles.len().max(1) as f64),
+            cpu_seconds,
         }
     }))
 }

@@ -35,6 +35,9 @@ pub fn line(name: &str, t: &Timing) {
     if let Some(b) = t.builds {
         extra.push_str(&format!(", {b} list builds"));
     }
+    if let Some(c) = t.cpu_seconds {
+        extra.push_str(&format!(", {c:.2} s on a core (calling thread)"));
+    }
     if let Some(b) = t.bytes_per_particle {
         extra.push_str(&format!(", {b:.0} B/particle"));
     }

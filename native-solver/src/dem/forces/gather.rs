@@ -1,0 +1,224 @@
+//! Pass 2 of the force evaluation: the pairs in which a particle is the second one, its
+//! wall contacts, and the optional closing half kick (see the parent module).
+
+use super::kernel::{kernel, Contact, History, PairForce};
+use super::pairs::View;
+use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
+use crate::dem::contact::ContactLaw;
+use crate::dem::neighbours::Lists;
+use crate::dem::parallel::{self, Csr, Slices};
+use crate::dem::particles::Particles;
+use crate::dem::rolling::RollingLaw;
+use crate::dem::walls::Wall;
+use crate::math::Vec3;
+
+/// What one piece of pass 2 writes: per particle, then per wall candidate.
+type Out<'a> = (
+    (
+        (Slices<'a, Vec3>, Slices<'a, Vec3>),
+        (Slices<'a, u32>, (Slices<'a, Vec3>, Slices<'a, Vec3>)),
+    ),
+    (
+        (Csr<'a, u8>, Csr<'a, Vec3>),
+        (Csr<'a, WallSlot>, Option<Csr<'a, Vec3>>),
+    ),
+);
+
+fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
+    Csr {
+        start: 0,
+        end: row.len() - 1,
+        row,
+        data,
+    }
+}
+
+fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
+    Slices { start: 0, data }
+}
+
+/// The wall candidates of one piece.
+struct WallRows<'a> {
+    touching: Csr<'a, u8>,
+    shear: Csr<'a, Vec3>,
+    slots: Csr<'a, WallSlot>,
+    roll: Option<Csr<'a, Vec3>>,
+}
+
+pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
+    ctx: &ForceContext<L, R>,
+    p: &mut Particles,
+    l: &mut Lists,
+    out: &mut ForceBuffers,
+    kick: bool,
+) {
+    let Particles {
+        pos,
+        vel,
+        omega,
+        force,
+        torque,
+        radius,
+        mass,
+        inv_mass,
+        inv_inertia,
+        material,
+        contacts,
+        ..
+    } = p;
+    let view = View {
+        pos,
+        vel: &[],
+        omega: &[],
+        radius,
+        mass,
+        inv_inertia,
+        material,
+        contacts,
+    };
+    let (col, col_pairs, touching) = (&l.col[..], &l.col_pairs[..], &l.touching[..]);
+    let (slots, wall, wrow) = (&out.pairs[..], &l.wall[..], &l.wall_row[..]);
+    let roll = (!l.wall_roll.is_empty()).then(|| csr(wrow, &mut l.wall_roll));
+    let piece: Out = (
+        (
+            (slices(force), slices(torque)),
+            (slices(&mut out.contacts), (slices(vel), slices(omega))),
+        ),
+        (
+            (
+                csr(wrow, &mut l.wall_touching),
+                csr(wrow, &mut l.wall_shear),
+            ),
+            (csr(wrow, &mut out.walls), roll),
+        ),
+    );
+    let h = 0.5 * ctx.dt;
+    parallel::for_each(piece, &|piece: Out| {
+        let (((f, t), (c, (v, w))), ((wt, ws), (wslots, wroll))) = piece;
+        let mut wr = WallRows {
+            touching: wt,
+            shear: ws,
+            slots: wslots,
+            roll: wroll,
+        };
+        for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
+            let mut fi = f.data[k];
+            let mut ti = t.data[k];
+            let mut n = c.data[k];
+            for &q in &col_pairs[col[i] as usize..col[i + 1] as usize] {
+                let q = q as usize;
+                let s = if touching[q] != 0 {
+                    slots[q]
+                } else {
+                    PairSlot::default()
+                };
+                fi -= s.force;
+                ti += s.torque_j;
+                n += (s.overlap > 0.0) as u32;
+            }
+            let walls = WallSide {
+                view: &view,
+                wall,
+                vel: v.data[k],
+                omega: w.data[k],
+            };
+            walls.add(ctx, &mut wr, i, &mut fi, &mut ti, &mut n);
+            f.data[k] = fi;
+            t.data[k] = ti;
+            c.data[k] = n;
+            if kick {
+                v.data[k] += (h * inv_mass[i]) * fi;
+                w.data[k] += (h * inv_inertia[i]) * ti;
+            }
+        }
+    });
+}
+
+/// One particle's side of its wall contacts.
+struct WallSide<'a> {
+    view: &'a View<'a>,
+    wall: &'a [u16],
+    vel: Vec3,
+    omega: Vec3,
+}
+
+impl WallSide<'_> {
+    /// Adds the wall contacts of particle i (in candidate order) to its sums.
+    #[inline(always)]
+    fn add<L: ContactLaw, R: RollingLaw>(
+        &self,
+        ctx: &ForceContext<L, R>,
+        wr: &mut WallRows,
+        i: usize,
+        fi: &mut Vec3,
+        ti: &mut Vec3,
+        n: &mut u32,
+    ) {
+        let base = wr.touching.base();
+        let row = wr.touching.row;
+        for k in row[i] as usize..row[i + 1] as usize {
+            let q = k - base;
+            let live = wr.touching.data[q] != 0;
+            let mut h = History::default();
+            if live {
+                h.shear = wr.shear.data[q];
+                if let Some(r) = &wr.roll {
+                    h.roll = r.data[q];
+                }
+            }
+            let wall = &ctx.walls[self.wall[k] as usize];
+            let pf = match self.contact(ctx, wall, i) {
+                Some(c) => {
+                    let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);
+                    wr.touching.data[q] = 1;
+                    wr.shear.data[q] = h.shear;
+                    if let Some(r) = &mut wr.roll {
+                        r.data[q] = h.roll;
+                    }
+                    wr.slots.data[q] = WallSlot {
+                        force: pf.force,
+                        overlap: pf.overlap,
+                    };
+                    pf
+                }
+                None => {
+                    wr.touching.data[q] = 0;
+                    PairForce::default()
+                }
+            };
+            *fi += pf.force;
+            *ti += pf.torque_i;
+            *n += (pf.overlap > 0.0) as u32;
+        }
+    }
+
+    /// The contact of particle i with `wall`, if they touch.
+    #[inline(always)]
+    fn contact<'c, L, R>(
+        &self,
+        ctx: &'c ForceContext<L, R>,
+        wall: &Wall,
+        i: usize,
+    ) -> Option<Contact<'c>> {
+        let v = self.view;
+        let ri = v.radius[i];
+        let (dist, n) = wall.distance(&v.pos[i], ri)?;
+        if dist >= ri {
+            return None;
+        }
+        Some(Contact {
+            n,
+            delta: ri - dist,
+            r_eff: ri,
+            m_eff: v.mass[i],
+            arm_i: ri,
+            arm_j: 0.0,
+            rel_vel: self.vel,
+            w_i: self.omega,
+            w_j: Vec3::zeros(),
+            inv_inertia_sum: v.inv_inertia[i],
+            share: 1.0 / v.contacts[i].max(1) as f64,
+            params: ctx.table.get(v.material[i], wall.material),
+        })
+    }
+}

@@ -1,0 +1,91 @@
+//! Contact force evaluation.
+//!
+//! Two passes over the particles, so that results never depend on the number of threads:
+//! 1. [`pairs`]: every particle i computes the contacts of its half-list pairs (i, j > i),
+//!    updates their histories, sums their forces and torques on i onto its body force and
+//!    keeps the force and the torque on j in the pair's slot;
+//! 2. [`gather`]: every particle adds the slots of the pairs in which it is the second
+//!    particle, then its wall contacts (computed there), and, when asked, takes the half
+//!    kick of the integrator with the new force.
+//!
+//! Each particle's sum has one fixed order, whatever the threads: body force, its pairs
+//! with higher indices (ascending), its pairs with lower indices (ascending), its walls.
+//! Pairs not touching add zero, as a touching pair would add its force.
+
+mod gather;
+pub mod kernel;
+mod pairs;
+
+pub use kernel::{History, PairForce};
+
+use super::contact::ContactLaw;
+use super::material::PairTable;
+use super::neighbours::NeighbourList;
+use super::particles::{vec_bytes, Particles};
+use super::rolling::RollingLaw;
+use super::walls::Wall;
+use crate::math::Vec3;
+
+/// The force on the first particle of a touching pair, the torque on the second, and the
+/// overlap (m, <= 0 at a touch without overlap). Valid where the pair is touching.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct PairSlot {
+    pub force: Vec3,
+    pub torque_j: Vec3,
+    pub overlap: f64,
+}
+
+/// The force of a touching wall contact on its particle and the overlap (m).
+#[derive(Clone, Copy, Debug, Default)]
+pub struct WallSlot {
+    pub force: Vec3,
+    pub overlap: f64,
+}
+
+/// Per-pair results of the last force evaluation (kept for outputs and energy).
+#[derive(Clone, Debug, Default)]
+pub struct ForceBuffers {
+    /// By pair index of the neighbour list; valid where `lists.touching` is set.
+    pub pairs: Vec<PairSlot>,
+    /// By wall candidate; valid where `lists.wall_touching` is set.
+    pub walls: Vec<WallSlot>,
+    /// Contact counts being made (swapped with the particles' at the end).
+    contacts: Vec<u32>,
+}
+
+impl ForceBuffers {
+    /// Bytes allocated by the buffers.
+    pub fn memory_bytes(&self) -> usize {
+        vec_bytes(&self.pairs) + vec_bytes(&self.walls) + vec_bytes(&self.contacts)
+    }
+}
+
+/// Everything the force loops read.
+pub struct ForceContext<'a, L, R> {
+    pub law: &'a L,
+    pub rolling: &'a R,
+    pub table: &'a PairTable,
+    pub walls: &'a [Wall],
+    pub dt: f64,
+    /// Gravity (m/s^2): body force m g plus the particle's fluid force.
+    pub gravity: Vec3,
+}
+
+/// Forces, torques and contact counts of every particle (into `particles.force`,
+/// `.torque`, `.contacts`), histories updated. `kick`: also the closing half kick
+/// v += dt/2 F/m, w += dt/2 T/I with the new forces.
+pub fn evaluate<L: ContactLaw, R: RollingLaw>(
+    ctx: &ForceContext<L, R>,
+    particles: &mut Particles,
+    nl: &mut NeighbourList,
+    out: &mut ForceBuffers,
+    kick: bool,
+) {
+    let n = particles.len();
+    out.pairs.resize(nl.lists.pair_count(), PairSlot::default());
+    out.walls.resize(nl.lists.wall.len(), WallSlot::default());
+    out.contacts.resize(n, 0);
+    pairs::evaluate(ctx, particles, &mut nl.lists, out);
+    gather::finish(ctx, particles, &mut nl.lists, out, kick);
+    std::mem::swap(&mut particles.contacts, &mut out.contacts);
+}

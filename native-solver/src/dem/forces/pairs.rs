@@ -1,0 +1,183 @@
+//! Pass 1 of the force evaluation: each particle's half-list pairs (see the parent module).
+
+use super::kernel::{kernel, Contact, History};
+use super::{ForceBuffers, ForceContext, PairSlot};
+use crate::dem::contact::ContactLaw;
+use crate::dem::neighbours::Lists;
+use crate::dem::parallel::{self, Csr, Slices};
+use crate::dem::particles::Particles;
+use crate::dem::rolling::RollingLaw;
+use crate::math::Vec3;
+
+/// What one piece of pass 1 writes: per particle, then per pair.
+type Out<'a> = (
+    ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, u32>),
+    (
+        (Csr<'a, u8>, Csr<'a, Vec3>),
+        (Csr<'a, PairSlot>, Option<Csr<'a, Vec3>>),
+    ),
+);
+
+/// Particle data the kernel reads (shared by all pieces).
+pub(super) struct View<'a> {
+    pub pos: &'a [Vec3],
+    pub vel: &'a [Vec3],
+    pub omega: &'a [Vec3],
+    pub radius: &'a [f64],
+    pub mass: &'a [f64],
+    pub inv_inertia: &'a [f64],
+    pub material: &'a [u16],
+    /// Contact counts of the last evaluation.
+    pub contacts: &'a [u32],
+}
+
+fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
+    Csr {
+        start: 0,
+        end: row.len() - 1,
+        row,
+        data,
+    }
+}
+
+fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
+    Slices { start: 0, data }
+}
+
+pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
+    ctx: &ForceContext<L, R>,
+    p: &mut Particles,
+    l: &mut Lists,
+    out: &mut ForceBuffers,
+) {
+    let Particles {
+        pos,
+        vel,
+        omega,
+        force,
+        torque,
+        radius,
+        mass,
+        inv_inertia,
+        material,
+        contacts,
+        fluid_force,
+        ..
+    } = p;
+    let view = View {
+        pos,
+        vel,
+        omega,
+        radius,
+        mass,
+        inv_inertia,
+        material,
+        contacts,
+    };
+    let (row, partner) = (&l.row[..], &l.partner[..]);
+    let roll = (!l.roll.is_empty()).then(|| csr(row, &mut l.roll));
+    let piece: Out = (
+        ((slices(force), slices(torque)), slices(&mut out.contacts)),
+        (
+            (csr(row, &mut l.touching), csr(row, &mut l.shear)),
+            (csr(row, &mut out.pairs), roll),
+        ),
+    );
+    let (mass, fluid) = (&view.mass, &**fluid_force);
+    parallel::for_each(piece, &|piece: Out| {
+        let (((f, t), c), ((touching, shear), (slots, roll))) = piece;
+        let mut pr = PairRows {
+            touching,
+            shear,
+            slots,
+            roll,
+        };
+        for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
+            let body = mass[i] * ctx.gravity + fluid[i];
+            let (fi, ti, ni) = particle(ctx, &view, partner, &mut pr, i, body);
+            f.data[k] = fi;
+            t.data[k] = ti;
+            c.data[k] = ni;
+        }
+    });
+}
+
+/// The per-pair arrays of one piece.
+struct PairRows<'a> {
+    touching: Csr<'a, u8>,
+    shear: Csr<'a, Vec3>,
+    slots: Csr<'a, PairSlot>,
+    roll: Option<Csr<'a, Vec3>>,
+}
+
+/// The pairs (i, j > i): force and torque on i (from `body`), contacts counted.
+#[inline(always)]
+fn particle<L: ContactLaw, R: RollingLaw>(
+    ctx: &ForceContext<L, R>,
+    v: &View,
+    partner: &[u32],
+    pr: &mut PairRows,
+    i: usize,
+    body: Vec3,
+) -> (Vec3, Vec3, u32) {
+    let (pi, ri, mi) = (v.pos[i], v.radius[i], v.mass[i]);
+    let mut fi = body;
+    let mut ti = Vec3::zeros();
+    let mut count = 0;
+    let base = pr.touching.base();
+    let row = pr.touching.row;
+    for k in row[i] as usize..row[i + 1] as usize {
+        let q = k - base;
+        let j = partner[k] as usize;
+        let d = pi - v.pos[j];
+        let rj = v.radius[j];
+        let r_sum = ri + rj;
+        let dist2 = d.norm_squared();
+        if dist2 >= r_sum * r_sum {
+            pr.touching.data[q] = 0;
+            // What a pair out of contact adds (as the sum of a touching one would).
+            fi += Vec3::zeros();
+            ti += Vec3::zeros();
+            continue;
+        }
+        let live = pr.touching.data[q] != 0;
+        let mut h = History::default();
+        if live {
+            h.shear = pr.shear.data[q];
+            if let Some(r) = &pr.roll {
+                h.roll = r.data[q];
+            }
+        }
+        let dist = dist2.sqrt();
+        let mj = v.mass[j];
+        let c = Contact {
+            n: d / dist,
+            delta: r_sum - dist,
+            r_eff: ri * rj / r_sum,
+            m_eff: mi * mj / (mi + mj),
+            arm_i: ri,
+            arm_j: rj,
+            rel_vel: v.vel[i] - v.vel[j],
+            w_i: v.omega[i],
+            w_j: v.omega[j],
+            inv_inertia_sum: v.inv_inertia[i] + v.inv_inertia[j],
+            share: 1.0 / v.contacts[i].max(v.contacts[j]).max(1) as f64,
+            params: ctx.table.get(v.material[i], v.material[j]),
+        };
+        let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);
+        pr.touching.data[q] = 1;
+        pr.shear.data[q] = h.shear;
+        if let Some(r) = &mut pr.roll {
+            r.data[q] = h.roll;
+        }
+        pr.slots.data[q] = PairSlot {
+            force: pf.force,
+            torque_j: pf.torque_j,
+            overlap: pf.overlap,
+        };
+        fi += pf.force;
+        ti += pf.torque_i;
+        count += (pf.overlap > 0.0) as u32;
+    }
+    (fi, ti, count)
+}

@@ -1,0 +1,247 @@
+//! O(N) neighbour search: a cell grid builds Verlet lists with a skin.
+//!
+//! Pairs whose surfaces are closer than `skin` are listed; the lists stay valid until some
+//! particle has moved more than skin/2 since the build (checked by the integrator's drift,
+//! [`NeighbourList::moved_too_far`]), so they are rebuilt only when the skin is used up.
+//! At each build the particles are put in cell order (neighbours sit close in memory) and
+//! the contact histories (tangential displacement, rolling torque) move with their pairs.
+//!
+//! The lists are a half list in CSR form (each pair once, under its lower index, partners
+//! ascending) with its transpose (the pairs in which a particle is the second one), and
+//! the histories are stored with the pairs, so the force loop reads them in list order.
+//! Particle-wall candidates are listed the same way. Nothing is allocated between builds;
+//! a build reuses the buffers of the one before.
+
+mod cells;
+mod search;
+mod transfer;
+
+use std::collections::HashMap;
+
+use super::particles::{vec_bytes, Particles};
+use super::walls::Wall;
+use crate::math::{Aabb, Vec3};
+
+/// No particle (an index that is not one).
+pub const NONE: u32 = u32::MAX;
+
+/// The lists of one build, with the state each pair carries between steps.
+#[derive(Clone, Debug, Default)]
+pub struct Lists {
+    /// Pairs with first particle i: `row[i]..row[i + 1]`; their second particles
+    /// `partner[k] > i`, ascending.
+    pub row: Vec<u32>,
+    pub partner: Vec<u32>,
+    /// Pairs with second particle i: `col_pairs[col[i]..col[i + 1]]`, ascending.
+    pub col: Vec<u32>,
+    pub col_pairs: Vec<u32>,
+    /// 1 where the pair touched at the last force evaluation (its history is live), else 0.
+    pub touching: Vec<u8>,
+    /// Tangential elastic displacement of the first particle relative to the second (m).
+    pub shear: Vec<Vec3>,
+    /// Rolling spring torque on the first particle (N m); empty unless the rolling model
+    /// keeps one (EPSD).
+    pub roll: Vec<Vec3>,
+    /// Wall candidates of particle i: `wall_row[i]..wall_row[i + 1]`, walls `wall[k]`.
+    pub wall_row: Vec<u32>,
+    pub wall: Vec<u16>,
+    pub wall_touching: Vec<u8>,
+    pub wall_shear: Vec<Vec3>,
+    pub wall_roll: Vec<Vec3>,
+}
+
+impl Lists {
+    pub fn pair_count(&self) -> usize {
+        self.partner.len()
+    }
+
+    /// Every pair: (pair index, first particle, second particle).
+    pub fn pairs(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.row.windows(2).enumerate().flat_map(move |(i, w)| {
+            (w[0] as usize..w[1] as usize).map(move |k| (k, i, self.partner[k] as usize))
+        })
+    }
+
+    /// Every wall candidate: (candidate index, particle, wall).
+    pub fn wall_pairs(&self) -> impl Iterator<Item = (usize, usize, usize)> + '_ {
+        self.wall_row
+            .windows(2)
+            .enumerate()
+            .flat_map(move |(i, w)| {
+                (w[0] as usize..w[1] as usize).map(move |k| (k, i, self.wall[k] as usize))
+            })
+    }
+
+    fn memory_bytes(&self) -> usize {
+        vec_bytes(&self.row)
+            + vec_bytes(&self.partner)
+            + vec_bytes(&self.col)
+            + vec_bytes(&self.col_pairs)
+            + vec_bytes(&self.touching)
+            + vec_bytes(&self.shear)
+            + vec_bytes(&self.roll)
+            + vec_bytes(&self.wall_row)
+            + vec_bytes(&self.wall)
+            + vec_bytes(&self.wall_touching)
+            + vec_bytes(&self.wall_shear)
+            + vec_bytes(&self.wall_roll)
+    }
+}
+
+/// Buffers a build works in.
+#[derive(Clone, Debug, Default)]
+struct Scratch {
+    cells: cells::CellOrder,
+    /// Index at the previous build of each particle (NONE: inserted since).
+    old_of: Vec<u32>,
+    old_of_sorted: Vec<u32>,
+    upper: Vec<u32>,
+    lower: Vec<u32>,
+    from: Vec<u32>,
+}
+
+/// Verlet lists of particle pairs and particle-wall pairs, with their histories.
+#[derive(Clone, Debug, Default)]
+pub struct NeighbourList {
+    pub skin: f64,
+    pub lists: Lists,
+    /// The lists of the previous build (histories are looked up there, buffers reused).
+    old: Lists,
+    scratch: Scratch,
+    /// Keep a rolling history per pair (EPSD).
+    roll_history: bool,
+    pos_at_build: Vec<Vec3>,
+    /// Particle ids in index order at the last build: removals and insertions change the
+    /// indices before the next build, ids do not.
+    ids_at_build: Vec<u64>,
+    pub builds: u64,
+}
+
+impl NeighbourList {
+    /// Lists with a skin (m); `roll_history`: the rolling model keeps a torque per contact.
+    pub fn new(skin: f64, roll_history: bool) -> Self {
+        Self {
+            skin,
+            roll_history,
+            ..Default::default()
+        }
+    }
+
+    /// True when the lists no longer cover every possible contact.
+    pub fn needs_rebuild(&self, particles: &Particles) -> bool {
+        self.pos_at_build.len() != particles.len()
+            || particles
+                .pos
+                .iter()
+                .zip(&self.pos_at_build)
+                .any(|(p, q)| self.moved_too_far(p, q))
+    }
+
+    /// Positions at the last build (for [`NeighbourList::moved_too_far`]).
+    pub fn pos_at_build(&self) -> &[Vec3] {
+        &self.pos_at_build
+    }
+
+    /// Has a particle at `p`, at `q` at the last build, used up half the skin?
+    #[inline(always)]
+    pub fn moved_too_far(&self, p: &Vec3, q: &Vec3) -> bool {
+        (p - q).norm_squared() > (0.5 * self.skin).powi(2)
+    }
+
+    /// Rebuilds the lists, reordering `particles` by cell. Histories follow their pairs.
+    pub fn rebuild(&mut self, particles: &mut Particles, walls: &[Wall], domain: &Aabb) {
+        let n = particles.len();
+        self.map_to_last_build(&particles.id);
+        let grid = cells::CellGrid::new(domain, 2.0 * particles.max_radius() + self.skin, n);
+        let sc = &mut self.scratch;
+        sc.cells.sort(&grid, &particles.pos);
+        sc.old_of_sorted.clear();
+        if sc.cells.is_identity() {
+            sc.old_of_sorted.extend_from_slice(&sc.old_of);
+        } else {
+            particles.permute(&sc.cells.order);
+            let old_of = &sc.old_of;
+            sc.old_of_sorted
+                .extend(sc.cells.order.iter().map(|&k| old_of[k as usize]));
+        }
+        std::mem::swap(&mut self.lists, &mut self.old);
+        let l = &mut self.lists;
+        let space = search::Space {
+            grid: &grid,
+            cells: &sc.cells,
+            p: particles,
+            skin: self.skin,
+        };
+        search::pairs(
+            &space,
+            &mut sc.upper,
+            &mut sc.lower,
+            &mut l.row,
+            &mut l.partner,
+            &mut l.col,
+            &mut l.col_pairs,
+        );
+        let old = &self.old;
+        transfer::sources(old, &sc.old_of_sorted, &l.row, &l.partner, &mut sc.from);
+        transfer::flags(&sc.from, &old.touching, &mut l.touching);
+        transfer::vectors(&sc.from, &old.shear, &mut l.shear);
+        l.roll.clear();
+        if self.roll_history {
+            transfer::vectors(&sc.from, &old.roll, &mut l.roll);
+        }
+
+        search::walls(
+            particles,
+            walls,
+            self.skin,
+            &mut sc.upper,
+            &mut l.wall_row,
+            &mut l.wall,
+        );
+        transfer::wall_sources(old, &sc.old_of_sorted, &l.wall_row, &l.wall, &mut sc.from);
+        transfer::flags(&sc.from, &old.wall_touching, &mut l.wall_touching);
+        transfer::vectors(&sc.from, &old.wall_shear, &mut l.wall_shear);
+        l.wall_roll.clear();
+        if self.roll_history {
+            transfer::vectors(&sc.from, &old.wall_roll, &mut l.wall_roll);
+        }
+
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(&particles.pos);
+        self.ids_at_build.clear();
+        self.ids_at_build.extend_from_slice(&particles.id);
+        self.builds += 1;
+    }
+
+    /// `scratch.old_of`: the index at the last build of each particle (by id).
+    fn map_to_last_build(&mut self, ids: &[u64]) {
+        let old_of = &mut self.scratch.old_of;
+        old_of.clear();
+        if ids == self.ids_at_build.as_slice() {
+            old_of.extend(0..ids.len() as u32);
+            return;
+        }
+        let index: HashMap<u64, u32> = self
+            .ids_at_build
+            .iter()
+            .enumerate()
+            .map(|(k, &id)| (id, k as u32))
+            .collect();
+        old_of.extend(ids.iter().map(|id| index.get(id).copied().unwrap_or(NONE)));
+    }
+
+    /// Bytes allocated by the lists and their buffers.
+    pub fn memory_bytes(&self) -> usize {
+        let sc = &self.scratch;
+        self.lists.memory_bytes()
+            + self.old.memory_bytes()
+            + sc.cells.memory_bytes()
+            + vec_bytes(&sc.old_of)
+            + vec_bytes(&sc.old_of_sorted)
+            + vec_bytes(&sc.upper)
+            + vec_bytes(&sc.lower)
+            + vec_bytes(&sc.from)
+            + vec_bytes(&self.pos_at_build)
+            + vec_bytes(&self.ids_at_build)
+    }
+}
