@@ -48,6 +48,10 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
     } = p;
     let built = nl.pos_at_build();
     let stale = built.len() != pos.len();
+    let lim2 = (0.5 * nl.skin).powi(2);
+    let (lo, hi) = (domain.min, domain.max);
+    let (force, torque, inv_mass, inv_inertia) =
+        (&force[..], &torque[..], &inv_mass[..], &inv_inertia[..]);
     let piece = (
         (
             Slices {
@@ -67,24 +71,42 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
     parallel::run(
         piece,
         &|((x, v), w): DriftPiece| {
+            // Local slices of the piece: no bounds checks, no reloads in the loop.
+            let r = x.start..x.start + x.data.len();
+            let (f, t) = (&force[r.clone()], &torque[r.clone()]);
+            let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+            let moving = x
+                .data
+                .iter_mut()
+                .zip(v.data.iter_mut())
+                .zip(w.data.iter_mut());
+            for (((x, v), w), ((f, t), (im, ii))) in
+                moving.zip(f.iter().zip(t).zip(im.iter().zip(ii)))
+            {
+                *v += (h * im) * f;
+                *w += (h * ii) * t;
+                *x += dt * *v;
+            }
             let mut d = Drift {
                 moved_too_far: stale,
                 outside: false,
             };
-            for k in 0..x.data.len() {
-                let i = x.start + k;
-                let vk = &mut v.data[k];
-                *vk += (h * inv_mass[i]) * force[i];
-                w.data[k] += (h * inv_inertia[i]) * torque[i];
-                let xk = &mut x.data[k];
-                *xk += dt * *vk;
-                if !stale && nl.moved_too_far(xk, &built[i]) {
-                    d.moved_too_far = true;
-                }
-                if !domain.contains(xk) {
-                    d.outside = true;
-                }
+            if !stale {
+                d.moved_too_far = x
+                    .data
+                    .iter()
+                    .zip(&built[r])
+                    .any(|(p, q)| (p - q).norm_squared() > lim2);
             }
+            // As Aabb::contains (a NaN position is outside).
+            d.outside = !x.data.iter().all(|p| {
+                p.x >= lo.x
+                    && p.x <= hi.x
+                    && p.y >= lo.y
+                    && p.y <= hi.y
+                    && p.z >= lo.z
+                    && p.z <= hi.z
+            });
             d
         },
         &Drift::or,

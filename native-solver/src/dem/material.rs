@@ -106,4 +106,26 @@ impl PairTable {
     pub fn get(&self, a: u16, b: u16) -> &PairParams {
         &self.pairs[a as usize * self.n + b as usize]
     }
+
+    /// The table as a plain slice (for the force loops: a copy held in registers).
+    pub fn view(&self) -> TableView<'_> {
+        TableView {
+            n: self.n,
+            pairs: &self.pairs,
+        }
+    }
+}
+
+/// A borrowed [`PairTable`].
+#[derive(Clone, Copy, Debug)]
+pub struct TableView<'a> {
+    n: usize,
+    pairs: &'a [PairParams],
+}
+
+impl<'a> TableView<'a> {
+    #[inline(always)]
+    pub fn get(&self, a: u16, b: u16) -> &'a PairParams {
+        &self.pairs[a as usize * self.n + b as usize]
+    }
 }

@@ -12,14 +12,19 @@ pub trait Piece: Send + Sized {
     fn len(&self) -> usize;
     /// The first `at` particles and the rest.
     fn split(self, at: usize) -> (Self, Self);
+    /// Where to cut for two halves of equal work (particles: half of them).
+    fn middle(&self) -> usize {
+        self.len() / 2
+    }
 }
 
 /// Fewest particles worth a piece of their own (below this a piece costs less than the
 /// synchronisation that would hand it to another thread).
-const MIN_PIECE: usize = 128;
+const MIN_PIECE: usize = 256;
 
-/// Pieces per thread: enough for the threads to even out uneven pieces.
-const PIECES_PER_THREAD: usize = 4;
+/// Pieces per thread: pieces are cut for equal work, so two are enough to even out what
+/// the estimate misses (work stealing takes care of it) without many synchronisations.
+const PIECES_PER_THREAD: usize = 2;
 
 /// Runs `f` on pieces of `piece` and combines their results with `combine`.
 pub fn run<P, R, F, C>(piece: P, f: &F, combine: &C) -> R
@@ -33,8 +38,10 @@ where
     {
         let threads = rayon::current_num_threads();
         if threads > 1 {
-            let grain = (piece.len() / (PIECES_PER_THREAD * threads)).max(MIN_PIECE);
-            return go(piece, grain, f, combine);
+            let depth = (PIECES_PER_THREAD * threads)
+                .next_power_of_two()
+                .trailing_zeros();
+            return go(piece, depth, f, combine);
         }
     }
     let _ = combine;
@@ -42,7 +49,7 @@ where
 }
 
 #[cfg(feature = "parallel")]
-fn go<P, R, F, C>(piece: P, grain: usize, f: &F, combine: &C) -> R
+fn go<P, R, F, C>(piece: P, depth: u32, f: &F, combine: &C) -> R
 where
     P: Piece,
     R: Send,
@@ -50,11 +57,15 @@ where
     C: Fn(R, R) -> R + Sync,
 {
     let n = piece.len();
-    if n <= grain {
+    if depth == 0 || n < 2 * MIN_PIECE {
         return f(piece);
     }
-    let (a, b) = piece.split(n / 2);
-    let (ra, rb) = rayon::join(|| go(a, grain, f, combine), || go(b, grain, f, combine));
+    let at = piece.middle().clamp(MIN_PIECE, n - MIN_PIECE);
+    let (a, b) = piece.split(at);
+    let (ra, rb) = rayon::join(
+        || go(a, depth - 1, f, combine),
+        || go(b, depth - 1, f, combine),
+    );
     combine(ra, rb)
 }
 
@@ -109,9 +120,28 @@ impl<T> Csr<'_, T> {
     }
 }
 
+/// The work of a particle in entries of a CSR array (a particle costs about as much as
+/// two pair tests beyond its pairs).
+const PARTICLE_WORK: u64 = 2;
+
 impl<T: Send> Piece for Csr<'_, T> {
     fn len(&self) -> usize {
         self.end - self.start
+    }
+    /// Cut where particles and their entries are half done.
+    fn middle(&self) -> usize {
+        let work = |i: usize| self.row[i] as u64 + PARTICLE_WORK * i as u64;
+        let half = (work(self.start) + work(self.end)) / 2;
+        let (mut lo, mut hi) = (self.start, self.end);
+        while lo < hi {
+            let m = (lo + hi) / 2;
+            if work(m) < half {
+                lo = m + 1;
+            } else {
+                hi = m;
+            }
+        }
+        lo - self.start
     }
     fn split(self, at: usize) -> (Self, Self) {
         let mid = self.start + at;
@@ -140,6 +170,9 @@ impl<P: Piece, Q: Piece> Piece for (P, Q) {
     fn len(&self) -> usize {
         self.0.len()
     }
+    fn middle(&self) -> usize {
+        self.0.middle()
+    }
     fn split(self, at: usize) -> (Self, Self) {
         let (a0, b0) = self.0.split(at);
         let (a1, b1) = self.1.split(at);
@@ -151,6 +184,9 @@ impl<P: Piece, Q: Piece> Piece for (P, Q) {
 impl<P: Piece> Piece for Option<P> {
     fn len(&self) -> usize {
         self.as_ref().map_or(0, |p| p.len())
+    }
+    fn middle(&self) -> usize {
+        self.as_ref().map_or(0, |p| p.middle())
     }
     fn split(self, at: usize) -> (Self, Self) {
         match self {

@@ -259,7 +259,7 @@ fn compute_forces(model: &DemModel, state: &mut DemState, kick: bool) {
         let ctx = ForceContext {
             law,
             rolling,
-            table: &model.table,
+            table: model.table.view(),
             walls: &model.walls,
             dt: model.dt,
             gravity: model.gravity,
@@ -296,6 +296,18 @@ fn compute_forces(model: &DemModel, state: &mut DemState, kick: bool) {
     if kick && !k {
         integrator::kick(p, model.dt);
     }
+}
+
+/// Rebuilds the neighbour lists now (the particles are put in cell order); the forces must
+/// be evaluated again before they are read ([`evaluate_forces`]). For benchmarks: steps
+/// rebuild by themselves when needed.
+pub fn rebuild_lists(model: &DemModel, state: &mut DemState) {
+    rebuild(model, state);
+}
+
+/// Evaluates the forces at the current positions (no integration). For benchmarks.
+pub fn evaluate_forces(model: &DemModel, state: &mut DemState) {
+    compute_forces(model, state, false);
 }
 
 /// Brings a fresh state to the start of stepping: lists built, forces evaluated.

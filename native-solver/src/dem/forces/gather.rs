@@ -1,9 +1,9 @@
 //! Pass 2 of the force evaluation: the pairs in which a particle is the second one, its
 //! wall contacts, and the optional closing half kick (see the parent module).
 
-use super::kernel::{kernel, Contact, History, PairForce};
+use super::kernel::{kernel, Contact, History};
 use super::pairs::View;
-use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
+use super::{ForceBuffers, ForceContext, WallSlot};
 use crate::dem::contact::ContactLaw;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
@@ -93,7 +93,13 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         ),
     );
     let h = 0.5 * ctx.dt;
+    let ctx = *ctx;
+    let (inv_mass, inv_inertia) = (&inv_mass[..], &inv_inertia[..]);
     parallel::for_each(piece, &|piece: Out| {
+        // Local copies: the loops keep them in registers.
+        let (ctx, view, col, col_pairs, touching, slots) =
+            (ctx, view, col, col_pairs, touching, slots);
+        let (wall, inv_mass, inv_inertia) = (wall, inv_mass, inv_inertia);
         let (((f, t), (c, (v, w))), ((wt, ws), (wslots, wroll))) = piece;
         let mut wr = WallRows {
             touching: wt,
@@ -107,14 +113,12 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
             let mut n = c.data[k];
             for &q in &col_pairs[col[i] as usize..col[i + 1] as usize] {
                 let q = q as usize;
-                let s = if touching[q] != 0 {
-                    slots[q]
-                } else {
-                    PairSlot::default()
-                };
-                fi -= s.force;
-                ti += s.torque_j;
-                n += (s.overlap > 0.0) as u32;
+                if touching[q] != 0 {
+                    let s = &slots[q];
+                    fi -= s.force;
+                    ti += s.torque_j;
+                    n += (s.overlap > 0.0) as u32;
+                }
             }
             let walls = WallSide {
                 view: &view,
@@ -122,7 +126,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
                 vel: v.data[k],
                 omega: w.data[k],
             };
-            walls.add(ctx, &mut wr, i, &mut fi, &mut ti, &mut n);
+            walls.add(&ctx, &mut wr, i, &mut fi, &mut ti, &mut n);
             f.data[k] = fi;
             t.data[k] = ti;
             c.data[k] = n;
@@ -183,7 +187,7 @@ impl WallSide<'_> {
                 }
                 None => {
                     wr.touching.data[q] = 0;
-                    PairForce::default()
+                    continue;
                 }
             };
             *fi += pf.force;

@@ -10,7 +10,11 @@
 //!
 //! Each particle's sum has one fixed order, whatever the threads: body force, its pairs
 //! with higher indices (ascending), its pairs with lower indices (ascending), its walls.
-//! Pairs not touching add zero, as a touching pair would add its force.
+//!
+//! Pairs and walls not touching are skipped. (The previous version added their zero
+//! force; that changes nothing: x + 0 = x for every x but -0, and no sum here is -0: a
+//! torque sum starts at +0 and a force sum at the body force m g + F_fluid, neither -0,
+//! and in round-to-nearest a sum is -0 only when both terms are.)
 
 mod gather;
 pub mod kernel;
@@ -19,7 +23,7 @@ mod pairs;
 pub use kernel::{History, PairForce};
 
 use super::contact::ContactLaw;
-use super::material::PairTable;
+use super::material::TableView;
 use super::neighbours::NeighbourList;
 use super::particles::{vec_bytes, Particles};
 use super::rolling::RollingLaw;
@@ -64,12 +68,20 @@ impl ForceBuffers {
 pub struct ForceContext<'a, L, R> {
     pub law: &'a L,
     pub rolling: &'a R,
-    pub table: &'a PairTable,
+    pub table: TableView<'a>,
     pub walls: &'a [Wall],
     pub dt: f64,
     /// Gravity (m/s^2): body force m g plus the particle's fluid force.
     pub gravity: Vec3,
 }
+
+// Copied into each piece, so the loops hold it in registers.
+impl<L, R> Clone for ForceContext<'_, L, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<L, R> Copy for ForceContext<'_, L, R> {}
 
 /// Forces, torques and contact counts of every particle (into `particles.force`,
 /// `.torque`, `.contacts`), histories updated. `kick`: also the closing half kick

@@ -9,16 +9,18 @@ use crate::dem::particles::Particles;
 use crate::dem::rolling::RollingLaw;
 use crate::math::Vec3;
 
-/// What one piece of pass 1 writes: per particle, then per pair.
+/// What one piece of pass 1 writes: per pair (first: the cuts balance pairs), then per
+/// particle.
 type Out<'a> = (
-    ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, u32>),
     (
         (Csr<'a, u8>, Csr<'a, Vec3>),
         (Csr<'a, PairSlot>, Option<Csr<'a, Vec3>>),
     ),
+    ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, u32>),
 );
 
-/// Particle data the kernel reads (shared by all pieces).
+/// Particle data the kernel reads (shared by all pieces; each copies it into registers).
+#[derive(Clone, Copy)]
 pub(super) struct View<'a> {
     pub pos: &'a [Vec3],
     pub vel: &'a [Vec3],
@@ -77,15 +79,19 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
     let (row, partner) = (&l.row[..], &l.partner[..]);
     let roll = (!l.roll.is_empty()).then(|| csr(row, &mut l.roll));
     let piece: Out = (
-        ((slices(force), slices(torque)), slices(&mut out.contacts)),
         (
             (csr(row, &mut l.touching), csr(row, &mut l.shear)),
             (csr(row, &mut out.pairs), roll),
         ),
+        ((slices(force), slices(torque)), slices(&mut out.contacts)),
     );
-    let (mass, fluid) = (&view.mass, &**fluid_force);
+    let fluid: &[Vec3] = fluid_force;
+    let ctx = *ctx;
     parallel::for_each(piece, &|piece: Out| {
-        let (((f, t), c), ((touching, shear), (slots, roll))) = piece;
+        // Local copies: the loops keep them in registers.
+        let (ctx, view, partner, fluid) = (ctx, view, partner, fluid);
+        let mass = view.mass;
+        let (((touching, shear), (slots, roll)), ((f, t), c)) = piece;
         let mut pr = PairRows {
             touching,
             shear,
@@ -94,7 +100,7 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         };
         for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
             let body = mass[i] * ctx.gravity + fluid[i];
-            let (fi, ti, ni) = particle(ctx, &view, partner, &mut pr, i, body);
+            let (fi, ti, ni) = particle(&ctx, &view, partner, &mut pr, i, body);
             f.data[k] = fi;
             t.data[k] = ti;
             c.data[k] = ni;
@@ -134,10 +140,8 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         let r_sum = ri + rj;
         let dist2 = d.norm_squared();
         if dist2 >= r_sum * r_sum {
+            // Out of contact: adds nothing (see the parent module on zeros).
             pr.touching.data[q] = 0;
-            // What a pair out of contact adds (as the sum of a touching one would).
-            fi += Vec3::zeros();
-            ti += Vec3::zeros();
             continue;
         }
         let live = pr.touching.data[q] != 0;
