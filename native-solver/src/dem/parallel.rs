@@ -7,6 +7,7 @@
 //! `parallel` feature) the whole range is one piece: no splitting, no synchronisation.
 
 /// Part of the per-particle work that can be cut in two.
+#[allow(clippy::len_without_is_empty)] // an empty piece is never cut
 pub trait Piece: Send + Sized {
     /// Particles in this piece.
     fn len(&self) -> usize;

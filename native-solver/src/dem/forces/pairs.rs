@@ -118,6 +118,7 @@ struct PairRows<'a> {
 
 /// The pairs (i, j > i): force and torque on i (from `body`), contacts counted.
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // k indexes the list and the per-pair arrays
 fn particle<L: ContactLaw, R: RollingLaw>(
     ctx: &ForceContext<L, R>,
     v: &View,

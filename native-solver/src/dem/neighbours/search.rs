@@ -38,12 +38,8 @@ impl Space<'_> {
                         self.cells.start[c + 1] as usize,
                     );
                     for j in s..e {
-                        // The first particle's radius first, as the pair is stored.
-                        let cut = if j < i {
-                            radius[j] + ri + self.skin
-                        } else {
-                            ri + radius[j] + self.skin
-                        };
+                        // The same test from both particles (a + b == b + a exactly).
+                        let cut = ri + radius[j] + self.skin;
                         if j != i && (pos[j] - pi).norm_squared() < cut * cut {
                             f(j);
                         }
