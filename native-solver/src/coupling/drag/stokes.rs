@@ -13,3 +13,23 @@ impl DragLaw for Stokes {
         3.0 * PI * f.viscosity * d
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn force_is_three_pi_mu_d_u() {
+        // mu = 1e-3 Pa s, d = 0.1 mm, u = 1 mm/s (Re = 0.1 in water):
+        // F = 3 pi mu d u = 9.424777960769381e-10 N, whatever the density and void fraction.
+        for (density, eps) in [(1000.0, 1.0), (1.2, 0.4)] {
+            let f = FluidAt {
+                density,
+                viscosity: 1e-3,
+                eps,
+            };
+            let force = Stokes.beta(&f, 1e-4, 1e-3) * 1e-3;
+            assert!((force / 9.424_777_960_769_381e-10 - 1.0).abs() < 1e-12);
+        }
+    }
+}
