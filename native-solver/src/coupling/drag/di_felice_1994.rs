@@ -83,7 +83,10 @@ mod tests {
             // beta = 1/8 C_d rho pi d^2 |u| (eps = 1: no correction).
             let cd_run = 8.0 * DiFelice1994.beta(&f, d, u) / (f.density * PI * d * d * u);
             // Round-off of a few operations only.
-            assert!((cd_run / cd - 1.0).abs() < 1e-12, "Re {re}: {cd_run} against {cd}");
+            assert!(
+                (cd_run / cd - 1.0).abs() < 1e-12,
+                "Re {re}: {cd_run} against {cd}"
+            );
         }
     }
 
@@ -134,7 +137,10 @@ mod tests {
                 let b = DiFelice1994.beta(&f, d, u);
                 // The next term of (0.63 + 4.8 / sqrt Re)^2 is 2 0.63 sqrt(Re) / 4.8 = 8e-6
                 // at Re = 1e-9.
-                assert!((b / stokes - 1.0).abs() < 1e-5, "eps {eps} Re {re}: {b} {stokes}");
+                assert!(
+                    (b / stokes - 1.0).abs() < 1e-5,
+                    "eps {eps} Re {re}: {b} {stokes}"
+                );
             }
         }
     }

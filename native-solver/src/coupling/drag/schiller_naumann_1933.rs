@@ -68,7 +68,10 @@ mod tests {
             // No void fraction correction: the same at eps = 1 and 0.5.
             for eps in [1.0, 0.5] {
                 let c = cd(re, eps);
-                assert!((c / formula - 1.0).abs() < 1e-12, "Re {re}: {c} against {formula}");
+                assert!(
+                    (c / formula - 1.0).abs() < 1e-12,
+                    "Re {re}: {c} against {formula}"
+                );
             }
         }
     }
@@ -85,7 +88,10 @@ mod tests {
                 _ => 0.15,
             };
             let c = cd(re, 1.0);
-            assert!((c / curve - 1.0).abs() < tol, "Re {re}: {c} against {curve}");
+            assert!(
+                (c / curve - 1.0).abs() < tol,
+                "Re {re}: {c} against {curve}"
+            );
         }
     }
 
@@ -99,7 +105,10 @@ mod tests {
             eps: 1.0,
         };
         let force = SchillerNaumann1933.beta(&f, 1e-3, 0.1) * 0.1;
-        assert!((force / 4.287_217_969_349_029e-6 - 1.0).abs() < 1e-12, "{force}");
+        assert!(
+            (force / 4.287_217_969_349_029e-6 - 1.0).abs() < 1e-12,
+            "{force}"
+        );
     }
 
     #[test]
