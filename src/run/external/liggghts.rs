@@ -100,15 +100,17 @@ pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
     log.lines()
         .filter_map(|l| {
             let w: Vec<&str> = l.split_whitespace().collect();
-            if w.len() >= 11 && w[0] == "Loop" && w[1] == "time" && w[2] == "of" {
-                Some(LoopTime {
-                    seconds: w[3].parse().ok()?,
-                    procs: w[5].parse().ok()?,
-                    steps: w[8].parse().ok()?,
-                    atoms: w[11].trim_end_matches(',').parse().ok()?,
-                })
-            } else {
-                None
+            // Loop time of T on P procs for N steps with M atoms[, ...]: words 0 to 12.
+            match w.as_slice() {
+                ["Loop", "time", "of", t, "on", p, "procs", "for", n, "steps", "with", m, ..] => {
+                    Some(LoopTime {
+                        seconds: t.parse().ok()?,
+                        procs: p.parse().ok()?,
+                        steps: n.parse().ok()?,
+                        atoms: m.trim_end_matches(',').parse().ok()?,
+                    })
+                }
+                _ => None,
             }
         })
         .collect()
@@ -188,6 +190,40 @@ mod tests {
         assert_eq!(th.len(), 2);
         assert_eq!(th[1].0, 2000);
         assert_eq!(th[1].1[1], 4.5998021e-08);
+    }
+
+    #[test]
+    fn loop_time_lines_short_and_malformed() {
+        // Two lines as LIGGGHTS 3.8 writes them (copied from the screen output of `run 100`
+        // and `run 0` of a one-atom input), then short and malformed ones: none may panic.
+        let log = "Loop time of 2.7514e-05 on 1 procs for 100 steps with 1 atoms, finish time Tue Dec 15 01:35:04 2026\n\
+                   Loop time of 6.3e-07 on 2 procs for 0 steps with 3200 atoms, finish time Tue Dec 15 01:35:04 2026\n\
+                   Loop time of 0.5 on 1 procs for 10 steps with\n\
+                   Loop time of 0.5 on 1 procs for 10 steps\n\
+                   Loop time of\n\
+                   Loop time\n\
+                   Loop time of x on 1 procs for 10 steps with 5 atoms\n\
+                   Loop time of 0.5 on 1 procs for -3 steps with 5 atoms\n\
+                   Loop time of 0.5 at 1 procs for 10 steps with 5 atoms\n\
+                   Loop\n";
+        let t = parse_loop_times(log);
+        assert_eq!(
+            t,
+            vec![
+                LoopTime {
+                    seconds: 2.7514e-5,
+                    procs: 1,
+                    steps: 100,
+                    atoms: 1
+                },
+                LoopTime {
+                    seconds: 6.3e-7,
+                    procs: 2,
+                    steps: 0,
+                    atoms: 3200
+                },
+            ]
+        );
     }
 
     #[test]
