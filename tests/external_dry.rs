@@ -1,8 +1,8 @@
 //! External mode on dry scenes: LIGGGHTS driven by bridge agrees with the native solver, and
 //! LIGGGHTS failures end the run quickly with a clear error and no process left behind.
 //!
-//! Tests that need `liggghts` skip (with a printed line) when it is not installed, and fail
-//! instead when `BRIDGE_REQUIRE_EXTERNAL=1`.
+//! Tests that need `liggghts` are ignored (and counted so in the summary) when build.rs did
+//! not find it on PATH; tests/external_setup.rs fails then if `BRIDGE_REQUIRE_EXTERNAL=1`.
 
 mod common;
 
@@ -10,24 +10,6 @@ use std::time::{Duration, Instant};
 
 use common::{bridge, run_scene, Csv};
 use serde_json::{json, Value};
-
-fn liggghts_installed() -> bool {
-    std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))
-        .unwrap_or(false)
-}
-
-/// True when the test may go on; false (after printing why) when it must skip.
-fn need_liggghts(test: &str) -> bool {
-    if liggghts_installed() {
-        return true;
-    }
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: liggghts is not installed but BRIDGE_REQUIRE_EXTERNAL=1 (apt-get install liggghts)");
-    }
-    println!("skipping {test}: liggghts is not installed (apt-get install liggghts; set BRIDGE_REQUIRE_EXTERNAL=1 to make this a failure)");
-    false
-}
 
 fn builtin(name: &str) -> Value {
     let out = bridge().args(["scenes", "show", name]).output().unwrap();
@@ -82,10 +64,11 @@ fn first_apex(t: &Csv) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn drop_external_agrees_with_native() {
-    if !need_liggghts("drop_external_agrees_with_native") {
-        return;
-    }
     let mut scene = builtin("drop");
     scene["time"]["output_interval"] = json!(0.0005);
     scene["output"] = json!({"vtk": false});
@@ -145,10 +128,11 @@ fn rebound(extra: &[&str], model: &str) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn restitution_external_agrees_with_native() {
-    if !need_liggghts("restitution_external_agrees_with_native") {
-        return;
-    }
     for model in ["hertz", "hooke"] {
         let n = rebound(&[], model);
         let e = rebound(&["--external"], model);
@@ -164,10 +148,11 @@ fn restitution_external_agrees_with_native() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn liggghts_error_ends_the_run_quickly() {
-    if !need_liggghts("liggghts_error_ends_the_run_quickly") {
-        return;
-    }
     let scene = builtin("drop");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.json");
@@ -255,10 +240,11 @@ fn external_without_liggghts_says_how_to_install() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn external_contacts_match_native() {
-    if !need_liggghts("external_contacts_match_native") {
-        return;
-    }
     // The Hooke column at rest: every contact force is the weight above it, in both modes.
     let dir = tempfile::tempdir().unwrap();
     let mut rows = Vec::new();

@@ -1,8 +1,9 @@
 //! External mode with a fluid (LIGGGHTS + bridgeInterFoam) against the native solver, the
 //! OpenFOAM solver against stock interFoam, and the faults of either engine.
 //!
-//! These need `bridge setup external`. They skip (with a printed line) when it has not been
-//! run, and fail instead when `BRIDGE_REQUIRE_EXTERNAL=1` (as `.ci/run` sets).
+//! These need `bridge setup external`. They are ignored (and counted so in the summary) when
+//! build.rs found it not done; tests/external_setup.rs fails then if
+//! `BRIDGE_REQUIRE_EXTERNAL=1` (as `.ci/run` sets).
 
 mod common;
 
@@ -12,20 +13,6 @@ use std::time::{Duration, Instant};
 
 use common::bridge;
 use serde_json::Value;
-
-/// True when external mode is set up; false (after printing why) when the test must skip.
-fn need_external(test: &str) -> bool {
-    let out = bridge().args(["setup", "--check"]).output().unwrap();
-    if out.status.success() {
-        return true;
-    }
-    let why = String::from_utf8_lossy(&out.stdout);
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1:\n{why}");
-    }
-    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
-    false
-}
 
 fn run(mode: &str, scene: &str, sets: &[&str], out: &Path) -> Value {
     let mut c = bridge();
@@ -49,10 +36,11 @@ fn metric(s: &Value, k: &str) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn settling_external_agrees_with_native() {
-    if !need_external("settling_external_agrees_with_native") {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     // The particle reaches the bottom of the steady window at about 0.19 s.
     let sets = ["time.end=0.22", "output.vtk=false"];
@@ -92,10 +80,11 @@ fn settling_external_agrees_with_native() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn consolidation_external_agrees_with_native() {
-    if !need_external("consolidation_external_agrees_with_native") {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let sets = ["time.end=0.25"];
     let n = run("--native", "consolidation", &sets, &dir.path().join("n"));
@@ -122,10 +111,11 @@ fn consolidation_external_agrees_with_native() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn bridge_interfoam_with_void_fraction_one_matches_stock_interfoam() {
-    if !need_external("bridge_interfoam_with_void_fraction_one_matches_stock_interfoam") {
-        return;
-    }
     // The dam break of openfoam-case-templates/test: stock interFoam against
     // bridgeInterFoam stepped through the FIFOs with eps = 1 and no particle sources.
     let dir = tempfile::tempdir().unwrap();
@@ -253,10 +243,11 @@ fn fault(signal: &str, timeout: &str) -> (i32, f64, Value, String, PathBuf, temp
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn a_killed_openfoam_ends_the_run_quickly_and_keeps_the_outputs() {
-    if !need_external("a_killed_openfoam_ends_the_run_quickly_and_keeps_the_outputs") {
-        return;
-    }
     let (code, secs, s, err, out, _keep) = fault("-KILL", "60");
     assert_eq!(code, 1, "{err}");
     assert!(secs < 15.0, "took {secs} s");
@@ -275,10 +266,11 @@ fn a_killed_openfoam_ends_the_run_quickly_and_keeps_the_outputs() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn a_hung_openfoam_is_stopped_after_the_timeout() {
-    if !need_external("a_hung_openfoam_is_stopped_after_the_timeout") {
-        return;
-    }
     // SIGSTOP: the solver neither answers nor exits.
     let (code, secs, s, err, out, _keep) = fault("-STOP", "3");
     assert_eq!(code, 1, "{err}");
@@ -290,10 +282,11 @@ fn a_hung_openfoam_is_stopped_after_the_timeout() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn a_liggghts_input_error_in_a_fluid_run_names_liggghts() {
-    if !need_external("a_liggghts_input_error_in_a_fluid_run_names_liggghts") {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let out = std::fs::canonicalize(dir.path()).unwrap().join("run");
     let t0 = Instant::now();
@@ -315,10 +308,11 @@ fn a_liggghts_input_error_in_a_fluid_run_names_liggghts() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn an_interrupted_external_run_leaves_no_engine_behind() {
-    if !need_external("an_interrupted_external_run_leaves_no_engine_behind") {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let out = std::fs::canonicalize(dir.path()).unwrap().join("run");
     let child = bridge()
@@ -400,10 +394,11 @@ fn external_without_the_openfoam_setup_says_how_to_install() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn an_external_run_is_recorded_on_the_native_channels() {
-    if !need_external("an_external_run_is_recorded_on_the_native_channels") {
-        return;
-    }
     let dir = tempfile::tempdir().unwrap();
     let out = dir.path().join("run");
     let s = run(

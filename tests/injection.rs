@@ -196,24 +196,12 @@ fn set_overrides_are_checked_like_the_file() {
     assert_eq!(files_under(dir.path()), vec!["scene.json".to_string()]);
 }
 
-/// True when external mode is set up; false (after printing why) when the test must skip.
-fn need_external(test: &str) -> bool {
-    let out = bridge().args(["setup", "--check"]).output().unwrap();
-    if out.status.success() {
-        return true;
-    }
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1");
-    }
-    println!("skipping {test}: external mode is not set up (run `bridge setup external`)");
-    false
-}
-
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn no_scene_string_reaches_an_engine_input() {
-    if !need_external("no_scene_string_reaches_an_engine_input") {
-        return;
-    }
     let mut s = base(true);
     s["name"] = json!("zqscenemark run.1");
     s["description"] = json!("zqdescmark with #codeStream, $HOME and \"quotes\"");
