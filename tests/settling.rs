@@ -1,11 +1,148 @@
-//! Single-particle settling (paper section 3.1) against the lone-particle solution with the
-//! same drag law, void fraction and buoyancy (`terminal_velocity_reference`, computed by
-//! the settling analysis from an RK4 integration in fluid at rest).
+//! Single-particle settling (paper section 3.1) against a lone particle in fluid at rest,
+//! computed here ([`lone`]) with its own Di Felice drag, force balance and integration, so
+//! that it shares no code with the run's drag path; and the settling analysis' own reference
+//! (`terminal_velocity_reference`, which uses the solver's drag code) against the same.
 
 mod common;
 
 use common::*;
 use serde_json::{json, Value};
+
+/// A lone sphere settling from rest through a fluid at rest, written out from the paper's
+/// Eqs. 4-8 (Di Felice drag, buoyancy rho_f V g) without the solver's code.
+mod lone {
+    use std::f64::consts::PI;
+
+    #[derive(Clone, Copy, PartialEq)]
+    pub enum Law {
+        DiFelice,
+        Stokes,
+    }
+
+    pub struct Case {
+        pub law: Law,
+        pub rho_f: f64,
+        pub mu: f64,
+        pub rho_p: f64,
+        pub d: f64,
+        pub g: f64,
+        /// Void fraction of the cell the centre is in (constant along the path).
+        pub eps: f64,
+    }
+
+    impl Case {
+        fn volume(&self) -> f64 {
+            PI / 6.0 * self.d.powi(3)
+        }
+
+        /// Di Felice (1994): F = 1/8 C_d rho pi d^2 u^2 eps^(1 - chi), C_d = (0.63 +
+        /// 4.8 / sqrt Re)^2, chi = 3.7 - 0.65 exp(-(1.5 - log10 Re)^2 / 2), Re = eps rho d u / mu;
+        /// Stokes: F = 3 pi mu d u.
+        pub fn drag(&self, u: f64) -> f64 {
+            if self.law == Law::Stokes {
+                return 3.0 * PI * self.mu * self.d * u;
+            }
+            if u == 0.0 {
+                return 0.0;
+            }
+            let re = self.eps * self.rho_f * self.d * u / self.mu;
+            let cd = (0.63 + 4.8 / re.sqrt()).powi(2);
+            let chi = 3.7 - 0.65 * (-(1.5 - re.log10()).powi(2) / 2.0).exp();
+            0.125 * cd * self.rho_f * PI * self.d * self.d * u * u * self.eps.powf(1.0 - chi)
+        }
+
+        /// Submerged weight (rho_p - rho_f) V g.
+        fn weight(&self) -> f64 {
+            (self.rho_p - self.rho_f) * self.volume() * self.g
+        }
+
+        /// Terminal speed: drag(u) = weight, by bisection (drag grows with u).
+        pub fn terminal_velocity(&self) -> f64 {
+            let (mut lo, mut hi) = (0.0, 1.0);
+            while self.drag(hi) < self.weight() {
+                hi *= 2.0;
+            }
+            for _ in 0..100 {
+                let mid = 0.5 * (lo + hi);
+                if self.drag(mid) < self.weight() {
+                    lo = mid;
+                } else {
+                    hi = mid;
+                }
+            }
+            0.5 * (lo + hi)
+        }
+
+        /// Relaxation time m / (dF/du) at the terminal speed.
+        pub fn relaxation_time(&self) -> f64 {
+            let u = self.terminal_velocity();
+            let slope = (self.drag(1.001 * u) - self.drag(0.999 * u)) / (0.002 * u);
+            self.rho_p * self.volume() / slope
+        }
+
+        /// Mean downward speed between heights z_hi > z_lo for a start from rest at z0:
+        /// m dw/dt = weight - drag(w) (w downward), by the midpoint rule with 2000 steps per
+        /// relaxation time (error of order 1e-7), crossing times interpolated linearly.
+        pub fn window_speed(&self, z0: f64, z_hi: f64, z_lo: f64) -> f64 {
+            let m = self.rho_p * self.volume();
+            let dt = self.relaxation_time() / 2000.0;
+            let acc = |w: f64| (self.weight() - self.drag(w)) / m;
+            let (mut t, mut z, mut w) = (0.0, z0, 0.0);
+            let mut t_hi = None;
+            loop {
+                let wm = w + 0.5 * dt * acc(w);
+                let (z1, w1) = (z - dt * wm, w + dt * acc(wm));
+                if t_hi.is_none() && z1 <= z_hi {
+                    t_hi = Some(t + dt * (z - z_hi) / (z - z1));
+                }
+                if z1 <= z_lo {
+                    let t_lo = t + dt * (z - z_lo) / (z - z1);
+                    return (z_hi - z_lo) / (t_lo - t_hi.expect("z_hi above z_lo"));
+                }
+                (t, z, w) = (t + dt, z1, w1);
+            }
+        }
+    }
+}
+
+/// The independent window speeds of the particle of `scene` (one fluid phase, starting from
+/// rest) with the void fraction of a cell holding the whole particle (slowest: the most drag
+/// correction) and of a cell holding none of it (fastest): the run's void fraction lies
+/// between, and exactly at the first for the centre method. Read from the run: the window.
+fn independent(scene: &Value, summary: &Value) -> (f64, f64) {
+    let f = &scene["fluid"]["phases"]["water"];
+    let p = &scene["particles"][0];
+    let d = p["diameter"].as_f64().unwrap();
+    let size: Vec<f64> = (0..3)
+        .map(|k| scene["domain"]["max"][k].as_f64().unwrap())
+        .collect();
+    let cells: Vec<f64> = (0..3)
+        .map(|k| scene["fluid"]["cells"][k].as_f64().unwrap())
+        .collect();
+    let cell = (0..3).map(|k| size[k] / cells[k]).product::<f64>();
+    let eps_full = 1.0 - std::f64::consts::PI / 6.0 * d.powi(3) / cell;
+    let case = |eps: f64| lone::Case {
+        law: lone::Law::DiFelice,
+        rho_f: f["density"].as_f64().unwrap(),
+        mu: f["viscosity"].as_f64().unwrap(),
+        rho_p: scene["materials"]["p"]["density"].as_f64().unwrap(),
+        d,
+        g: 9.81,
+        eps,
+    };
+    let w = &summary["metrics"]["steady_window"];
+    let (z_lo, z_hi) = (w[0].as_f64().unwrap(), w[1].as_f64().unwrap());
+    let z0 = p["position"][2].as_f64().unwrap();
+    (
+        case(eps_full).window_speed(z0, z_hi, z_lo),
+        case(1.0).window_speed(z0, z_hi, z_lo),
+    )
+}
+
+/// |x| within [lo, hi] widened by the relative tolerance `tol`.
+fn within(x: f64, (lo, hi): (f64, f64), tol: f64) -> bool {
+    x >= lo * (1.0 - tol) && x <= hi * (1.0 + tol)
+}
 
 /// A column of one fluid with one particle dropped from rest near the top.
 #[allow(clippy::too_many_arguments)]
@@ -94,17 +231,123 @@ fn one_way_settling_matches_the_lone_particle_solution() {
             metric(&s, "terminal_velocity"),
             metric(&s, "terminal_velocity_reference"),
         );
-        // The fluid stays at rest; what differs is the DEM integrator against RK4 and the
-        // output sampling of the window crossings: well under 1%.
-        assert!((v / r - 1.0).abs() < 0.01, "{name}: {v} against {r}");
-        // Not a stub: the reference is the force balance of the drag law (within the
-        // void fraction variation a lone particle makes between cells, 2% at 4 d).
-        let b = metric(&s, "terminal_velocity_balance");
+        // The independent lone particle, bracketed by the void fraction of its cell.
+        let (slow, fast) = independent(&scene, &s);
+        let bracket = if name.ends_with("centre") {
+            (slow, slow)
+        } else {
+            (slow, fast)
+        };
+        eprintln!("{name}: run {v}, analysis reference {r}, independent {bracket:?}");
+        // The fluid stays at rest; what differs is the DEM integrator against the midpoint
+        // rule and the output sampling (1 ms) of the window crossings: well under 1%.
         assert!(
-            (r / b - 1.0).abs() < 0.02,
-            "{name}: reference {r} balance {b}"
+            within(v, bracket, 0.01),
+            "{name}: {v} against the independent {bracket:?}"
         );
+        // The analysis' own reference (the solver's drag code, RK4) is the same physics.
+        assert!(
+            within(r, bracket, 1e-3),
+            "{name}: reference {r} against the independent {bracket:?}"
+        );
+        // And the run against that reference, with the void fraction it actually had.
+        assert!((v / r - 1.0).abs() < 0.01, "{name}: {v} against {r}");
     }
+}
+
+/// The closed form of a sphere settling from rest under Stokes drag at height z0 - depth:
+/// w = u_t (1 - exp(-t / tau)), depth = u_t (t - tau (1 - exp(-t / tau))), with
+/// u_t = (rho_p - rho_f) d^2 g / (18 mu) and tau = rho_p d^2 / (18 mu) (the paper's Eq. 11
+/// with its exponents corrected). Returns (u_t, tau, mean speed between two depths).
+fn stokes_closed_form(rho_f: f64, mu: f64, rho_p: f64, d: f64, depths: (f64, f64)) -> [f64; 3] {
+    let ut = (rho_p - rho_f) * d * d * 9.81 / (18.0 * mu);
+    let tau = rho_p * d * d / (18.0 * mu);
+    let depth = |t: f64| ut * (t - tau * (1.0 - (-t / tau).exp()));
+    let time_at = |x: f64| {
+        let (mut lo, mut hi) = (0.0, 1.0);
+        while depth(hi) < x {
+            hi *= 2.0;
+        }
+        for _ in 0..200 {
+            let mid = 0.5 * (lo + hi);
+            if depth(mid) < x {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        0.5 * (lo + hi)
+    };
+    let (a, b) = depths;
+    [ut, tau, (b - a) / (time_at(b) - time_at(a))]
+}
+
+#[test]
+fn the_independent_lone_particle_is_the_closed_form_under_stokes_drag() {
+    // The reference's own check: its force balance and integration against the closed form,
+    // for Stokes drag (exact) and for Di Felice's at Re = 9e-6 (a 2 um sphere in water),
+    // whose C_d is Dallavalle's 23.04 / Re there: terminal speed 24 / 23.04 times Stokes',
+    // to the next term of C_d, 2 0.63 4.8 / sqrt(Re) against 23.04 / Re, 0.26 sqrt(Re) =
+    // 7.9e-4 in the force and in u_t (measured 8.0e-4).
+    for law in [lone::Law::Stokes, lone::Law::DiFelice] {
+        let c = lone::Case {
+            law,
+            rho_f: 998.2,
+            mu: 9.982e-4,
+            rho_p: 3000.0,
+            d: 2e-6,
+            g: 9.81,
+            eps: 1.0,
+        };
+        let [ut, tau, _] = stokes_closed_form(998.2, 9.982e-4, 3000.0, 2e-6, (0.0, 1.0));
+        let (scale, tol) = match law {
+            lone::Law::Stokes => (1.0, 1e-9),
+            lone::Law::DiFelice => (24.0 / 23.04, 1e-3),
+        };
+        let u = c.terminal_velocity();
+        assert!((u / (ut * scale) - 1.0).abs() < tol, "{u} {ut}");
+        let t = c.relaxation_time();
+        assert!((t / (tau * scale) - 1.0).abs() < 2.0 * tol, "{t} {tau}");
+        if law == lone::Law::Stokes {
+            // The window from 1 to 11 relaxation lengths below the start; the midpoint rule
+            // with 2000 steps per tau is exact to about (dt / tau)^2 = 2.5e-7.
+            let (a, b) = (ut * tau, 11.0 * ut * tau);
+            let [_, _, exact] = stokes_closed_form(998.2, 9.982e-4, 3000.0, 2e-6, (a, b));
+            let w = c.window_speed(0.0, -a, -b);
+            assert!((w / exact - 1.0).abs() < 1e-6, "{w} {exact}");
+        }
+    }
+}
+
+#[test]
+fn stokes_settling_matches_the_closed_form() {
+    // A 0.1 mm sphere in water under Stokes drag (one-way; Re = 1, the law is linear by
+    // definition): the run's window speed against the closed form, which depends on neither
+    // the void fraction nor the cells. The DEM integrator and the output sampling (1 ms,
+    // tau = 1.67 ms; the crossings fall in the steady part, where z is linear) give well
+    // under 1%.
+    let mut scene = column(
+        json!({"density": 998.2, "viscosity": 9.982e-4}),
+        1e-4,
+        [4, 4, 25],
+        [0.0032, 0.0032, 0.02],
+        1.8,
+        2e-6,
+        10_000,
+        false,
+        "divided",
+    );
+    scene["coupling"]["drag"] = json!("stokes");
+    let s = run_ok(&scene, &[]).summary();
+    let v = metric(&s, "terminal_velocity");
+    let w = &s["metrics"]["steady_window"];
+    let z0 = scene["particles"][0]["position"][2].as_f64().unwrap();
+    let depths = (z0 - w[1].as_f64().unwrap(), z0 - w[0].as_f64().unwrap());
+    let [ut, _, exact] = stokes_closed_form(998.2, 9.982e-4, 3000.0, 1e-4, depths);
+    eprintln!("stokes: run {v}, closed form {exact}, u_t {ut}");
+    assert!((v / exact - 1.0).abs() < 0.01, "{v} against {exact}");
+    // The window starts 3 relaxation lengths down: its mean is within 0.1% of u_t.
+    assert!((exact / ut - 1.0).abs() < 1e-3, "{exact} {ut}");
 }
 
 #[test]
@@ -118,6 +361,15 @@ fn two_way_settling_reports_the_self_induced_error() {
         // The particle drags its own cell's fluid along and settles faster: positive, and
         // below 10% with cells of 4 diameters or more.
         assert!(e > 0.0 && e < 0.10, "{name}: self-induced error {e}");
+        // Against the independent lone particle too: faster than the slowest, by less
+        // than 10% over the fastest.
+        let v = metric(&s, "terminal_velocity");
+        let (slow, fast) = independent(&scene, &s);
+        eprintln!("{name}: two-way {v}, independent ({slow}, {fast}), error {e}");
+        assert!(
+            v > slow && v < 1.10 * fast,
+            "{name}: {v} against the independent ({slow}, {fast})"
+        );
         assert!(s["modules"]
             .as_array()
             .unwrap()
@@ -160,7 +412,12 @@ fn the_papers_settling_case_slows_at_the_surface_and_bounces() {
             (entry / entry_ref - 1.0).abs() < 0.01,
             "{method}: entry {entry} against {entry_ref}"
         );
-        assert!(entry > 0.9 * (2.0f64 * 9.81 * 0.020).sqrt());
+        // Free fall bounds it above (drag and buoyancy only slow it).
+        let fall = (2.0f64 * 9.81 * 0.020).sqrt();
+        assert!(
+            entry > 0.9 * fall && entry < fall,
+            "{method}: entry {entry}, free fall {fall}"
+        );
         assert!(
             below < 0.5 * entry,
             "{method}: {below} m/s 5 mm under the surface after {entry}"
@@ -204,19 +461,49 @@ fn semi_implicit_drag_is_stable_with_a_fluid_step_far_beyond_the_relaxation_time
             two_way,
             "divided",
         );
-        let s = run_ok(&scene, &[]).summary();
+        let run = run_ok(&scene, &[]);
+        let s = run.summary();
         let (v, r) = (
             metric(&s, "terminal_velocity"),
             metric(&s, "terminal_velocity_reference"),
         );
+        let bracket = independent(&scene, &s);
+        eprintln!(
+            "semi-implicit two_way {two_way}: run {v}, reference {r}, independent {bracket:?}"
+        );
         // One-way: the drag is exact at the held fluid velocity (fluid at rest): 1%.
         // Two-way: the self-induced error, which at Re ~ 1 scales as d / h (cells of 8 d
-        // here; 10.6% was measured with 5 d), within 10%.
+        // here; 10.6% was measured with 5 d), within 10%, and faster.
         let tol = if two_way { 0.10 } else { 0.01 };
+        assert!(
+            within(v, bracket, tol),
+            "two_way {two_way}: {v} against the independent {bracket:?}"
+        );
+        if two_way {
+            assert!(v > bracket.0, "two_way: {v} against {bracket:?}");
+        }
         assert!(
             (v / r - 1.0).abs() < tol,
             "two_way {two_way}: {v} against {r}"
         );
-        assert!(s["metrics"]["fluid_dt"].as_f64().unwrap() > 10.0 * 1.6e-3);
+        // Stable: beta is taken at the speed of the last fluid step and held for 12 tau, so
+        // the speed goes to W / beta(u_n) at each step (in the first one W / beta(0), 28%
+        // fast: C_d Re is 29.5 at Re = 1 against 23.04 at 0), a fixed-point iteration that
+        // converges by the factor d ln beta / d ln u = 0.12 per step and would diverge if
+        // unstable. After 10 fluid steps (0.2 s) every traced speed above the window's
+        // bottom is the independent terminal speed (within tol).
+        let t = run.csv("trace.csv");
+        let z_lo = s["metrics"]["steady_window"][0].as_f64().unwrap();
+        let settled: Vec<f64> = (0..t.rows.len())
+            .filter(|&k| t.f(k, "time") >= 0.2 && t.f(k, "z") >= z_lo)
+            .map(|k| -t.f(k, "vz"))
+            .collect();
+        assert!(settled.len() > 100, "{} samples", settled.len());
+        for u in settled {
+            assert!(
+                within(u, bracket, tol),
+                "two_way {two_way}: {u} m/s against {bracket:?}"
+            );
+        }
     }
 }
