@@ -1,6 +1,7 @@
-//! Normal impacts: realised restitution against the input coefficient (theory: the damping
-//! of both laws is built to return exactly e), and the Hertz contact duration against the
-//! analytical value for a nearly elastic impact.
+//! Normal impacts: realised restitution against the restitution each law's damping gives in
+//! theory (the input e: exactly for Hooke, and for Hertz by the contact equation integrated
+//! here), and the Hertz contact duration against the analytical value for a nearly elastic
+//! impact.
 
 mod common;
 use common::*;
@@ -29,6 +30,46 @@ fn hertz_duration(m_eff: f64, r_eff: f64, y_star: f64, v: f64) -> f64 {
         integral += 2.0 * s / (1.0 - u.powf(2.5)).sqrt() / n as f64;
     }
     2.0 * dmax / v * integral
+}
+
+/// The restitution that the Hertz law's damping gives, from the contact's own equation
+/// rather than from the solver: with LIGGGHTS' gamma_n = -2 sqrt(5/6) beta sqrt(S_n m*),
+/// S_n = 2 Y* sqrt(R* delta), k_n = 4/3 Y* sqrt(R* delta) and beta = ln e / sqrt(ln^2 e +
+/// pi^2), the overlap obeys, made dimensionless, x'' = -x^1.5 - sqrt(5) (-beta) x^0.25 x'
+/// (no clamp of the force, as LIGGGHTS), for any impact speed. Integrated here by RK4 from
+/// x = 0, x' = 1 to the end of contact (x back to 0) with 1e5 steps per unit time (the
+/// contact lasts about 3.2): the ratio of the speeds out and in, to about 1e-8.
+fn hertz_restitution(e: f64) -> f64 {
+    let beta = e.ln() / (e.ln().powi(2) + std::f64::consts::PI.powi(2)).sqrt();
+    let c = 5f64.sqrt() * -beta;
+    let acc = |x: f64, v: f64| {
+        let x = x.max(0.0);
+        -x.powf(1.5) - c * x.powf(0.25) * v
+    };
+    let h = 1e-5;
+    let (mut x, mut v) = (0.0f64, 1.0f64);
+    loop {
+        let (k1x, k1v) = (v, acc(x, v));
+        let (k2x, k2v) = (v + 0.5 * h * k1v, acc(x + 0.5 * h * k1x, v + 0.5 * h * k1v));
+        let (k3x, k3v) = (v + 0.5 * h * k2v, acc(x + 0.5 * h * k2x, v + 0.5 * h * k2v));
+        let (k4x, k4v) = (v + h * k3v, acc(x + h * k3x, v + h * k3v));
+        let x1 = x + h / 6.0 * (k1x + 2.0 * k2x + 2.0 * k3x + k4x);
+        let v1 = v + h / 6.0 * (k1v + 2.0 * k2v + 2.0 * k3v + k4v);
+        if x1 < 0.0 && v1 < 0.0 {
+            // Interpolate the speed at x = 0.
+            return -(v + (v1 - v) * x / (x - x1));
+        }
+        (x, v) = (x1, v1);
+    }
+}
+
+/// The restitution each contact law's damping gives by theory: the linear spring-dashpot
+/// (Hooke) returns e exactly (analytically); Hertz from [`hertz_restitution`].
+fn theory(model: &str, e: f64) -> f64 {
+    match model {
+        "hertz" => hertz_restitution(e),
+        _ => e,
+    }
 }
 
 fn contact_time_estimate(model: &str, m_eff: f64, r_eff: f64) -> f64 {
@@ -106,16 +147,27 @@ fn pair_impact(model: &str, e: f64) -> f64 {
     (v2 - v1) / (2.0 * V0)
 }
 
-// Tolerance 1% (issue): the restitution is exact in theory; the time discretisation
-// (400 steps per contact) changes it by far less.
+#[test]
+fn the_hertz_damping_returns_the_input_restitution() {
+    // What makes the input e the theory of the tests below: the dimensionless Hertz
+    // equation with the factor 2 sqrt(5/6) returns e (to the 1e-8 of the integration).
+    for e in [0.3, 0.7, 0.95, 0.999] {
+        let r = hertz_restitution(e);
+        assert!((r / e - 1.0).abs() < 1e-6, "e = {e}: {r}");
+    }
+}
+
+// Tolerance 1% (issue): the time discretisation (400 steps per contact) changes the
+// restitution by far less.
 #[test]
 fn restitution_on_a_wall_hertz_and_hooke() {
     for model in ["hertz", "hooke"] {
         for e in [0.3, 0.7, 0.95] {
             let (rebound, _) = wall_impact(model, e);
+            let t = theory(model, e);
             assert!(
-                (rebound / e - 1.0).abs() < 0.01,
-                "{model} e={e}: realised {rebound}"
+                (rebound / t - 1.0).abs() < 0.01,
+                "{model} e={e}: realised {rebound}, theory {t}"
             );
         }
     }
@@ -126,9 +178,10 @@ fn restitution_between_two_particles_hertz_and_hooke() {
     for model in ["hertz", "hooke"] {
         for e in [0.3, 0.7, 0.95] {
             let realised = pair_impact(model, e);
+            let t = theory(model, e);
             assert!(
-                (realised / e - 1.0).abs() < 0.01,
-                "{model} e={e}: realised {realised}"
+                (realised / t - 1.0).abs() < 0.01,
+                "{model} e={e}: realised {realised}, theory {t}"
             );
         }
     }
@@ -148,8 +201,9 @@ fn hertz_contact_duration_near_elastic() {
     );
 }
 
-/// The built-in `drop` carries the impact analysis: its references are free fall, the
-/// pair's restitution and the apex it implies.
+/// The built-in `drop` carries the impact analysis: its metrics against numbers computed
+/// here from the scene (a 1 mm sphere dropped from rest at z = 45 mm onto the floor z = 0,
+/// Hertz, e = 0.3 for the particle and the wall, outputs every 2 ms).
 #[test]
 fn the_drop_scenes_impact_analysis_converges_to_its_references() {
     let run = |dt: &str| -> serde_json::Value {
@@ -177,22 +231,44 @@ fn the_drop_scenes_impact_analysis_converges_to_its_references() {
     };
     let f = |m: &serde_json::Value, k: &str| m[k].as_f64().unwrap_or_else(|| panic!("{k}: {m}"));
     let (a, b) = (run("5e-6"), run("2.5e-6"));
-    // Free fall from 45 mm to first contact at 0.5 mm: sqrt(2 g 0.0445) = 0.9344 m/s, exact
-    // in the integrator (velocity Verlet is exact for constant acceleration).
-    assert!((f(&a, "impact_velocity") / f(&a, "impact_velocity_reference") - 1.0).abs() < 1e-9);
-    assert_eq!(f(&a, "restitution_reference"), 0.3);
+    let g: f64 = 9.81;
+    let z_contact: f64 = 0.0005; // floor + radius
+                                 // Free fall from 45 mm to first contact: sqrt(2 g 0.0445) = 0.93440 m/s, exact in the
+                                 // integrator (velocity Verlet is exact for constant acceleration) and in the analysis
+                                 // (the sampled speed carried to the contact height by energy conservation).
+    let v_fall = (2.0 * g * (0.045 - z_contact)).sqrt();
+    for m in [&a, &b] {
+        let v = f(m, "impact_velocity");
+        assert!(
+            (v / v_fall - 1.0).abs() < 1e-9,
+            "impact {v}, free fall {v_fall}"
+        );
+    }
+    // The restitution of the Hertz damping for the pair's e = 0.3, from the contact equation.
+    let e = hertz_restitution(0.3);
     // The damped contact is integrated to first order in dt (the damping force uses the
     // half-step velocity): the error halves with dt (measured 0.0080 and 0.0038).
-    let (ea, eb) = (0.3 - f(&a, "restitution"), 0.3 - f(&b, "restitution"));
+    let (ea, eb) = (e - f(&a, "restitution"), e - f(&b, "restitution"));
     assert!(
         ea > 0.0 && eb > 0.0 && (ea / eb - 2.0).abs() < 0.4,
         "{ea} {eb}"
     );
     assert!(
-        eb / 0.3 < 0.015,
-        "restitution {} at dt = 2.5e-6",
+        eb / e < 0.015,
+        "restitution {} at dt = 2.5e-6, theory {e}",
         f(&b, "restitution")
     );
-    let apex = f(&b, "rebound_apex") / f(&b, "rebound_apex_reference");
-    assert!((apex - 1.0).abs() < 0.03, "apex ratio {apex}");
+    // The apex of the free flight after the bounce, z_c + (e_run v)^2 / (2 g), from the
+    // rebound speed the run had. The trace samples every 2 ms and the analysis takes the
+    // highest sample still moving up: it lies below the apex by at most g (2 ms)^2 / 2 =
+    // 20 um (0.4% of the apex).
+    for m in [&a, &b] {
+        let apex = z_contact + (f(m, "restitution") * v_fall).powi(2) / (2.0 * g);
+        let below = apex - f(m, "rebound_apex");
+        assert!(
+            (-1e-9..=g * 0.002f64.powi(2) / 2.0).contains(&below),
+            "apex {} against {apex}",
+            f(m, "rebound_apex")
+        );
+    }
 }
