@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::report::compare::{self, Tolerance};
+use crate::report::ReportError;
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -66,7 +67,7 @@ pub fn main(a: CompareArgs) -> i32 {
         }
         Err(e) => {
             eprintln!("error: compare: {e}");
-            if e.contains("no quantity matches") {
+            if matches!(e, ReportError::NoQuantityMatches(_)) {
                 2
             } else {
                 1

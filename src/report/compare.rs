@@ -19,7 +19,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use super::plot::{self, Series, Style};
-use super::{fmt, glob, interpolate, Report, RunDir};
+use super::{fmt, glob, interpolate, ArgError, Report, ReportError, RunDir};
 use crate::analysis::terzaghi;
 
 /// A plot: file stem, title, SVG text.
@@ -104,17 +104,17 @@ pub struct Tolerance {
 }
 
 impl std::str::FromStr for Tolerance {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ArgError;
+    fn from_str(s: &str) -> Result<Self, ArgError> {
         let (q, v) = s
             .split_once('=')
-            .ok_or_else(|| format!("'{s}' is not QUANTITY=REL"))?;
+            .ok_or_else(|| ArgError::NotQuantityRel(s.into()))?;
         let max_rel: f64 = v
             .trim()
             .parse()
-            .map_err(|_| format!("'{v}' is not a number"))?;
+            .map_err(|_| ArgError::NotANumber(v.into()))?;
         if max_rel.is_nan() || max_rel < 0.0 {
-            return Err(format!("tolerance {v} must be >= 0"));
+            return Err(ArgError::NegativeTolerance(v.into()));
         }
         Ok(Tolerance {
             quantity: q.trim().into(),
@@ -242,15 +242,18 @@ fn pair(la: &str, sa: &[(f64, f64)], lb: &str, sb: &[(f64, f64)]) -> [Series; 2]
 ///   is discontinuous at Tv = 0) (plots: Fig. 3a, 3b);
 /// - impact: `analytic.impact_velocity`, `analytic.restitution` and `analytic.rebound_apex`
 ///   against free fall, the pair's restitution and the apex it implies.
-pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
+pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), ReportError> {
+    let missing = |m: &str| ReportError::Missing(m.into());
     let an = &a.scene["analysis"];
-    let id = an["particle"].as_u64().ok_or(
-        "the scene has no analysis: --analytic needs the settling or consolidation analysis",
-    )?;
+    let id = an["particle"].as_u64().ok_or_else(|| {
+        missing(
+            "the scene has no analysis: --analytic needs the settling or consolidation analysis",
+        )
+    })?;
     let trace = a
         .trace
         .get(&id)
-        .ok_or(format!("particle {id} is not in trace.csv"))?;
+        .ok_or_else(|| missing(&format!("particle {id} is not in trace.csv")))?;
     let mut diffs = Vec::new();
     let mut plots = Vec::new();
     let scalar = |diffs: &mut Vec<Diff>, name: &str, sim: &str, reference: &str| {
@@ -265,7 +268,10 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
     match an["type"].as_str() {
         Some("settling") => {
             let r = super::Table::read(&a.dir.join("reference.csv"))?;
-            let col = |n: &str| r.col(n).ok_or(format!("reference.csv has no {n}"));
+            let col = |n: &str| {
+                r.col(n)
+                    .ok_or_else(|| missing(&format!("reference.csv has no {n}")))
+            };
             let (ct, cz, cw) = (col("time")?, col("z")?, col("vz")?);
             let rz: Vec<(f64, f64)> = (0..r.rows.len())
                 .map(|k| (r.num(k, ct), r.num(k, cz)))
@@ -339,9 +345,11 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
         }
         Some("consolidation") => {
             let need = |k: &str| {
-                a.metric(k).ok_or(format!(
-                    "summary.json has no metric {k}: the consolidation analysis did not finish"
-                ))
+                a.metric(k).ok_or_else(|| {
+                    missing(&format!(
+                        "summary.json has no metric {k}: the consolidation analysis did not finish"
+                    ))
+                })
             };
             let (cv, h, shift) = (need("cv")?, need("column_height")?, need("time_shift")?);
             let p0 = an["surcharge"].as_f64().unwrap_or(1.0);
@@ -349,12 +357,14 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
                 .as_array()
                 .and_then(|l| l.iter().find(|l| l["particle"].as_u64() == Some(id)))
                 .and_then(|l| l["from"].as_f64())
-                .ok_or("the scene has no load on the analysed particle")?;
-            let z = trace.get("z").ok_or("trace.csv has no z")?;
+                .ok_or_else(|| missing("the scene has no load on the analysed particle"))?;
+            let z = trace
+                .get("z")
+                .ok_or_else(|| missing("trace.csv has no z"))?;
             let z0 = z
                 .iter()
                 .rfind(|s| s.0 <= t_load + 1e-12)
-                .ok_or("no sample before the load")?
+                .ok_or_else(|| missing("no sample before the load"))?
                 .1;
             let z_end = z.last().map(|s| s.1).unwrap_or(z0);
             let settlement = z0 - z_end;
@@ -488,10 +498,9 @@ pub fn analytic(a: &RunDir) -> Result<(Vec<Diff>, Vec<Plot>), String> {
             }
         }
         _ => {
-            return Err(
-                "the scene has no analysis with an analytical solution (impact, settling, consolidation)"
-                    .into(),
-            )
+            return Err(missing(
+                "the scene has no analysis with an analytical solution (impact, settling, consolidation)",
+            ))
         }
     }
     Ok((diffs, plots))
@@ -514,25 +523,26 @@ fn isochrones(
     t_load: f64,
     t0: f64,
     p0: f64,
-) -> Result<(), String> {
+) -> Result<(), ReportError> {
     let path = a.dir.join("run.mcap");
     if !path.exists() {
         return Ok(());
     }
-    let buf = crate::cli::replay::load(&path)?;
-    let info = crate::cli::replay::run_info(&buf)?;
+    let buf = crate::cli::replay::load(&path).map_err(ReportError::Recording)?;
+    let info = crate::cli::replay::run_info(&buf).map_err(ReportError::Recording)?;
     let Some(g) = info.grid else { return Ok(()) };
     let targets: Vec<f64> = ISOCHRONES.iter().map(|tv| t0 + tv * h * h / cv).collect();
     // The field message nearest each target time, and the last one at or before the load.
     let mut base: Option<Vec<f64>> = None;
     let mut best: Vec<Option<(f64, f64, Vec<f64>)>> = vec![None; targets.len()];
-    for m in mcap::MessageStream::new(&buf).map_err(|e| e.to_string())? {
-        let m = m.map_err(|e| e.to_string())?;
+    let mcap_err = |e: mcap::McapError| ReportError::Recording(e.to_string());
+    for m in mcap::MessageStream::new(&buf).map_err(mcap_err)? {
+        let m = m.map_err(mcap_err)?;
         if m.channel.topic != "/fluid/fields" {
             continue;
         }
-        let f: crate::output::record::FluidFieldsMsg =
-            serde_json::from_slice(&m.data).map_err(|e| format!("/fluid/fields: {e}"))?;
+        let f: crate::output::record::FluidFieldsMsg = serde_json::from_slice(&m.data)
+            .map_err(|e| ReportError::Recording(format!("/fluid/fields: {e}")))?;
         if f.time <= t_load + 1e-12 {
             base = Some(f.p.clone());
         }
@@ -601,7 +611,10 @@ fn isochrones(
 }
 
 /// Checks the tolerances; Err for a pattern that matches no quantity.
-pub fn check(diffs: &[Diff], tolerances: &[Tolerance]) -> Result<Vec<ToleranceResult>, String> {
+pub fn check(
+    diffs: &[Diff],
+    tolerances: &[Tolerance],
+) -> Result<Vec<ToleranceResult>, ReportError> {
     tolerances
         .iter()
         .map(|t| {
@@ -612,10 +625,7 @@ pub fn check(diffs: &[Diff], tolerances: &[Tolerance]) -> Result<Vec<ToleranceRe
             let worst = matched
                 .iter()
                 .max_by(|a, b| a.max_rel.total_cmp(&b.max_rel))
-                .ok_or(format!(
-                    "--tolerance {}: no quantity matches (see comparison.json)",
-                    t.quantity
-                ))?;
+                .ok_or_else(|| ReportError::NoQuantityMatches(t.quantity.clone()))?;
             Ok(ToleranceResult {
                 quantity: t.quantity.clone(),
                 max_rel_allowed: t.max_rel,
@@ -633,7 +643,7 @@ pub fn compare(
     b: Option<&Path>,
     tolerances: &[Tolerance],
     out: &Path,
-) -> Result<Comparison, String> {
+) -> Result<Comparison, ReportError> {
     let ra = RunDir::open(a)?;
     let rb = b.map(RunDir::open).transpose()?;
     let (diffs, plots) = match &rb {
@@ -641,7 +651,9 @@ pub fn compare(
         None => analytic(&ra)?,
     };
     if diffs.is_empty() {
-        return Err("nothing to compare: no common traced particles, probes or metrics".into());
+        return Err(ReportError::Missing(
+            "nothing to compare: no common traced particles, probes or metrics".into(),
+        ));
     }
     let checks = check(&diffs, tolerances)?;
     let passed = checks.iter().all(|c| c.passed);
@@ -671,10 +683,12 @@ pub fn compare(
         "tolerances": checks,
         "passed": passed,
     });
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out)
+        .map_err(|e| ReportError::io(format!("cannot create {}", out.display()), e))?;
     let text = serde_json::to_string_pretty(&json).expect("serialises");
-    crate::output::write_atomic(&out.join("comparison.json"), text.as_bytes())
-        .map_err(|e| e.to_string())?;
+    let path = out.join("comparison.json");
+    crate::output::write_atomic(&path, text.as_bytes())
+        .map_err(|e| ReportError::io(format!("writing {}", path.display()), e))?;
     let mut intro = vec![
         format!("A: {}", a.display()),
         format!("B: {label_b}"),
@@ -746,7 +760,7 @@ pub fn compare(
         plots,
     }
     .write(out)
-    .map_err(|e| format!("writing the report in {}: {e}", out.display()))?;
+    .map_err(|e| ReportError::io(format!("writing the report in {}", out.display()), e))?;
     Ok(Comparison {
         json,
         passed,

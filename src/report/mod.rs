@@ -4,8 +4,11 @@
 //! as SVG files) and a JSON file of the numbers.
 
 pub mod compare;
+pub mod error;
 pub mod plot;
 pub mod sweep;
+
+pub use error::{ArgError, ReportError};
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -19,20 +22,28 @@ pub struct Table {
 }
 
 impl Table {
-    pub fn read(path: &Path) -> Result<Table, String> {
-        let text = std::fs::read_to_string(path)
-            .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-        let mut lines = text.lines();
-        let header = lines
-            .next()
-            .unwrap_or("")
-            .split(',')
+    /// Reads a CSV file with a header line (quoted fields as RFC 4180; blank lines skipped;
+    /// rows may be shorter or longer than the header).
+    pub fn read(path: &Path) -> Result<Table, ReportError> {
+        let text = std::fs::read(path)
+            .map_err(|e| ReportError::io(format!("cannot read {}", path.display()), e))?;
+        let csv_err = |source| ReportError::Csv {
+            path: path.to_path_buf(),
+            source,
+        };
+        let mut r = csv::ReaderBuilder::new()
+            .flexible(true)
+            .from_reader(text.as_slice());
+        let header = r
+            .headers()
+            .map_err(csv_err)?
+            .iter()
             .map(String::from)
             .collect();
-        let rows = lines
-            .filter(|l| !l.is_empty())
-            .map(|l| l.split(',').map(String::from).collect())
-            .collect();
+        let mut rows = Vec::new();
+        for rec in r.records() {
+            rows.push(rec.map_err(csv_err)?.iter().map(String::from).collect());
+        }
         Ok(Table { header, rows })
     }
 
@@ -63,19 +74,25 @@ pub const TRACE_FIELDS: [&str; 6] = ["x", "y", "z", "vx", "vy", "vz"];
 pub const PROBE_FIELDS: [&str; 7] = ["ux", "uy", "uz", "p", "p_rgh", "alpha", "voidfraction"];
 
 impl RunDir {
-    pub fn open(dir: &Path) -> Result<RunDir, String> {
-        let json = |name: &str| -> Result<Value, String> {
+    pub fn open(dir: &Path) -> Result<RunDir, ReportError> {
+        let json = |name: &str| -> Result<Value, ReportError> {
             let p = dir.join(name);
-            let text = std::fs::read_to_string(&p)
-                .map_err(|e| format!("{} is not a run folder: {e}", dir.display()))?;
-            serde_json::from_str(&text).map_err(|e| format!("{}: {e}", p.display()))
+            let text =
+                std::fs::read_to_string(&p).map_err(|source| ReportError::NotARunFolder {
+                    dir: dir.to_path_buf(),
+                    source,
+                })?;
+            serde_json::from_str(&text).map_err(|source| ReportError::Json { path: p, source })
         };
         let summary = json("summary.json")?;
         let scene = json("scene.json")?;
         let mut trace: BTreeMap<u64, BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
         if let Ok(t) = Table::read(&dir.join("trace.csv")) {
             let (Some(ct), Some(ci)) = (t.col("time"), t.col("id")) else {
-                return Err(format!("{}: trace.csv has no time/id", dir.display()));
+                return Err(ReportError::Missing(format!(
+                    "{}: trace.csv has no time/id",
+                    dir.display()
+                )));
             };
             let cols: Vec<(usize, &str)> = TRACE_FIELDS
                 .iter()
@@ -148,16 +165,9 @@ pub fn interpolate(s: &[(f64, f64)], x: f64) -> Option<f64> {
     Some(a.1 + (b.1 - a.1) * (x - a.0) / (b.0 - a.0))
 }
 
-/// `*` matches any run of characters.
+/// `*` matches any run of characters, `?` any one character (the whole name must match).
 pub fn glob(pattern: &str, name: &str) -> bool {
-    fn m(p: &[u8], n: &[u8]) -> bool {
-        match p.split_first() {
-            None => n.is_empty(),
-            Some((b'*', rest)) => (0..=n.len()).any(|k| m(rest, &n[k..])),
-            Some((c, rest)) => n.first() == Some(c) && m(rest, &n[1..]),
-        }
-    }
-    m(pattern.as_bytes(), name.as_bytes())
+    wildmatch::WildMatch::new(pattern).matches(name)
 }
 
 pub fn html_escape(s: &str) -> String {
@@ -249,5 +259,47 @@ impl Report {
         html.push_str("</body></html>\n");
         crate::output::write_atomic(&out.join("report.html"), html.as_bytes())?;
         crate::output::write_atomic(&out.join("report.md"), md.as_bytes())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn glob_matches_whole_names() {
+        assert!(glob("trace.*.z", "trace.1.z"));
+        assert!(glob("*", ""));
+        assert!(glob("metric.*", "metric.terminal_velocity"));
+        assert!(!glob("trace.*.z", "trace.1.vz.x"));
+        assert!(!glob("trace.*.z", "probe.a.z"));
+        assert!(glob("trace.?.z", "trace.1.z") && !glob("trace.?.z", "trace.12.z"));
+    }
+
+    #[test]
+    fn a_pathological_glob_returns_at_once() {
+        // `*a` twenty times then `b`, against 100 `a`s: a backtracking matcher tries about
+        // C(100, 20) = 5e20 splits; a linear one a few thousand steps.
+        let pattern = format!("{}b", "*a".repeat(20));
+        let name = "a".repeat(100);
+        let t0 = std::time::Instant::now();
+        assert!(!glob(&pattern, &name));
+        assert!(glob(&pattern, &format!("{name}b")));
+        // Generous for a loaded machine; the backtracking matcher would take years.
+        assert!(t0.elapsed().as_secs_f64() < 1.0, "{:?}", t0.elapsed());
+    }
+
+    #[test]
+    fn tables_read_quoted_fields() {
+        let dir = tempfile::tempdir().unwrap();
+        let p = dir.path().join("t.csv");
+        std::fs::write(&p, "a,b\n\"x, \"\"y\"\"\",2\n\n3\n").unwrap();
+        let t = Table::read(&p).unwrap();
+        assert_eq!(t.header, ["a", "b"]);
+        assert_eq!(t.rows, vec![vec!["x, \"y\"", "2"], vec!["3"]]);
+        let Err(e) = Table::read(&dir.path().join("missing.csv")) else {
+            panic!("a missing file reads");
+        };
+        assert!(e.to_string().starts_with("cannot read "), "{e}");
     }
 }

@@ -2,6 +2,8 @@
 
 use plotters::prelude::*;
 
+use super::ReportError;
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Style {
     Line,
@@ -43,12 +45,17 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
-fn svg_err<E: std::fmt::Debug>(e: E) -> String {
-    format!("plot: {e:?}")
+fn svg_err<E: std::fmt::Debug>(e: E) -> ReportError {
+    ReportError::Plot(format!("{e:?}"))
 }
 
 /// A line plot of `series` against a common x axis.
-pub fn lines(title: &str, xlabel: &str, ylabel: &str, series: &[Series]) -> Result<String, String> {
+pub fn lines(
+    title: &str,
+    xlabel: &str,
+    ylabel: &str,
+    series: &[Series],
+) -> Result<String, ReportError> {
     let mut s = String::new();
     {
         let root = SVGBackend::with_string(&mut s, (760, 420)).into_drawing_area();
@@ -111,7 +118,7 @@ pub fn pareto(
     points: &[(f64, f64, String)],
     front: &[usize],
     log: bool,
-) -> Result<String, String> {
+) -> Result<String, ReportError> {
     let tr = |v: f64| if log { v.max(1e-300).log10() } else { v };
     let mut s = String::new();
     {

@@ -19,7 +19,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 use super::plot;
-use super::{fmt, Report, RunDir};
+use super::{fmt, ArgError, Report, ReportError, RunDir};
 
 #[derive(Clone, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "snake_case")]
@@ -45,11 +45,11 @@ pub struct Vary {
 }
 
 impl std::str::FromStr for Vary {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ArgError;
+    fn from_str(s: &str) -> Result<Self, ArgError> {
         let (path, list) = s
             .split_once('=')
-            .ok_or_else(|| format!("'{s}' is not PATH=v1,v2,..."))?;
+            .ok_or_else(|| ArgError::NotPathValues(s.into()))?;
         let mut values = Vec::new();
         let (mut depth, mut cur) = (0i32, String::new());
         for c in list.chars() {
@@ -67,7 +67,7 @@ impl std::str::FromStr for Vary {
         values.push(cur);
         let values: Vec<String> = values.into_iter().map(|v| v.trim().to_string()).collect();
         if path.trim().is_empty() || values.iter().any(|v| v.is_empty()) {
-            return Err(format!("'{s}': an empty path or value"));
+            return Err(ArgError::EmptyPathOrValue(s.into()));
         }
         Ok(Vary {
             path: path.trim().into(),
@@ -194,7 +194,7 @@ fn free_fluid_error(r: &RunDir) -> Option<(f64, f64, f64)> {
     Some(((v - ut).abs(), (v - ut).abs(), (v / ut - 1.0).abs()))
 }
 
-fn analytic_error(summary: &Value) -> Result<f64, String> {
+fn analytic_error(summary: &Value) -> Result<f64, ReportError> {
     let m = &summary["metrics"];
     if let (Some(v), Some(r)) = (
         m["terminal_velocity"].as_f64(),
@@ -205,7 +205,7 @@ fn analytic_error(summary: &Value) -> Result<f64, String> {
     if let Some(r) = m["terzaghi_rms"].as_f64() {
         return Ok(r);
     }
-    Err("no analytic error in summary.json: the settling analysis gives one when the run and its reference both cross the steady window, consolidation when it finishes (or use --reference finest)".into())
+    Err(ReportError::Missing("no analytic error in summary.json: the settling analysis gives one when the run and its reference both cross the steady window, consolidation when it finishes (or use --reference finest)".into()))
 }
 
 /// Runs one grid point as a child `bridge run`.
@@ -243,9 +243,11 @@ fn run_point(
     }
 }
 
-pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
+pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, ReportError> {
     if o.vary.is_empty() {
-        return Err("nothing to sweep: give at least one --vary PATH=v1,v2".into());
+        return Err(ReportError::Sweep(
+            "nothing to sweep: give at least one --vary PATH=v1,v2".into(),
+        ));
     }
     // Check every grid point's scene before running anything: the invalid ones (an
     // unstable coupling interval on fine cells, say) are reported and skipped.
@@ -261,12 +263,13 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
         );
     }
     if invalid.iter().all(Option::is_some) {
-        return Err(format!(
+        return Err(ReportError::Sweep(format!(
             "no valid scene in the grid: {}",
             invalid[0].clone().unwrap_or_default()
-        ));
+        )));
     }
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find the bridge binary: {e}"))?;
+    let exe =
+        std::env::current_exe().map_err(|e| ReportError::io("cannot find the bridge binary", e))?;
     let modes: Vec<bool> = match o.mode {
         SweepMode::Native => vec![false],
         SweepMode::External => vec![true],
@@ -324,11 +327,11 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
         let p = &points[first];
         let (code, err) = run_point(&exe, o, &p.settings, true, &p.dir, threads);
         if code != 0 {
-            return Err(format!(
+            return Err(ReportError::Sweep(format!(
                 "external mode cannot run {} yet (`bridge run --external` failed): {}",
                 o.scene,
                 err.lines().last().unwrap_or("")
-            ));
+            )));
         }
         points[first].status = "ran".into();
     }
@@ -389,7 +392,7 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
                 if let (Some(r), "ran") = (r, p.status.as_str()) {
                     match analytic_error(&r.summary) {
                         Ok(e) => p.error = e,
-                        Err(e) => p.error_message = Some(e),
+                        Err(e) => p.error_message = Some(e.to_string()),
                     }
                     if let Some(e) = free_fluid_error(r) {
                         p.analytic
@@ -409,7 +412,7 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, String> {
             let finest = (0..points.len())
                 .filter(|&k| points[k].status == "ran")
                 .max_by(|&a, &b| points[a].wall_seconds.total_cmp(&points[b].wall_seconds))
-                .ok_or("no run completed")?;
+                .ok_or_else(|| ReportError::Sweep("no run completed".into()))?;
             let fr = runs[finest].as_ref().expect("ran");
             for k in 0..points.len() {
                 if points[k].status != "ran" {
@@ -439,59 +442,56 @@ fn error_definition(r: &Reference) -> &'static str {
     }
 }
 
-fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
-    let io = |e: std::io::Error| format!("writing in {}: {e}", o.out.display());
-    std::fs::create_dir_all(&o.out).map_err(io)?;
-    let mut csv = String::from("label,mode");
-    for v in &o.vary {
-        csv.push(',');
-        csv.push_str(&v.path);
-    }
-    csv.push_str(",status,wall_seconds,error,pareto,run");
-    let quantities: Vec<String> = {
-        let mut q: Vec<String> = points
-            .iter()
-            .flat_map(|p| p.analytic.iter().map(|a| a.0.clone()))
-            .collect();
-        q.dedup();
-        let mut seen = std::collections::BTreeSet::new();
-        q.retain(|x| seen.insert(x.clone()));
-        q
-    };
+/// The `analytic.*` quantities of the points, in first-seen order.
+fn analytic_quantities(points: &[Point]) -> Vec<String> {
+    let mut seen = std::collections::BTreeSet::new();
+    points
+        .iter()
+        .flat_map(|p| p.analytic.iter().map(|a| a.0.clone()))
+        .filter(|q| seen.insert(q.clone()))
+        .collect()
+}
+
+/// sweep.csv: one row per grid point, quoted where a field holds a comma, a quote or a line
+/// break (RFC 4180); numbers as `{}` writes them.
+fn sweep_csv(paths: &[&str], points: &[Point]) -> std::io::Result<Vec<u8>> {
+    let quantities = analytic_quantities(points);
+    let mut w = csv::Writer::from_writer(Vec::new());
+    let mut head: Vec<String> = vec!["label".into(), "mode".into()];
+    head.extend(paths.iter().map(|p| p.to_string()));
+    head.extend(["status", "wall_seconds", "error", "pareto", "run"].map(String::from));
     for q in &quantities {
-        csv.push_str(&format!(",{q}.max_abs,{q}.rms_abs,{q}.max_rel"));
+        head.extend(["max_abs", "rms_abs", "max_rel"].map(|m| format!("{q}.{m}")));
     }
-    csv.push('\n');
+    w.write_record(&head)?;
     for p in points {
-        let quote = |s: &str| {
-            if s.contains(',') {
-                format!("\"{s}\"")
-            } else {
-                s.to_string()
-            }
-        };
-        csv.push_str(&format!("{},{}", quote(&p.label), p.mode));
-        for (_, v) in &p.settings {
-            csv.push(',');
-            csv.push_str(&quote(v));
-        }
-        csv.push_str(&format!(
-            ",{},{},{},{},{}",
-            p.status,
-            p.wall_seconds,
-            p.error,
-            p.pareto,
-            p.dir.display()
-        ));
+        let mut row: Vec<String> = vec![p.label.clone(), p.mode.clone()];
+        row.extend(p.settings.iter().map(|(_, v)| v.clone()));
+        row.extend([
+            p.status.clone(),
+            p.wall_seconds.to_string(),
+            p.error.to_string(),
+            p.pareto.to_string(),
+            p.dir.display().to_string(),
+        ]);
         for q in &quantities {
             match p.analytic.iter().find(|a| &a.0 == q) {
-                Some(a) => csv.push_str(&format!(",{},{},{}", a.1, a.2, a.3)),
-                None => csv.push_str(",,,"),
+                Some(a) => row.extend([a.1, a.2, a.3].map(|x| x.to_string())),
+                None => row.extend([String::new(), String::new(), String::new()]),
             }
         }
-        csv.push('\n');
+        w.write_record(&row)?;
     }
-    crate::output::write_atomic(&o.out.join("sweep.csv"), csv.as_bytes()).map_err(io)?;
+    w.into_inner().map_err(|e| e.into_error())
+}
+
+fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportError> {
+    let io = |e: std::io::Error| ReportError::io(format!("writing in {}", o.out.display()), e);
+    std::fs::create_dir_all(&o.out).map_err(io)?;
+    let paths: Vec<&str> = o.vary.iter().map(|v| v.path.as_str()).collect();
+    let csv = sweep_csv(&paths, points).map_err(io)?;
+    let quantities = analytic_quantities(points);
+    crate::output::write_atomic(&o.out.join("sweep.csv"), &csv).map_err(io)?;
     let front: Vec<&str> = points
         .iter()
         .filter(|p| p.pareto)
@@ -608,4 +608,47 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), String> {
     }
     .write(&o.out)
     .map_err(io)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn point(label: &str, value: &str, dir: &str) -> Point {
+        Point {
+            label: label.into(),
+            mode: "native".into(),
+            settings: vec![("fluid.cells".into(), value.into())],
+            dir: dir.into(),
+            status: "ran".into(),
+            error_message: None,
+            wall_seconds: 1.5,
+            error: 0.25,
+            pareto: true,
+            metrics: Value::Null,
+            analytic: vec![("analytic.z".into(), 1e-7, 2.0, 0.5)],
+        }
+    }
+
+    #[test]
+    fn sweep_csv_quotes_commas_quotes_and_line_breaks() {
+        let points = [
+            point("cells=[20,10,30]", "[20,10,30]", "out/runs/a"),
+            point("say \"hi\"", "x\ny", "out,dir/b"),
+        ];
+        let text = String::from_utf8(sweep_csv(&["fluid.cells"], &points).unwrap()).unwrap();
+        assert_eq!(
+            text,
+            "label,mode,fluid.cells,status,wall_seconds,error,pareto,run,\
+             analytic.z.max_abs,analytic.z.rms_abs,analytic.z.max_rel\n\
+             \"cells=[20,10,30]\",native,\"[20,10,30]\",ran,1.5,0.25,true,out/runs/a,0.0000001,2,0.5\n\
+             \"say \"\"hi\"\"\",native,\"x\ny\",ran,1.5,0.25,true,\"out,dir/b\",0.0000001,2,0.5\n"
+        );
+        // And it reads back field for field.
+        let mut r = csv::Reader::from_reader(text.as_bytes());
+        let rows: Vec<csv::StringRecord> = r.records().map(|r| r.unwrap()).collect();
+        assert_eq!(&rows[1][0], "say \"hi\"");
+        assert_eq!(&rows[1][2], "x\ny");
+        assert_eq!(&rows[1][7], "out,dir/b");
+    }
 }

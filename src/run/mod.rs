@@ -49,18 +49,7 @@ pub fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), String> {
 /// scene argument of the command line (a built-in's name or the file's stem), never from a
 /// string inside the scene ([`crate::scene::names`]).
 pub fn default_out_dir(scene_arg: &str) -> PathBuf {
-    let secs = std::time::SystemTime::now()
-        .duration_since(std::time::UNIX_EPOCH)
-        .map(|d| d.as_secs())
-        .unwrap_or(0);
-    let (days, rem) = (secs / 86_400, secs % 86_400);
-    let (y, m, d) = civil_from_days(days as i64);
-    let stamp = format!(
-        "{y:04}{m:02}{d:02}-{:02}{:02}{:02}",
-        rem / 3600,
-        (rem / 60) % 60,
-        rem % 60
-    );
+    let stamp = utc_stamp(time::OffsetDateTime::now_utc());
     let safe = crate::scene::names::folder_stem(scene_arg);
     let base = PathBuf::from("runs").join(format!("{safe}-{stamp}"));
     let mut dir = base.clone();
@@ -72,15 +61,29 @@ pub fn default_out_dir(scene_arg: &str) -> PathBuf {
     dir
 }
 
-/// Days since 1970-01-01 to a (year, month, day) date (H. Hinnant's algorithm).
-fn civil_from_days(z: i64) -> (i64, u32, u32) {
-    let z = z + 719_468;
-    let era = z.div_euclid(146_097);
-    let doe = z.rem_euclid(146_097);
-    let yoe = (doe - doe / 1460 + doe / 36_524 - doe / 146_096) / 365;
-    let doy = doe - (365 * yoe + yoe / 4 - yoe / 100);
-    let mp = (5 * doy + 2) / 153;
-    let d = (doy - (153 * mp + 2) / 5 + 1) as u32;
-    let m = if mp < 10 { mp + 3 } else { mp - 9 } as u32;
-    (yoe + era * 400 + i64::from(m <= 2), m, d)
+/// `YYYYmmdd-HHMMSS` of a time, in UTC.
+fn utc_stamp(t: time::OffsetDateTime) -> String {
+    let format = time::macros::format_description!("[year][month][day]-[hour][minute][second]");
+    t.to_offset(time::UtcOffset::UTC)
+        .format(format)
+        .expect("a UTC date has every component of the format")
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn stamps_are_utc_dates() {
+        // 1797298328 s after the epoch is 2026-12-15 01:32:08 UTC; day 0 and a leap day.
+        let at = |s: i64| utc_stamp(time::OffsetDateTime::from_unix_timestamp(s).unwrap());
+        assert_eq!(at(1_797_298_328), "20261215-013208");
+        assert_eq!(at(0), "19700101-000000");
+        assert_eq!(at(951_782_400 + 86_399), "20000229-235959");
+        // A time given with an offset is shown in UTC.
+        let plus2 = time::OffsetDateTime::from_unix_timestamp(0)
+            .unwrap()
+            .to_offset(time::UtcOffset::from_hms(2, 0, 0).unwrap());
+        assert_eq!(utc_stamp(plus2), "19700101-000000");
+    }
 }

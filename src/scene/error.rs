@@ -2,7 +2,8 @@
 
 use std::fmt;
 
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}: {}", printable(.field), printable(.reason))]
 pub struct SceneError {
     /// Dotted path of the offending field (`materials.sand.density`), or `scene` for the
     /// file as a whole.
@@ -33,17 +34,15 @@ fn printable(s: &str) -> String {
         .collect()
 }
 
-impl fmt::Display for SceneError {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        write!(f, "{}: {}", printable(&self.field), printable(&self.reason))
-    }
-}
-
 /// All problems found in one scene.
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+#[error("{}", Listed(.0))]
 pub struct SceneErrors(pub Vec<SceneError>);
 
-impl fmt::Display for SceneErrors {
+/// "invalid scene (N problems):" and one indented line per problem.
+struct Listed<'a>(&'a [SceneError]);
+
+impl fmt::Display for Listed<'_> {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         let n = self.0.len();
         writeln!(
@@ -51,14 +50,12 @@ impl fmt::Display for SceneErrors {
             "invalid scene ({n} problem{}):",
             if n == 1 { "" } else { "s" }
         )?;
-        for e in &self.0 {
+        for e in self.0 {
             writeln!(f, "  {e}")?;
         }
         Ok(())
     }
 }
-
-impl std::error::Error for SceneErrors {}
 
 impl From<SceneError> for SceneErrors {
     fn from(e: SceneError) -> Self {
