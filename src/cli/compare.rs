@@ -16,7 +16,7 @@ pub struct CompareArgs {
     #[arg(long)]
     pub analytic: bool,
     /// Fail (exit 1) when the max relative difference of a quantity exceeds REL; QUANTITY
-    /// may hold `*` (e.g. 'trace.*.z=1e-3'). Repeatable.
+    /// may hold `*` and `?` (e.g. 'trace.*.z=1e-3'). Repeatable.
     #[arg(long = "tolerance", value_name = "QUANTITY=REL")]
     pub tolerances: Vec<Tolerance>,
     /// Where report.html, report.md and comparison.json go.
