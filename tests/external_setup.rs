@@ -24,14 +24,6 @@ fn the_external_tests_run_when_the_engines_are_there_or_required() {
     let check = bridge().args(["setup", "--check"]).output().unwrap();
     let said = String::from_utf8_lossy(&check.stdout);
     let engines_now = check.status.success() && on_path("liggghts");
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        assert!(
-            built_liggghts && built_engines,
-            "BRIDGE_REQUIRE_EXTERNAL=1 but this test build found external mode not set up, \
-             so the external tests are ignored: run `bridge setup external`. \
-             `bridge setup --check` says now:\n{said}"
-        );
-    }
     let rebuild = "rebuild the tests so that build.rs looks again: `touch build.rs`";
     assert!(
         built_liggghts || !on_path("liggghts"),
@@ -43,6 +35,15 @@ fn the_external_tests_run_when_the_engines_are_there_or_required() {
         "external mode is set up but this test build did not find it (the external tests are \
          ignored): {rebuild}"
     );
+    // Last, so that a stale build is reported as such first.
+    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
+        assert!(
+            built_liggghts && built_engines,
+            "BRIDGE_REQUIRE_EXTERNAL=1 but this test build found external mode not set up, \
+             so the external tests are ignored: run `bridge setup external`. \
+             `bridge setup --check` says now:\n{said}"
+        );
+    }
     assert!(
         !built_engines || engines_now,
         "this test build found external mode set up, but `bridge setup --check` fails now \

@@ -442,11 +442,12 @@ impl FoamDriver {
                 .and_then(|_| f.flush())
         });
         if !matches!(sent, Some(Ok(()))) {
-            let status = self.child.try_wait().ok().flatten();
-            return Err(self.fail(format!(
-                "stopped taking steps{}",
-                status.map(|s| format!(" ({s})")).unwrap_or_default()
-            )));
+            // A solver that died between two steps closes its end of the FIFO: the same
+            // failure as one that dies within a step, and named so.
+            return Err(self.fail(match self.child.try_wait().ok().flatten() {
+                Some(s) => format!("exited unexpectedly ({s})"),
+                None => "stopped taking steps".into(),
+            }));
         }
         let start = Instant::now();
         loop {
