@@ -444,10 +444,11 @@ impl FoamDriver {
         if !matches!(sent, Some(Ok(()))) {
             // A solver that died between two steps closes its end of the FIFO: the same
             // failure as one that dies within a step, and named so.
-            return Err(self.fail(match self.child.try_wait().ok().flatten() {
+            let why = match self.child.try_wait().ok().flatten() {
                 Some(s) => format!("exited unexpectedly ({s})"),
                 None => "stopped taking steps".into(),
-            }));
+            };
+            return Err(self.fail(why));
         }
         let start = Instant::now();
         loop {
