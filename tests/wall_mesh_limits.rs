@@ -7,17 +7,18 @@ mod common;
 use std::f64::consts::PI;
 
 use common::walls::*;
-use common::{bridge, need_liggghts, run_scene};
+use common::{bridge, run_scene};
 use serde_json::json;
 
 /// contacts_final.csv names the scene wall of a mesh contact (LIGGGHTS reports the mesh of
 /// each contact): particles resting on a disc, beside a ring, and on top of a cylinder along
 /// x carry their weight on the wall the native mode names.
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn mesh_contacts_name_the_scene_wall() {
-    if !need_liggghts("mesh_contacts_name_the_scene_wall") {
-        return;
-    }
     let mut sc = scene(
         "contacts",
         LO,
@@ -74,10 +75,11 @@ fn mesh_contacts_name_the_scene_wall() {
 /// elsewhere it is at worst that of two contacts in parallel (twice the stiffness and the
 /// damping on one mass: the damping ratio sqrt(2) times larger), never more.
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn facet_edges_add_at_most_one_contact() {
-    if !need_liggghts("facet_edges_add_at_most_one_contact") {
-        return;
-    }
     let h = 0.01;
     let walls = json!([{"type": "cylinder", "center": [0, 0, 0], "radius": R, "height": h, "material": "m"}]);
     let (n, _) = mesh_of(&walls, R);

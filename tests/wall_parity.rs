@@ -18,7 +18,6 @@
 
 mod common;
 
-use common::need_liggghts;
 use common::walls::*;
 use serde_json::{json, Value};
 
@@ -80,10 +79,11 @@ fn check(wall: &str, scene: &Value, shots: &[Shot], eps: f64) {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn cylinder_is_the_same_body() {
-    if !need_liggghts("cylinder_is_the_same_body") {
-        return;
-    }
     let h = 0.01;
     let walls = json!([{"type": "cylinder", "center": [0, 0, 0], "radius": R, "height": h, "material": "m"}]);
     let (n, eps) = mesh_of(&walls, R);
@@ -123,10 +123,11 @@ fn cylinder_is_the_same_body() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn cone_is_the_same_body() {
-    if !need_liggghts("cone_is_the_same_body") {
-        return;
-    }
     // 5 mm at z = 0 to 10 mm at z = 10 mm; (rho, z) inward normal of the inner face.
     let (rb, rt, h) = (0.005, R, 0.01);
     let walls = json!([{"type": "cone", "center": [0, 0, 0], "radius_bottom": rb, "radius_top": rt, "height": h, "material": "m"}]);
@@ -166,10 +167,11 @@ fn cone_is_the_same_body() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn disc_is_the_same_body() {
-    if !need_liggghts("disc_is_the_same_body") {
-        return;
-    }
     let walls = json!([{"type": "disc", "center": [0, 0, 0], "radius": R, "material": "m"}]);
     let (n, eps) = mesh_of(&walls, R);
     let az = |k: usize| facet_centre(n, k * n / 4);
@@ -206,10 +208,11 @@ fn disc_is_the_same_body() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn ring_is_the_same_body() {
-    if !need_liggghts("ring_is_the_same_body") {
-        return;
-    }
     let h = 0.002;
     let walls =
         json!([{"type": "ring", "center": [0, 0, 0], "radius": R, "height": h, "material": "m"}]);
@@ -229,10 +232,11 @@ fn ring_is_the_same_body() {
 /// The plane z = 0 (a LIGGGHTS primitive) and an oblique plane (a mesh: its polygon in the
 /// domain): face-on, at 45 degrees with friction, and sliding past just out of reach.
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn plane_is_the_same_body() {
-    if !need_liggghts("plane_is_the_same_body") {
-        return;
-    }
     let q = 0.5f64.sqrt();
     for (normal, t2) in [
         ([0.0, 0.0, 1.0], [0.0, 1.0, 0.0]),
@@ -273,10 +277,11 @@ fn plane_is_the_same_body() {
 /// The six faces of the box: face-on onto the floor, into the edge where two faces meet, and
 /// sliding along a face just out of reach.
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn domain_is_the_same_body() {
-    if !need_liggghts("domain_is_the_same_body") {
-        return;
-    }
     let q = 0.5f64.sqrt();
     let (lo, hi) = ([-0.01, -0.01, 0.0], [0.01, 0.01, 0.01]);
     let walls = json!([{"type": "domain", "material": "m"}]);

@@ -13,7 +13,7 @@
 
 mod common;
 
-use common::{bridge, need_external, run_ok, Csv};
+use common::{bridge, run_ok, Csv};
 use serde_json::{json, Value};
 use std::path::Path;
 
@@ -155,10 +155,11 @@ fn a_pour_that_lifts_the_water_to_the_open_top_comes_to_rest() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
 fn the_wet_pile_agrees_with_the_external_engines() {
-    if !need_external("the_wet_pile_agrees_with_the_external_engines") {
-        return;
-    }
     // 1.2 s: both piles at rest (the last grains land by 0.9 s).
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.json");

@@ -99,21 +99,6 @@ impl Csv {
     }
 }
 
-/// True when external mode is set up; false (after printing why) when the test must skip;
-/// a failure instead with BRIDGE_REQUIRE_EXTERNAL=1.
-pub fn need_external(test: &str) -> bool {
-    let out = bridge().args(["setup", "--check"]).output().unwrap();
-    if out.status.success() {
-        return true;
-    }
-    let why = String::from_utf8_lossy(&out.stdout);
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: external mode is not set up but BRIDGE_REQUIRE_EXTERNAL=1:\n{why}");
-    }
-    println!("skipping {test}: external mode is not set up (run `bridge setup external`; BRIDGE_REQUIRE_EXTERNAL=1 makes this a failure)");
-    false
-}
-
 /// Density, E, nu, e, mu, mu_r as a scene material.
 pub fn material(density: f64, e_mod: f64, nu: f64, e: f64, mu: f64, mu_r: f64) -> Value {
     serde_json::json!({
@@ -129,23 +114,4 @@ pub fn slope(x: &[f64], y: &[f64]) -> f64 {
     let sxy: f64 = x.iter().zip(y).map(|(a, b)| (a - mx) * (b - my)).sum();
     let sxx: f64 = x.iter().map(|a| (a - mx).powi(2)).sum();
     sxy / sxx
-}
-
-fn liggghts_installed() -> bool {
-    std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))
-        .unwrap_or(false)
-}
-
-/// True when an external-mode test may go on; false (after printing why) when it must skip.
-/// With `BRIDGE_REQUIRE_EXTERNAL=1` a missing `liggghts` is a failure instead.
-pub fn need_liggghts(test: &str) -> bool {
-    if liggghts_installed() {
-        return true;
-    }
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: liggghts is not installed but BRIDGE_REQUIRE_EXTERNAL=1 (apt-get install liggghts)");
-    }
-    println!("skipping {test}: liggghts is not installed (apt-get install liggghts; set BRIDGE_REQUIRE_EXTERNAL=1 to make this a failure)");
-    false
 }
