@@ -1,8 +1,8 @@
 //! External mode on dry scenes: LIGGGHTS driven by bridge agrees with the native solver, and
 //! LIGGGHTS failures end the run quickly with a clear error and no process left behind.
 //!
-//! Tests that need `liggghts` skip (with a printed line) when it is not installed, and fail
-//! instead when `BRIDGE_REQUIRE_EXTERNAL=1`.
+//! Tests that need `liggghts` are ignored (and counted so in the summary) when build.rs did
+//! not find it on PATH; tests/external_setup.rs fails then if `BRIDGE_REQUIRE_EXTERNAL=1`.
 
 mod common;
 
@@ -10,24 +10,6 @@ use std::time::{Duration, Instant};
 
 use common::{bridge, run_scene, Csv};
 use serde_json::{json, Value};
-
-fn liggghts_installed() -> bool {
-    std::env::var_os("PATH")
-        .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))
-        .unwrap_or(false)
-}
-
-/// True when the test may go on; false (after printing why) when it must skip.
-fn need_liggghts(test: &str) -> bool {
-    if liggghts_installed() {
-        return true;
-    }
-    if std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() == Ok("1") {
-        panic!("{test}: liggghts is not installed but BRIDGE_REQUIRE_EXTERNAL=1 (apt-get install liggghts)");
-    }
-    println!("skipping {test}: liggghts is not installed (apt-get install liggghts; set BRIDGE_REQUIRE_EXTERNAL=1 to make this a failure)");
-    false
-}
 
 fn builtin(name: &str) -> Value {
     let out = bridge().args(["scenes", "show", name]).output().unwrap();
@@ -82,10 +64,11 @@ fn first_apex(t: &Csv) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn drop_external_agrees_with_native() {
-    if !need_liggghts("drop_external_agrees_with_native") {
-        return;
-    }
     let mut scene = builtin("drop");
     scene["time"]["output_interval"] = json!(0.0005);
     scene["output"] = json!({"vtk": false});
@@ -175,10 +158,11 @@ fn rebound(extra: &[&str], model: &str) -> f64 {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn restitution_external_agrees_with_native() {
-    if !need_liggghts("restitution_external_agrees_with_native") {
-        return;
-    }
     for model in ["hertz", "hooke"] {
         let n = rebound(&[], model);
         let e = rebound(&["--external"], model);
@@ -194,10 +178,11 @@ fn restitution_external_agrees_with_native() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn liggghts_error_ends_the_run_quickly() {
-    if !need_liggghts("liggghts_error_ends_the_run_quickly") {
-        return;
-    }
     let scene = builtin("drop");
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.json");
@@ -285,10 +270,11 @@ fn external_without_liggghts_says_how_to_install() {
 }
 
 #[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
 fn external_contacts_match_native() {
-    if !need_liggghts("external_contacts_match_native") {
-        return;
-    }
     // The Hooke column at rest: every contact force is the weight above it, in both modes.
     let dir = tempfile::tempdir().unwrap();
     let mut rows = Vec::new();
@@ -314,5 +300,48 @@ fn external_contacts_match_native() {
         let fb: f64 = b[5].parse().unwrap();
         // The same Hooke law and integrator in both codes: round-off apart (measured 1e-8).
         assert!((fa - fb).abs() <= 1e-6 * fa.abs(), "fz {fa} against {fb}");
+    }
+}
+
+/// A pour into a box without walls: every particle falls out. External mode counts what
+/// the pour inserted (LIGGGHTS' own count) and what left the box, as the native mode does.
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn external_counts_inserted_and_removed_like_native() {
+    let mut scene = json!({
+        "name": "pour-through",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [-0.005, -0.005, 0], "max": [0.005, 0.005, 0.01]},
+        "time": {"dt": 1e-5, "end": 0.08, "output_interval": 0.01},
+        "materials": {"m": {"density": 2500, "youngs_modulus": 5e6, "poisson_ratio": 0.3, "restitution": 0.5, "friction": 0.3}},
+        "contact": {"model": "hertz"},
+        "pour": {"region": {"type": "box", "min": [-0.004, -0.004, 0.006], "max": [0.004, 0.004, 0.009]},
+            "count": 20, "rate": 4000, "interval": 0.001, "diameter": 0.001, "material": "m"},
+        "output": {"vtk": false}
+    });
+    // Inserted at 6-9 mm in the first 5 ms: at 0.08 s all have fallen out of the box (free
+    // fall: 29-31 mm); at 0.04 s (6.0-7.8 mm of fall) those inserted low are out and those
+    // inserted high are not: inserted = removed + present either way.
+    for (end, all_gone) in [(0.08, true), (0.04, false)] {
+        scene["time"]["end"] = json!(end);
+        for mode in [&[][..], &["--external"][..]] {
+            let r = run_scene(&scene, mode);
+            assert_eq!(r.code(), 0, "{}", r.stderr());
+            let s = r.summary();
+            let (n, removed) = (
+                s["particles"].as_u64().unwrap(),
+                s["removed"].as_u64().unwrap(),
+            );
+            assert_eq!(s["metrics"]["inserted"], 20, "{mode:?} {s}");
+            assert_eq!(n + removed, 20, "{mode:?} {s}");
+            if all_gone {
+                assert_eq!(removed, 20, "{mode:?} {s}");
+            } else {
+                assert!(removed > 0 && n > 0, "{mode:?} {s}");
+            }
+        }
     }
 }

@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use crate::report::compare::{self, Tolerance};
+use crate::report::ReportError;
 
 #[derive(Args, Debug)]
 pub struct CompareArgs {
@@ -15,7 +16,7 @@ pub struct CompareArgs {
     #[arg(long)]
     pub analytic: bool,
     /// Fail (exit 1) when the max relative difference of a quantity exceeds REL; QUANTITY
-    /// may hold `*` (e.g. 'trace.*.z=1e-3'). Repeatable.
+    /// may hold `*` and `?` (e.g. 'trace.*.z=1e-3'). Repeatable.
     #[arg(long = "tolerance", value_name = "QUANTITY=REL")]
     pub tolerances: Vec<Tolerance>,
     /// Where report.html, report.md and comparison.json go.
@@ -66,7 +67,7 @@ pub fn main(a: CompareArgs) -> i32 {
         }
         Err(e) => {
             eprintln!("error: compare: {e}");
-            if e.contains("no quantity matches") {
+            if matches!(e, ReportError::NoQuantityMatches(_)) {
                 2
             } else {
                 1

@@ -20,7 +20,7 @@ use super::csv::opt;
 use super::frame::{FluidFrame, FluidTotals};
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
-pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells";
+pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells,water_outflow";
 
 /// A probe: its name and the cell it reads.
 pub struct ProbeCell {
@@ -92,7 +92,7 @@ impl FluidWriter {
     pub fn append(&mut self, time: f64, t: &FluidTotals) -> std::io::Result<()> {
         writeln!(
             self.out,
-            "{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{}",
             time,
             t.water_volume,
             opt(t.kinetic_energy),
@@ -103,7 +103,8 @@ impl FluidWriter {
             opt(t.pressure_residual),
             opt(t.continuity_error),
             opt(t.alpha_clipped),
-            t.floored_cells
+            t.floored_cells,
+            opt(t.water_outflow)
         )?;
         self.out.flush()
     }
@@ -192,6 +193,7 @@ pub fn native_totals(model: &FluidModel, s: &FluidState, floored: usize) -> Flui
         continuity_error: Some(l.continuity_error),
         alpha_clipped: Some(l.alpha_clipped),
         floored_cells: floored,
+        water_outflow: Some(s.water_outflow),
     }
 }
 

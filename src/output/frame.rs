@@ -117,6 +117,8 @@ pub struct FluidTotals {
     pub continuity_error: Option<f64>,
     pub alpha_clipped: Option<f64>,
     pub floored_cells: usize,
+    /// Net water volume that has left through open faces since the start (m^3).
+    pub water_outflow: Option<f64>,
 }
 
 /// The fluid at one time: the totals, and the cell-centred fields with the fluid's void
@@ -154,6 +156,8 @@ pub struct ExchangeScalars {
     pub particle_kinetic_energy: f64,
     pub fluid_kinetic_energy: Option<f64>,
     pub water_volume: f64,
+    /// Net water volume out through open faces since the start (m^3).
+    pub water_outflow: Option<f64>,
     pub balance_error: Option<f64>,
     /// Seconds spent so far in the particle engine, the fluid engine and the exchange.
     pub seconds_dem: f64,

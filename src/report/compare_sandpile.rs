@@ -53,21 +53,15 @@ fn num(v: &Value, k: &str) -> f64 {
     v[k].as_f64().unwrap_or(f64::NAN)
 }
 
+/// A table: its title, its header and its rows.
+pub type Table = (String, Vec<String>, Vec<Vec<String>>);
+
+/// The sandpile part of a comparison: the diffs, the table and the figures.
+pub type SandpileComparison = (Vec<Diff>, Table, Vec<Plot>);
+
 /// What `bridge compare` adds for two sandpile runs: the diffs (`sandpile.*`), a table and
 /// the profiles' figure. None when either run is not a sandpile.
-pub fn compare(
-    a: &RunDir,
-    b: &RunDir,
-) -> Option<
-    Result<
-        (
-            Vec<Diff>,
-            (String, Vec<String>, Vec<Vec<String>>),
-            Vec<Plot>,
-        ),
-        String,
-    >,
-> {
+pub fn compare(a: &RunDir, b: &RunDir) -> Option<Result<SandpileComparison, String>> {
     let (ra, rb) = (report_of(&a.dir)?, report_of(&b.dir)?);
     let (ra, rb) = match (ra, rb) {
         (Ok(x), Ok(y)) => (x, y),

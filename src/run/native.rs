@@ -11,6 +11,7 @@ use native_solver::pipeline::{ContactRecord, DemState};
 
 use super::engine::{Advance, Counts, Engine, ExchangeSink};
 use super::error::RunError;
+use super::watchdog::NativeWatch;
 use super::{interrupted, Mode};
 use crate::output::fluid::{native_cells, native_totals};
 use crate::output::frame::{
@@ -28,6 +29,8 @@ pub struct NativeEngine {
     names: Vec<String>,
     /// The fluid's cell-centred fields of the last frame.
     cells: Option<CellFields>,
+    /// The fluid watchdog ([`super::watchdog`]), judging at every exchange.
+    watch: Option<NativeWatch>,
 }
 
 impl NativeEngine {
@@ -41,6 +44,7 @@ impl NativeEngine {
             state,
             names,
             cells: None,
+            watch: None,
         }
     }
 
@@ -50,6 +54,15 @@ impl NativeEngine {
 
     pub fn state(&self) -> &CoupledState {
         &self.state
+    }
+
+    /// After an exchange: the watchdog judges it, then `sink` gets it.
+    fn exchanged(&mut self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        if let Some(w) = &mut self.watch {
+            w.after_step(&self.model, &self.state)
+                .map_err(RunError::Unstable)?;
+        }
+        self.publish(sink)
     }
 
     /// Hands the exchange that just took place to `sink`.
@@ -89,6 +102,7 @@ impl NativeEngine {
                 particle_kinetic_energy: s.dem.energy(&self.model.dem).kinetic(),
                 fluid_kinetic_energy: Some(fs.kinetic_energy(m)),
                 water_volume: fs.water_volume(m),
+                water_outflow: Some(fs.water_outflow),
                 balance_error: Some(s.balance.relative_error()),
                 seconds_dem: s.timings.dem,
                 seconds_fluid: s.timings.fluid,
@@ -127,13 +141,14 @@ impl Engine for NativeEngine {
 
     fn start(&mut self, _out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
         coupled::initialise(&self.model, &mut self.state);
-        self.publish(sink)
+        self.watch = NativeWatch::new(&self.model, &self.state);
+        self.exchanged(sink)
     }
 
     fn advance(&mut self, target: u64, sink: &mut dyn ExchangeSink) -> Result<Advance, RunError> {
         while self.state.dem.steps < target {
             if coupled::exchange_if_due(&self.model, &mut self.state) {
-                self.publish(sink)?;
+                self.exchanged(sink)?;
             }
             coupled::dem_only(&self.model, &mut self.state);
             let steps = self.state.dem.steps;
@@ -201,16 +216,17 @@ fn dem_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, V
     let contacts = state.contacts(model);
     let pp = contacts.iter().filter(|c| c.j.is_some()).count();
     let mut max_overlap_ratio: f64 = 0.0;
-    for (k, f) in state.forces.pairs.iter().enumerate() {
-        if f.overlap > 0.0 {
-            let (i, j) = state.neighbours.pairs[k];
-            let r = p.radius[i as usize].min(p.radius[j as usize]);
+    let l = &state.neighbours.lists;
+    for (k, i, j) in l.pairs() {
+        let f = &state.forces.pairs[k];
+        if l.touching[k] != 0 && f.overlap > 0.0 {
+            let r = p.radius[i].min(p.radius[j]);
             max_overlap_ratio = max_overlap_ratio.max(f.overlap / r);
         }
     }
-    for (k, f) in state.forces.walls.iter().enumerate() {
-        if f.overlap > 0.0 {
-            let i = state.neighbours.wall_pairs[k].0 as usize;
+    for (k, i, _) in l.wall_pairs() {
+        let f = &state.forces.walls[k];
+        if l.wall_touching[k] != 0 && f.overlap > 0.0 {
             max_overlap_ratio = max_overlap_ratio.max(f.overlap / p.radius[i]);
         }
     }
@@ -232,6 +248,8 @@ fn fluid_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String,
     };
     m.insert("fluid_dt".into(), json!(model.fluid_dt()));
     m.insert("water_volume".into(), json!(fs.water_volume(&f.fluid)));
+    m.insert("water_outflow".into(), json!(fs.water_outflow));
+    m.insert("water_outflow".into(), json!(fs.water_outflow));
     m.insert("fluid_max_speed".into(), json!(fs.max_speed(&f.fluid)));
     m.insert(
         "exchange_balance_error".into(),

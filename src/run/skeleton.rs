@@ -144,7 +144,15 @@ fn drive(
             return Ok((Status::Completed, "time.end".into()));
         }
         let target = ((now / every + 1) * every).min(steps);
-        let reached = engine.advance(target, observers)?;
+        let reached = match engine.advance(target, observers) {
+            Ok(r) => r,
+            Err(e @ RunError::Unstable(_)) => {
+                // The state that tripped the watchdog goes to every output that takes it.
+                observers.output_best_effort(&engine.frame());
+                return Err(e);
+            }
+            Err(e) => return Err(e),
+        };
         let control = observers.output(&engine.frame())?;
         if let Control::Stop(why) = control {
             return Ok((Status::Completed, why));

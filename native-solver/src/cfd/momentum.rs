@@ -7,9 +7,11 @@
 //! implicit K keeps the drag stable for any fluid step. The face coefficient
 //! b = 1 / (eps rho / dt + K) is what the pressure correction uses: u = u* - b grad p.
 //! Advection is first-order upwind; ghost values at walls give no slip (wall), zero
-//! stress (slip, open).
+//! stress (slip), and on open faces zero gradient where the fluid leaves and no
+//! tangential velocity where it enters (interFoam's `pressureInletOutletVelocity`).
 
 use super::grid::{Boundary, Grid};
+use super::open_boundary::inflow_at;
 use super::{face_cells, face_coords, FluidModel, FluidState, Sources};
 
 pub struct Predicted {
@@ -24,13 +26,14 @@ pub struct Predicted {
 fn neighbour(
     g: &Grid,
     model: &FluidModel,
-    ua: &[f64],
+    u: &[Vec<f64>; 3],
     a: usize,
     f: [usize; 3],
     d: usize,
     up: bool,
     here: f64,
 ) -> f64 {
+    let ua = &u[a];
     let limit = if d == a { g.n[d] } else { g.n[d] - 1 };
     if up && f[d] < limit {
         let mut x = f;
@@ -46,7 +49,11 @@ fn neighbour(
     } else {
         match model.boundaries[2 * d + up as usize] {
             Boundary::Wall => -here,
-            Boundary::Slip | Boundary::Open => here,
+            Boundary::Slip => here,
+            // interFoam's pressureInletOutletVelocity: zero gradient where the fluid
+            // leaves, no tangential velocity where it enters.
+            Boundary::Open if inflow_at(g, u, a, f, d, up) => -here,
+            Boundary::Open => here,
         }
     }
 }
@@ -133,8 +140,8 @@ pub fn predict(
                     } else {
                         transverse(g, &state.u[d], a, d, fc)
                     };
-                    let plus = neighbour(g, model, ua, a, fc, d, true, here);
-                    let minus = neighbour(g, model, ua, a, fc, d, false, here);
+                    let plus = neighbour(g, model, &state.u, a, fc, d, true, here);
+                    let minus = neighbour(g, model, &state.u, a, fc, d, false, here);
                     adv += if vel > 0.0 {
                         vel * (here - minus)
                     } else {

@@ -248,6 +248,7 @@ impl Recorder {
                 continuity_error: x.continuity_error,
                 alpha_clipped: x.alpha_clipped,
                 floored_cells: x.floored_cells,
+                water_outflow: x.water_outflow,
             };
             self.write("/output/fluid", t, &msg)?;
             if let (FieldsEvery::Output, Some(msg)) = (self.fields, fields_msg(t, fl)) {
@@ -305,6 +306,7 @@ impl Recorder {
             particle_kinetic_energy: s.particle_kinetic_energy,
             fluid_kinetic_energy: s.fluid_kinetic_energy,
             water_volume: s.water_volume,
+            water_outflow: s.water_outflow,
             balance_error: s.balance_error,
             seconds_dem: s.seconds_dem,
             seconds_fluid: s.seconds_fluid,

@@ -100,7 +100,8 @@ pub fn sign_verdict(d: f64, s: f64, sign: f64) -> Verdict {
     if !d.is_finite() {
         return Verdict::Missing;
     }
-    if !(d.abs() > RESOLVE_SIGMAS * s) {
+    let resolved = d.abs() > RESOLVE_SIGMAS * s;
+    if !resolved {
         // Also when s is NaN (no error known): nothing is resolved without an error.
         Verdict::NotResolved
     } else if d * sign > 0.0 {

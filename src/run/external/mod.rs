@@ -6,18 +6,24 @@
 //! - [`dump`]: its particle state read back;
 //! - [`exchange`]: the coupling step between the two engines, with the native coupling code;
 //! - [`openfoam`]: the OpenFOAM case and the FIFO driver of bridgeInterFoam;
+//! - [`wall_mesh`]: bounded walls as triangle meshes with their true extent, and
+//!   [`mesh_deviation`], how far each mesh is from its exact surface;
 //! - [`contacts`]: contacts_final.csv from LIGGGHTS' local computes;
+//! - [`counts`]: particles inserted and removed, from LIGGGHTS' pour count;
 //! - [`liggghts`]: finding the binary, templates, data files, log parsing.
 
 pub mod contacts;
+pub mod counts;
 pub mod driver;
 pub mod dump;
 pub mod engine;
 pub mod exchange;
 pub mod input;
 pub mod liggghts;
+pub mod mesh_deviation;
 pub mod openfoam;
 pub mod pour_sizes;
+pub mod wall_mesh;
 
 pub use engine::ExternalEngine;
 

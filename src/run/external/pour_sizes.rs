@@ -1,10 +1,10 @@
-//! A pour's sizes and seed in LIGGGHTS terms. LIGGGHTS 3.8's `particletemplate/sphere` takes
+//! A pour's sizes in LIGGGHTS terms. LIGGGHTS 3.8's `particletemplate/sphere` takes
 //! only `radius constant`, so a size curve becomes a discrete distribution: each segment of
 //! the scene's cumulative curve (within which the native pour draws d uniformly, by mass or by
 //! number) is cut into [`SUB_BINS`] equal sub-intervals, one constant-radius template at each
 //! middle with a quarter of the segment's fraction, weighted in a
-//! `particledistribution/discrete/massbased` (or `numberbased`). The insertion seed comes from
-//! the scene's `pour.seed` (LIGGGHTS wants primes above 10000).
+//! `particledistribution/discrete/massbased` (or `numberbased`) whose seed the caller derives
+//! from the scene's `pour.seed`.
 
 use std::fmt::Write;
 
@@ -39,7 +39,10 @@ pub fn largest_diameter(p: &Pour) -> f64 {
 }
 
 fn is_prime(n: u64) -> bool {
-    n >= 2 && (2..).take_while(|k| k * k <= n).all(|k| n % k != 0)
+    n >= 2
+        && (2..)
+            .take_while(|k| k * k <= n)
+            .all(|k| !n.is_multiple_of(k))
 }
 
 /// The k-th prime from `start` on (k = 0: the first).
@@ -50,14 +53,8 @@ fn prime_from(start: u64, k: u64) -> u64 {
         .expect("primes go on")
 }
 
-/// LIGGGHTS' insertion seed for the scene's `pour.seed`: distinct seeds give distinct
-/// primes (seed 0 gives 49979687, the seed bridge used before seeds were passed on).
-pub fn insertion_seed(seed: u64) -> u64 {
-    prime_from(49_979_687, seed.min(100_000))
-}
-
 /// The templates and the distribution `pdd` for atom type `t` of density `rho`.
-pub fn templates(p: &Pour, t: usize, rho: f64) -> String {
+pub fn templates(p: &Pour, t: usize, rho: f64, pdd_seed: u64) -> String {
     let mut s = String::new();
     let curve: Vec<[f64; 2]> = match (&p.diameter, &p.size_distribution) {
         (Some(d), _) => {
@@ -68,7 +65,7 @@ pub fn templates(p: &Pour, t: usize, rho: f64) -> String {
             );
             let _ = writeln!(
                 s,
-                "fix pdd all particledistribution/discrete 32452843 1 pts1 1.0"
+                "fix pdd all particledistribution/discrete {pdd_seed} 1 pts1 1.0"
             );
             return s;
         }
@@ -100,7 +97,7 @@ pub fn templates(p: &Pour, t: usize, rho: f64) -> String {
     }
     let _ = writeln!(
         s,
-        "fix pdd all particledistribution/discrete/{basis}based 32452843 {} {}",
+        "fix pdd all particledistribution/discrete/{basis}based {pdd_seed} {} {}",
         pairs.len(),
         pairs.join(" ")
     );
@@ -119,7 +116,7 @@ mod tests {
             "size_distribution": [[0.001, 0], [0.002, 0.25], [0.003, 1]]
         }))
         .unwrap();
-        let t = templates(&p, 1, 2700.0);
+        let t = templates(&p, 1, 2700.0, 32452843);
         let radii: Vec<f64> = t
             .lines()
             .filter_map(|l| l.split("radius constant ").nth(1))
@@ -140,14 +137,5 @@ mod tests {
             .collect();
         assert!((w.iter().sum::<f64>() - 1.0).abs() < 1e-12, "{w:?}");
         assert!((w[0] - 0.0625).abs() < 1e-12 && (w[7] - 0.1875).abs() < 1e-12);
-    }
-
-    #[test]
-    fn seeds_are_distinct_primes() {
-        let s: Vec<u64> = (0..4).map(insertion_seed).collect();
-        assert_eq!(s[0], 49_979_687);
-        assert!(s.windows(2).all(|w| w[1] > w[0]));
-        assert!(s.iter().all(|&x| is_prime(x)));
-        assert!(!is_prime(49_979_689));
     }
 }

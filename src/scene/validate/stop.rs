@@ -29,7 +29,8 @@ pub(super) fn check(c: &mut Checker) {
         StopRegion::Named(_) => {}
         StopRegion::Shape(RegionSpec::Box { min, max }) => {
             for k in 0..3 {
-                if !(max[k] > min[k]) {
+                let ordered = max[k] > min[k]; // false for NaN too
+                if !ordered {
                     c.err(
                         format!("stop.region.max[{k}]"),
                         format!(
