@@ -81,11 +81,12 @@ fn a_tiny_study_writes_the_report_with_its_findings() {
     .unwrap();
     assert_eq!(s["repose_angle_deg"]["mean"], one["repose_angle_deg"]);
 
-    // Resumed: nothing runs again.
-    let t0 = std::time::Instant::now();
+    // Resumed: nothing runs again (the runs' summaries are untouched).
+    let summary = out.join("runs/native-dry-mono-mr0-s1/summary.json");
+    let before = std::fs::read(&summary).unwrap();
     let r = study(&out, true);
     assert!(r.status.success());
-    assert!(t0.elapsed().as_secs_f64() < 3.0);
+    assert_eq!(std::fs::read(&summary).unwrap(), before);
     let j: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
     assert!(j["runs"]
@@ -93,6 +94,29 @@ fn a_tiny_study_writes_the_report_with_its_findings() {
         .unwrap()
         .iter()
         .all(|r| r["status"] == "kept"));
+
+    // --report-only with a case that never ran: it is reported as not run, nothing runs.
+    let mut c = bridge();
+    c.args(["study", "sandpile", "--small", "--cases"])
+        .arg("dry-mono-mr0,dry-mono-mr01,dry-poly-mr0")
+        .args(["--seeds", "1", "--report-only", "--out"])
+        .arg(&out);
+    for s in SHRINK {
+        c.args(["--set", s]);
+    }
+    let r = c.output().unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    assert!(String::from_utf8_lossy(&r.stdout).contains("1 not run"));
+    assert!(!out.join("runs/native-dry-poly-mr0-s1").exists());
+    let j: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("study.json")).unwrap()).unwrap();
+    let status: Vec<&str> = j["runs"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|r| r["status"].as_str().unwrap())
+        .collect();
+    assert_eq!(status, ["kept", "kept", "pending"]);
 }
 
 #[test]

@@ -1,5 +1,5 @@
 //! `bridge study sandpile [--small] [--mode native|external|both] [--seeds 1,2,3]
-//! [--cases all|dry-mono-mr0,...] [--set PATH=VALUE]... [--jobs N] [--resume] --out DIR`
+//! [--cases all|dry-mono-mr0,...] [--set PATH=VALUE]... [--jobs N] [--resume | --report-only] --out DIR`
 
 use std::path::PathBuf;
 
@@ -38,6 +38,10 @@ pub struct StudyArgs {
     /// Keep the runs whose folder under DIR/runs already holds a completed run.
     #[arg(long)]
     pub resume: bool,
+    /// Run nothing: report the completed runs already under DIR/runs (the others show as not
+    /// run), e.g. to write the report of a study stopped part-way.
+    #[arg(long, conflicts_with = "resume")]
+    pub report_only: bool,
     /// Where report.md, report.html, study.json, the figures and runs/ go.
     #[arg(long)]
     pub out: PathBuf,
@@ -59,14 +63,19 @@ pub fn main(a: StudyArgs) -> i32 {
         cases,
         sets: a.sets,
         jobs: a.jobs,
-        resume: a.resume,
+        resume: a.resume || a.report_only,
+        report_only: a.report_only,
         out: a.out,
     };
     match study::study(&o) {
         Ok(runs) => {
-            let failed = runs.iter().filter(|r| r.sandpile.is_none()).count();
+            let not_run = runs.iter().filter(|r| r.status == "pending").count();
+            let failed = runs
+                .iter()
+                .filter(|r| r.status != "pending" && r.sandpile.is_none())
+                .count();
             println!(
-                "{} runs ({failed} without an analysis) -> {}",
+                "{} runs ({failed} without an analysis, {not_run} not run) -> {}",
                 runs.len(),
                 o.out.join("report.html").display()
             );

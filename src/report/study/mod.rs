@@ -32,6 +32,8 @@ pub struct StudyOptions {
     pub sets: Vec<String>,
     pub jobs: usize,
     pub resume: bool,
+    /// Run nothing; report what `resume` keeps.
+    pub report_only: bool,
     pub out: PathBuf,
 }
 
@@ -63,7 +65,7 @@ pub struct RunRecord {
     pub mode: String,
     pub seed: u64,
     pub dir: PathBuf,
-    /// "pending", "ran", "kept" (resumed), "failed".
+    /// "pending" (not run), "ran", "kept" (resumed), "failed".
     pub status: String,
     pub error_message: Option<String>,
     pub wall_seconds: f64,
@@ -185,7 +187,7 @@ pub fn study(o: &StudyOptions) -> Result<Vec<RunRecord>, String> {
     let jobs = o.jobs.max(1);
     let threads = (cores / jobs).max(1);
     let todo: Vec<usize> = (0..runs.len())
-        .filter(|&k| runs[k].status == "pending")
+        .filter(|&k| runs[k].status == "pending" && !o.report_only)
         .collect();
     let results: std::sync::Mutex<Vec<(usize, i32, String)>> = Default::default();
     let next = std::sync::atomic::AtomicUsize::new(0);
