@@ -5,8 +5,19 @@ mod common;
 use common::*;
 use serde_json::json;
 
+/// The hopper shortened, with rolling resistance (the built-in has none) so that the rolling
+/// model is exercised too.
 fn hopper_short() -> Vec<&'static str> {
-    vec!["--set", "time.end=0.15", "--set", "pour.count=150"]
+    vec![
+        "--set",
+        "time.end=0.15",
+        "--set",
+        "pour.count=150",
+        "--set",
+        "materials.sand.rolling_friction=0.1",
+        "--set",
+        "materials.steel.rolling_friction=0.1",
+    ]
 }
 
 fn run_builtin(name: &str, extra: &[&str]) -> Run {

@@ -24,12 +24,13 @@ pub mod grid;
 pub mod momentum;
 pub mod open_boundary;
 pub mod pressure;
+pub mod projection;
 pub mod vof;
 
 use crate::math::Vec3;
 use grid::{Boundaries, Boundary, Grid};
-use open_boundary::{boundary_outflow, open_pressure};
-use pressure::{Operator, SolveStats};
+use open_boundary::boundary_outflow;
+use pressure::SolveStats;
 
 /// One fluid phase.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -322,111 +323,26 @@ fn substep(
     dt: f64,
     stats: &mut StepStats,
 ) {
-    let g = &model.grid;
-    let cells = g.cells();
+    let cells = model.grid.cells();
     let (rho, mu): (Vec<f64>, Vec<f64>) =
         (0..cells).map(|c| model.mixture(state.alpha_at(c))).unzip();
     // 1. Predictor.
     let pred = momentum::predict(model, state, eps1, &rho, &mu, src, dt);
     // 2. Projection.
-    let mut op = Operator::zeros(cells);
-    let mut b = vec![0.0; cells];
-    let vol = g.cell_volume();
-    for c in 0..cells {
-        b[c] = -(ev1[c] - state.eps_volume[c]) * vol / dt;
-    }
-    let area = [g.h[1] * g.h[2], g.h[0] * g.h[2], g.h[0] * g.h[1]];
-    for a in 0..3 {
-        for f in 0..g.faces(a) {
-            let fc = face_coords(g, a, f);
-            let (lo, hi) = face_cells(g, a, fc);
-            let eps_f = face_mean(eps1, lo, hi);
-            let flux = eps_f * pred.u[a][f] * area[a];
-            let coef = eps_f * pred.b[a][f] * area[a];
-            match (lo, hi) {
-                (Some(l), Some(r)) => {
-                    let c = coef / g.h[a];
-                    op.diag[l] += c;
-                    op.diag[r] += c;
-                    op.up[a][l] = c;
-                    b[l] -= flux;
-                    b[r] += flux;
-                }
-                (Some(l), None) => {
-                    // Face on the max side: outward +a.
-                    b[l] -= flux;
-                    if model.boundaries[2 * a + 1] == Boundary::Open {
-                        let c = coef / (0.5 * g.h[a]);
-                        op.diag[l] += c;
-                        b[l] += c * open_pressure(model, &rho, l, a, true, state.u[a][f]);
-                    }
-                }
-                (None, Some(r)) => {
-                    b[r] += flux;
-                    if model.boundaries[2 * a] == Boundary::Open {
-                        let c = coef / (0.5 * g.h[a]);
-                        op.diag[r] += c;
-                        b[r] += c * open_pressure(model, &rho, r, a, false, -state.u[a][f]);
-                    }
-                }
-                (None, None) => {}
-            }
-        }
-    }
-    let singular = !model.any_open();
+    let (mut op, mut b) = projection::assemble(model, state, eps1, ev1, &pred, &rho, dt);
     let solve = pressure::solve(
-        g,
+        &model.grid,
         &mut op,
         &mut b,
         &mut state.p,
-        singular,
+        !model.any_open(),
         model.tolerance,
         cells.max(200) * 4,
     );
     stats.pressure = solve;
     stats.pressure_iterations_total += solve.iterations;
-    // Correction.
-    let mut u = pred.u;
-    for (a, ua) in u.iter_mut().enumerate() {
-        for (f, uf) in ua.iter_mut().enumerate() {
-            let fc = face_coords(g, a, f);
-            match face_cells(g, a, fc) {
-                (Some(l), Some(r)) => {
-                    *uf -= pred.b[a][f] * (state.p[r] - state.p[l]) / g.h[a];
-                }
-                (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, l, a, true, state.u[a][f]);
-                    *uf -= pred.b[a][f] * (pb - state.p[l]) / (0.5 * g.h[a]);
-                }
-                (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
-                    let pb = open_pressure(model, &rho, r, a, false, -state.u[a][f]);
-                    *uf -= pred.b[a][f] * (state.p[r] - pb) / (0.5 * g.h[a]);
-                }
-                _ => {}
-            }
-        }
-    }
-    // Volumetric fluxes eps U A and the continuity check.
-    let mut phi: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    let mut div = vec![0.0; cells];
-    for a in 0..3 {
-        phi[a] = (0..g.faces(a))
-            .map(|f| {
-                let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
-                let x = face_mean(eps1, lo, hi) * u[a][f] * area[a];
-                if let Some(l) = lo {
-                    div[l] += x;
-                }
-                if let Some(r) = hi {
-                    div[r] -= x;
-                }
-                x
-            })
-            .collect();
-    }
-    let cont = (0..cells)
-        .map(|c| (div[c] + (ev1[c] - state.eps_volume[c]) * vol / dt).abs())
-        .fold(0.0, f64::max);
+    let u = projection::correct(model, state, pred, &rho);
+    let (phi, cont) = projection::fluxes(&model.grid, state, eps1, ev1, &u, dt);
     stats.continuity_error = stats.continuity_error.max(cont);
     // 3. Water fraction, and what left through the open faces.
     if let Some(alpha) = &mut state.alpha {
@@ -434,7 +350,7 @@ fn substep(
         stats.alpha_clipped += moved.clipped;
         stats.water_outflow += moved.outflow;
     } else {
-        stats.water_outflow += boundary_outflow(g, &phi) * dt;
+        stats.water_outflow += boundary_outflow(&model.grid, &phi) * dt;
     }
     state.u = u;
     state.eps.copy_from_slice(eps1);

@@ -68,51 +68,10 @@ pub fn solve(
 ) -> SolveStats {
     let n = b.len();
     if singular {
-        let mean = b.iter().sum::<f64>() / n as f64;
-        b.iter_mut().for_each(|x| *x -= mean);
-        op.diag[0] *= 2.0;
-        if op.diag[0] == 0.0 {
-            op.diag[0] = 1.0;
-        }
+        pin(op, b);
     }
-    let s = Operator::strides(grid);
-    // DIC factor: modified diagonal inverse.
-    let mut dinv = vec![0.0; n];
-    for j in 0..n {
-        let mut d = op.diag[j];
-        for a in 0..3 {
-            if j >= s[a] {
-                let l = j - s[a];
-                let c = op.up[a][l];
-                if c != 0.0 {
-                    d -= c * c * dinv[l];
-                }
-            }
-        }
-        dinv[j] = if d > 0.0 { 1.0 / d } else { 0.0 };
-    }
-    let precondition = |r: &[f64], z: &mut [f64]| {
-        for j in 0..n {
-            let mut v = r[j];
-            for a in 0..3 {
-                if j >= s[a] {
-                    let l = j - s[a];
-                    v += op.up[a][l] * z[l];
-                }
-            }
-            z[j] = v * dinv[j];
-        }
-        for j in (0..n).rev() {
-            let mut v = 0.0;
-            for a in 0..3 {
-                let u = j + s[a];
-                if u < n {
-                    v += op.up[a][j] * z[u];
-                }
-            }
-            z[j] += dinv[j] * v;
-        }
-    };
+    let dic = Dic::factor(grid, op);
+    let precondition = |r: &[f64], z: &mut [f64]| dic.apply(op, r, z);
     let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
     let bnorm = dot(b, b).sqrt();
     let mut r = vec![0.0; n];
@@ -164,4 +123,68 @@ pub fn solve(
     }
     stats.relative_residual = rnorm / bnorm;
     stats
+}
+
+/// Makes the singular (all-Neumann) system solvable: a mean-free right-hand side, and cell
+/// 0 pinned by doubling its diagonal (so its solution is p_0 = 0).
+fn pin(op: &mut Operator, b: &mut [f64]) {
+    let mean = b.iter().sum::<f64>() / b.len() as f64;
+    b.iter_mut().for_each(|x| *x -= mean);
+    op.diag[0] *= 2.0;
+    if op.diag[0] == 0.0 {
+        op.diag[0] = 1.0;
+    }
+}
+
+/// The diagonal incomplete Cholesky preconditioner: the modified diagonal's inverse.
+struct Dic {
+    dinv: Vec<f64>,
+    strides: [usize; 3],
+}
+
+impl Dic {
+    fn factor(grid: &Grid, op: &Operator) -> Self {
+        let n = op.diag.len();
+        let s = Operator::strides(grid);
+        let mut dinv = vec![0.0; n];
+        for j in 0..n {
+            let mut d = op.diag[j];
+            for a in 0..3 {
+                if j >= s[a] {
+                    let l = j - s[a];
+                    let c = op.up[a][l];
+                    if c != 0.0 {
+                        d -= c * c * dinv[l];
+                    }
+                }
+            }
+            dinv[j] = if d > 0.0 { 1.0 / d } else { 0.0 };
+        }
+        Self { dinv, strides: s }
+    }
+
+    /// z = M^-1 r: the forward then the backward substitution.
+    fn apply(&self, op: &Operator, r: &[f64], z: &mut [f64]) {
+        let (n, s, dinv) = (r.len(), self.strides, &self.dinv);
+        for j in 0..n {
+            let mut v = r[j];
+            for a in 0..3 {
+                if j >= s[a] {
+                    let l = j - s[a];
+                    v += op.up[a][l] * z[l];
+                }
+            }
+            z[j] = v * dinv[j];
+        }
+        for j in (0..n).rev() {
+            let mut v = 0.0;
+            for a in 0..3 {
+                let u = j + s[a];
+                if u < n {
+                    v += op.up[a][j] * z[u];
+                }
+            }
+            z[j] += dinv[j] * v;
+        }
+    }
 }

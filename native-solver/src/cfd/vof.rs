@@ -10,6 +10,7 @@
 //! water where air belongs: water was created at the top of the domain and the potential
 //! energy it added drove the flow further, issue 15.)
 
+use super::grid::Grid;
 use super::{face_cells, face_coords, FluidModel};
 
 /// The water fraction of what enters through an open face: air (interFoam's
@@ -49,8 +50,37 @@ pub fn transport(
     let n = alpha.len();
     let vol = g.cell_volume();
     let lambda = 0.5 * (1.0 + model.compression.clamp(0.0, 1.0));
-    // Low-order fluxes and antidiffusive fluxes per face, and the upwind update.
-    let mut net_low = vec![0.0; n];
+    let low = low_order(g, alpha, phi, lambda, dt);
+    let td: Vec<f64> = (0..n)
+        .map(|c| (eps0[c] * alpha[c] * vol - dt * low.net[c]) / (eps1[c] * vol))
+        .collect();
+    let (amax, amin) = local_bounds(g, alpha, &td, phi);
+    let net = limited_antidiffusion(g, &low.anti, &td, &amax, &amin, eps1, vol, dt);
+    let mut clipped = 0.0;
+    for c in 0..n {
+        let v = td[c] - dt * net[c] / (eps1[c] * vol);
+        let b = v.clamp(0.0, 1.0);
+        clipped += (b - v) * eps1[c] * vol;
+        alpha[c] = b;
+    }
+    Transported {
+        clipped,
+        outflow: low.outflow,
+    }
+}
+
+/// The upwind step's fluxes and what the high-order face values would add.
+struct LowOrder {
+    /// Net upwind water flux out of each cell (m^3/s).
+    net: Vec<f64>,
+    /// Antidiffusive flux per face (high - low, m^3/s; > 0 moves water towards +a).
+    anti: [Vec<f64>; 3],
+    /// Water volume that left through open faces over dt (m^3).
+    outflow: f64,
+}
+
+fn low_order(g: &Grid, alpha: &[f64], phi: &[Vec<f64>; 3], lambda: f64, dt: f64) -> LowOrder {
+    let mut net_low = vec![0.0; alpha.len()];
     let mut outflow = 0.0;
     let mut anti: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
@@ -85,10 +115,16 @@ pub fn transport(
         }
         anti[a] = af;
     }
-    let td: Vec<f64> = (0..n)
-        .map(|c| (eps0[c] * alpha[c] * vol - dt * net_low[c]) / (eps1[c] * vol))
-        .collect();
-    // Local bounds from the old and upwind values of each cell and its face neighbours.
+    LowOrder {
+        net: net_low,
+        anti,
+        outflow,
+    }
+}
+
+/// Local bounds from the old and upwind values of each cell and its face neighbours.
+fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64], phi: &[Vec<f64>; 3]) -> (Vec<f64>, Vec<f64>) {
+    let n = alpha.len();
     let mut amax: Vec<f64> = (0..n).map(|c| alpha[c].max(td[c])).collect();
     let mut amin: Vec<f64> = (0..n).map(|c| alpha[c].min(td[c])).collect();
     let own_max = amax.clone();
@@ -103,6 +139,22 @@ pub fn transport(
             }
         }
     }
+    (amax, amin)
+}
+
+/// Zalesak's limiter: the net limited antidiffusive flux out of each cell (m^3/s).
+#[allow(clippy::too_many_arguments)]
+fn limited_antidiffusion(
+    g: &Grid,
+    anti: &[Vec<f64>; 3],
+    td: &[f64],
+    amax: &[f64],
+    amin: &[f64],
+    eps1: &[f64],
+    vol: f64,
+    dt: f64,
+) -> Vec<f64> {
+    let n = td.len();
     // Sums of antidiffusive fluxes into (p) and out of (m) each cell.
     let mut p_in = vec![0.0; n];
     let mut p_out = vec![0.0; n];
@@ -153,12 +205,5 @@ pub fn transport(
             }
         }
     }
-    let mut clipped = 0.0;
-    for c in 0..n {
-        let v = td[c] - dt * net[c] / (eps1[c] * vol);
-        let b = v.clamp(0.0, 1.0);
-        clipped += (b - v) * eps1[c] * vol;
-        alpha[c] = b;
-    }
-    Transported { clipped, outflow }
+    net
 }

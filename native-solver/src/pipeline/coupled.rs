@@ -146,14 +146,9 @@ pub fn dem_only(model: &CoupledModel, state: &mut CoupledState) {
 
 fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
     let f = model.fluid.as_ref().expect("a coupled scene");
-    let fluid_state = state.fluid.as_mut().expect("fluid state");
     let t0 = Instant::now();
+    // 1-2: the void fraction and the forces of the fluid as it is.
     let p = &state.dem.particles;
-    let view = ParticleView {
-        pos: &p.pos,
-        vel: &p.vel,
-        radius: &p.radius,
-    };
     let vf = void_fraction::compute(
         f.coupling.void_fraction,
         &f.fluid.grid,
@@ -161,16 +156,7 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         &p.radius,
         f.coupling.void_fraction_min,
     );
-    let before = exchange::particle_forces(
-        &f.coupling,
-        &f.fluid,
-        &NativeFluid {
-            state: fluid_state,
-            grid: &f.fluid.grid,
-        },
-        &vf,
-        &view,
-    );
+    let before = forces_now(f, state, &vf);
     let fluid_eps = void_fraction::fluid_field(
         f.coupling.void_fraction,
         f.coupling.two_way,
@@ -181,43 +167,76 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
         &vf,
     );
     state.timings.exchange += t0.elapsed().as_secs_f64();
-    if state.exchanges == 0 {
-        fluid_state.eps_volume = fluid_eps.clone();
-        fluid_state.eps = fluid_eps;
-    } else {
-        let t1 = Instant::now();
-        let sources = exchange::cell_sources(&f.coupling, &f.fluid, &vf, &before, &p.vel);
-        if f.coupling.two_way {
-            let nf = NativeFluid {
-                state: fluid_state,
-                grid: &f.fluid.grid,
-            };
-            state.balance = exchange::balance(&f.fluid, &nf, &sources, &before);
-            state.worst_balance_error = state
-                .worst_balance_error
-                .max(state.balance.relative_error());
-        }
-        let dt = f.coupling.interval as f64 * model.dem.dt;
-        if !f.coupling.ddt_void_fraction {
-            fluid_state.eps_volume.copy_from_slice(&fluid_eps);
-        }
-        cfd::advance(&f.fluid, fluid_state, &fluid_eps, &sources, dt);
-        state.timings.fluid += t1.elapsed().as_secs_f64();
-    }
+    // 3: the fluid step.
+    advance_fluid(model, f, state, &vf, &before, fluid_eps);
+    // 4: the forces for the next interval.
     let t2 = Instant::now();
     let handed = match f.coupling.treatment {
         DragTreatment::Explicit => before,
-        DragTreatment::SemiImplicit => exchange::particle_forces(
-            &f.coupling,
-            &f.fluid,
-            &NativeFluid {
-                state: fluid_state,
-                grid: &f.fluid.grid,
-            },
-            &vf,
-            &view,
-        ),
+        DragTreatment::SemiImplicit => forces_now(f, state, &vf),
     };
+    hand_to_particles(model, state, handed);
+    state.void_fraction = Some(vf);
+    state.exchanges += 1;
+    state.exchanged_at = Some(state.dem.steps);
+    state.timings.exchange += t2.elapsed().as_secs_f64();
+}
+
+/// The particles' fluid forces from the fluid as it is now.
+fn forces_now(f: &FluidCoupling, state: &CoupledState, vf: &VoidFraction) -> ParticleForces {
+    let p = &state.dem.particles;
+    let view = ParticleView {
+        pos: &p.pos,
+        vel: &p.vel,
+        radius: &p.radius,
+    };
+    let fluid = NativeFluid {
+        state: state.fluid.as_ref().expect("fluid state"),
+        grid: &f.fluid.grid,
+    };
+    exchange::particle_forces(&f.coupling, &f.fluid, &fluid, vf, &view)
+}
+
+/// Step 3: the fluid from the previous exchange to this one with the cell sources of
+/// `before` (at the first exchange only the void fraction is set).
+fn advance_fluid(
+    model: &CoupledModel,
+    f: &FluidCoupling,
+    state: &mut CoupledState,
+    vf: &VoidFraction,
+    before: &ParticleForces,
+    fluid_eps: Vec<f64>,
+) {
+    let fluid_state = state.fluid.as_mut().expect("fluid state");
+    if state.exchanges == 0 {
+        fluid_state.eps_volume = fluid_eps.clone();
+        fluid_state.eps = fluid_eps;
+        return;
+    }
+    let t1 = Instant::now();
+    let p = &state.dem.particles;
+    let sources = exchange::cell_sources(&f.coupling, &f.fluid, vf, before, &p.vel);
+    if f.coupling.two_way {
+        let nf = NativeFluid {
+            state: fluid_state,
+            grid: &f.fluid.grid,
+        };
+        state.balance = exchange::balance(&f.fluid, &nf, &sources, before);
+        state.worst_balance_error = state
+            .worst_balance_error
+            .max(state.balance.relative_error());
+    }
+    let dt = f.coupling.interval as f64 * model.dem.dt;
+    if !f.coupling.ddt_void_fraction {
+        fluid_state.eps_volume.copy_from_slice(&fluid_eps);
+    }
+    cfd::advance(&f.fluid, fluid_state, &fluid_eps, &sources, dt);
+    state.timings.fluid += t1.elapsed().as_secs_f64();
+}
+
+/// Step 4: the forces the particles carry until the next exchange (semi-implicit drag:
+/// buoyancy as a force, the drag as its coefficient and fluid velocity).
+fn hand_to_particles(model: &CoupledModel, state: &mut CoupledState, handed: ParticleForces) {
     let semi = model.dem.implicit_drag;
     let fluid_force: Vec<Vec3> = (0..handed.beta.len())
         .map(|k| {
@@ -236,8 +255,4 @@ fn exchange_now(model: &CoupledModel, state: &mut CoupledState) {
     }
     set_fluid_forces(&mut state.dem, &fluid_force);
     state.forces = handed;
-    state.void_fraction = Some(vf);
-    state.exchanges += 1;
-    state.exchanged_at = Some(state.dem.steps);
-    state.timings.exchange += t2.elapsed().as_secs_f64();
 }
