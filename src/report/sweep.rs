@@ -661,10 +661,17 @@ fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportError> {
                     .join("; ")
             ),
             format!("Error: {}.", error_definition(&o.reference)),
-            "For settling, sweep.csv also holds free_fluid_terminal_velocity: |v / v_free - 1| against the same drag law's terminal velocity in unbounded still water (void fraction 1), a reference that depends on neither the cells nor the void fraction method.".into(),
+            if quantities.iter().any(|q| q == "free_fluid_terminal_velocity") {
+                "sweep.csv also holds free_fluid_terminal_velocity: |v / v_free - 1| against the same drag law's terminal velocity in unbounded still water (void fraction 1), a reference that depends on neither the cells nor the void fraction method.".into()
+            } else {
+                String::new()
+            },
             "Cost: the wall time of each run on this machine (no recording, no VTK).".into(),
             format!("Pareto-optimal settings: {}.", front.join("; ")),
-        ],
+        ]
+        .into_iter()
+        .filter(|l| !l.is_empty())
+        .collect(),
         tables: {
             let mut t = vec![("Runs".into(), head, rows)];
             if o.reference == Reference::Stiffest {

@@ -138,6 +138,10 @@ fn run_child(exe: &Path, r: &RunRecord, sets: &[String], threads: usize) -> (i32
 /// Reads a finished run's summary and sandpile.json, analysing the folder when the run did
 /// not (a scene without the sandpile analysis, or a folder from an older run).
 pub fn collect(r: &mut RunRecord) {
+    if r.status == "pending" {
+        // Not run (--report-only): nothing to read.
+        return;
+    }
     let Some(s) = read_json(&r.dir.join("summary.json")) else {
         r.status = "failed".into();
         r.error_message.get_or_insert("no summary.json".into());

@@ -228,6 +228,7 @@ fn runs_table(runs: &[RunRecord]) -> (Vec<String>, Vec<Vec<String>>) {
                 .and_then(|s| s["static_balance"]["ratio"].as_f64())
                 .unwrap_or(f64::NAN);
             let status = match &r.error_message {
+                _ if r.status == "pending" => "not run".to_string(),
                 Some(e) if r.status == "failed" => format!("FAILED: {e}"),
                 Some(e) => format!("{}: {e}", r.status),
                 None => r.status.clone(),
