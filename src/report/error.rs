@@ -73,4 +73,11 @@ pub enum ArgError {
     NotPathValues(String),
     #[error("'{0}': an empty path or value")]
     EmptyPathOrValue(String),
+    /// Linked paths (`a+b=[va,vb],...`) with a value that is not an array of one value per path.
+    #[error("{path}: the linked paths need each value as an array of {n} values, got '{value}'")]
+    LinkedValue {
+        path: String,
+        n: usize,
+        value: String,
+    },
 }

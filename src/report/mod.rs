@@ -4,9 +4,12 @@
 //! as SVG files) and a JSON file of the numbers.
 
 pub mod compare;
+pub mod compare_sandpile;
 pub mod error;
 pub mod plot;
+pub mod study;
 pub mod sweep;
+pub mod sweep_sandpile;
 
 pub use error::{ArgError, ReportError};
 

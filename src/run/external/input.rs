@@ -119,14 +119,9 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         mass_n[k] += 1;
     }
     if let Some(p) = &scene.pour {
-        if p.size_distribution.is_some() {
-            return Err(
-                "external mode does not support pour.size_distribution yet (monosized pours only)"
-                    .into(),
-            );
-        }
         let k = index[p.material.as_str()];
-        mass_sum[k] += mass(p.diameter.unwrap_or(0.0), mats[k].density);
+        let d = super::pour_sizes::representative_diameter(p);
+        mass_sum[k] += mass(d, mats[k].density);
         mass_n[k] += 1;
     }
     let rep_mass: Vec<f64> = (0..m)
@@ -342,7 +337,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     let mut pour = String::new();
     if let Some(p) = &scene.pour {
         let t = ptype(&p.material);
-        let d = p.diameter.unwrap_or(0.0);
         let region = match &p.region {
             RegionSpec::Box { min, max } => format!(
                 "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
@@ -378,17 +372,15 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         // LIGGGHTS wants prime seeds above 10000; each pour.seed gives its own three.
         let seed = |salt: u64| next_prime(10_000 + 1_000 * (p.seed % 2_000_000) + salt);
         let _ = writeln!(pour, "{region}");
-        let _ = writeln!(
-            pour,
-            "fix pts all particletemplate/sphere {} atom_type {t} density constant {:e} radius constant {:e}",
-            seed(300),
+        pour.push_str(&super::pour_sizes::templates(
+            p,
+            t,
             mats[t - 1].density,
-            0.5 * d
-        );
+            seed(600),
+        ));
         let _ = writeln!(
             pour,
-            "fix pdd all particledistribution/discrete {} 1 pts 1.0",
-            seed(600)
+            "# the pour's sizes as constant-radius templates (run/external/pour_sizes.rs)"
         );
         // The native schedule (native-solver/src/dem/insertion.rs): at t = k interval the
         // pour owes floor(rate t) + 1 particles, so one at t = 0, then rate * interval per
@@ -444,7 +436,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         .particles
         .iter()
         .map(|p| p.diameter)
-        .chain(scene.pour.as_ref().and_then(|p| p.diameter))
+        .chain(scene.pour.as_ref().map(super::pour_sizes::largest_diameter))
         .fold(0.0, f64::max);
     let script = render(
         TEMPLATE,

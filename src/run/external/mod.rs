@@ -22,6 +22,7 @@ pub mod input;
 pub mod liggghts;
 pub mod mesh_deviation;
 pub mod openfoam;
+pub mod pour_sizes;
 pub mod wall_mesh;
 
 pub use engine::ExternalEngine;
