@@ -81,6 +81,20 @@ fn one_sided_plane_is_in_front(
     Ok(())
 }
 
+/// LIGGGHTS 3.8 refuses a Young's modulus below this in SI units unless `soft_particles yes`
+/// is given (global_properties.cpp: "youngsModulus >= 5e6 required for SI units").
+pub const LIGGGHTS_SOFT_BELOW: f64 = 5e6;
+
+/// `soft_particles yes` where a material is softer than LIGGGHTS accepts by default (it
+/// only lifts that check; the contact law is the same).
+fn soft_particles(mats: &[&Material]) -> String {
+    if mats.iter().any(|m| m.youngs_modulus < LIGGGHTS_SOFT_BELOW) {
+        "soft_particles yes".into()
+    } else {
+        "# soft_particles: not needed (every youngsModulus >= 5e6 Pa)".into()
+    }
+}
+
 fn per_type(values: impl Iterator<Item = f64>) -> String {
     values.map(|v| format!(" {v:e}")).collect()
 }
@@ -458,6 +472,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("POUR", pour.trim_end().to_string()),
             ("LOADS", loads.trim_end().to_string()),
             ("THERMO", "1000".into()),
+            ("SOFT", soft_particles(&mats)),
         ],
     )?;
     // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
