@@ -255,12 +255,38 @@ fn fluid_errors_name_the_field() {
 
 #[test]
 fn unstable_coupling_gives_the_reason_and_a_safe_interval() {
-    // Courant: a 0.5 ms x 1000 fluid step on 1 mm cells at about 1 m/s.
+    // Courant: a 1e-5 s x 1000 fluid step on 1 mm cells at about 1 m/s. The native fluid
+    // sub-steps it (check says how many); external mode (OpenFOAM's fixed step) refuses it.
     let mut s = wet();
     s["coupling"]["interval"] = json!(1000);
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("scene.json");
+    std::fs::write(&path, s.to_string()).unwrap();
+    let out = bridge().arg("check").arg(&path).output().unwrap();
+    let text = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(out.status.code(), Some(0), "{text}");
+    assert!(text.contains("sub-steps"), "{text}");
+    let out = bridge()
+        .args(["check", "--external"])
+        .arg(&path)
+        .output()
+        .unwrap();
+    let err = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(1), "{err}");
+    for n in ["coupling.interval", "Courant", "largest safe interval is"] {
+        assert!(err.contains(n), "{err}");
+    }
+    // Beyond 1000 sub-steps native refuses too.
+    s["coupling"]["interval"] = json!(100_000);
+    s["time"]["end"] = json!(2.0);
     rejects(
         &s,
-        &["coupling.interval", "Courant", "largest safe interval is"],
+        &[
+            "coupling.interval",
+            "Courant",
+            "1000 sub-steps",
+            "largest safe interval is",
+        ],
     );
     // Explicit drag held longer than the particle relaxation time: a 0.1 mm particle
     // in water relaxes in about 2 ms; a 10 ms fluid step is unstable.

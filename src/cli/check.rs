@@ -19,12 +19,7 @@ pub struct CheckArgs {
 
 pub fn main(a: CheckArgs) -> i32 {
     // Parse first so that a bad dt still gets its full stability table.
-    let parsed = scene::load_source(&a.scene).and_then(|(mut v, origin)| {
-        for s in &a.sets {
-            scene::overrides::apply(&mut v, s)?;
-        }
-        Ok((scene::from_value(v)?, origin))
-    });
+    let parsed = scene::parse(&a.scene, &a.sets);
     let (sc, origin) = match parsed {
         Ok(x) => x,
         Err(e) => {
@@ -95,12 +90,17 @@ pub fn main(a: CheckArgs) -> i32 {
             f.fluid_dt
         );
         println!(
-            "  Courant number at {:.3} m/s: {:.3} (at most 1)",
-            report.v_max, f.courant
+            "  Courant number at {:.3} m/s: {:.3} (native: sub-steps of at most fluid.max_courant = {}; external: at most 1)",
+            report.v_max, f.courant, fl.max_courant
         );
         println!(
-            "  viscous number nu dt_f sum 1/h^2: {:.3} (at most 0.5)",
+            "  viscous number nu dt_f sum 1/h^2: {:.3} (native: sub-steps of at most 0.5; external: implicit, no limit)",
             f.viscous_number
+        );
+        println!(
+            "  native fluid sub-steps per fluid step: about {} (at most {})",
+            f.substeps,
+            native_solver::cfd::MAX_SUBSTEPS
         );
         if f.relaxation_time.is_finite() {
             println!(
@@ -142,6 +142,10 @@ pub fn main(a: CheckArgs) -> i32 {
         }
     }
     if a.external && validation.is_ok() {
+        if let Err(e) = crate::run::external::accepts::check(&sc) {
+            eprint!("error: {e}");
+            return 1;
+        }
         if let Err(e) = external_walls(&sc) {
             eprintln!("error: {e}");
             return 1;

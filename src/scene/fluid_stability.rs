@@ -1,8 +1,10 @@
 //! The fluid numbers of a scene, for `bridge check` and the checks before a run:
 //! - Courant number of the fluid step at the fastest expected speed (free fall over the
-//!   domain plus the largest initial speed): above 1 is an error (OpenFOAM runs a fixed
-//!   step; the native solver would split every step);
-//! - explicit viscosity: nu dt_f (1/hx^2 + 1/hy^2 + 1/hz^2) <= 1/2;
+//!   domain plus the largest initial speed): the native fluid splits the step into
+//!   sub-steps of at most `fluid.max_courant` (an error only beyond its 1000 sub-steps);
+//!   external mode refuses above 1 (OpenFOAM runs the fixed step): `external_courant_error`;
+//! - explicit viscosity of the native fluid: nu dt (1/hx^2 + 1/hy^2 + 1/hz^2) <= 1/2 per
+//!   sub-step, the same sub-steps (interFoam's viscosity is implicit: no limit externally);
 //! - particle relaxation time m / beta at the terminal speed in the densest phase against
 //!   the fluid step: explicit drag needs dt_f <= tau_p (the held force overshoots beyond);
 //!   semi-implicit drag is stable at any ratio;
@@ -11,6 +13,7 @@
 //!
 //! Every error names the field to change and gives the largest safe value.
 
+use native_solver::cfd::{MAX_SUBSTEPS, VISCOUS_LIMIT};
 use native_solver::coupling::drag::FluidAt;
 use native_solver::coupling::single_particle::terminal_velocity;
 
@@ -28,7 +31,12 @@ pub struct FluidReport {
     pub cell_over_diameter: f64,
     /// Void fraction of a cell holding one particle wholly (centre method value).
     pub lone_particle_void_fraction: f64,
+    /// Sub-steps the native fluid will take per fluid step at the expected speed.
+    pub substeps: f64,
+    /// Errors of the native mode (beyond what sub-steps cover).
     pub errors: Vec<SceneError>,
+    /// The Courant limit of external mode (OpenFOAM's fixed step), where it is exceeded.
+    pub external_courant_error: Option<SceneError>,
     pub warnings: Vec<String>,
 }
 
@@ -54,16 +62,6 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
     let h_min = h.iter().cloned().fold(f64::INFINITY, f64::min);
     r.courant = v_max * dt_f / h_min;
     let safe_interval = |dt_f_max: f64| ((dt_f_max / scene.time.dt).floor() as u64).max(1);
-    if r.courant > 1.0 {
-        r.errors.push(SceneError::new(
-            "coupling.interval",
-            format!(
-                "the fluid step {dt_f:.3e} s gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells (at most 1); the largest safe interval is {}",
-                r.courant,
-                safe_interval(h_min / v_max)
-            ),
-        ));
-    }
     let phases = [f.phases.water, f.phases.air];
     let nu_max = phases
         .iter()
@@ -72,16 +70,51 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
         .fold(0.0, f64::max);
     let inv_h2: f64 = h.iter().map(|x| 1.0 / (x * x)).sum();
     r.viscous_number = nu_max * dt_f * inv_h2;
-    if r.viscous_number > 0.5 {
+    // The native fluid splits a step into sub-steps for both limits (cfd::advance), at
+    // most MAX_SUBSTEPS; OpenFOAM runs the fixed step (external_errors).
+    let cap = MAX_SUBSTEPS as f64;
+    r.substeps = (r.courant / f.max_courant)
+        .max(r.viscous_number / VISCOUS_LIMIT)
+        .ceil()
+        .max(1.0);
+    if r.courant > cap * f.max_courant {
         r.errors.push(SceneError::new(
             "coupling.interval",
             format!(
-                "explicit viscosity needs nu dt_f (1/hx^2 + 1/hy^2 + 1/hz^2) <= 0.5, got {:.2}; the largest safe interval is {}",
-                r.viscous_number,
-                safe_interval(0.5 / (nu_max * inv_h2))
+                "the fluid step {dt_f:.3e} s gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells, more than {MAX_SUBSTEPS} sub-steps of fluid.max_courant = {} can cover; the largest safe interval is {}",
+                r.courant,
+                f.max_courant,
+                safe_interval(cap * f.max_courant * h_min / v_max)
             ),
         ));
     }
+    if r.viscous_number > cap * VISCOUS_LIMIT {
+        r.errors.push(SceneError::new(
+            "coupling.interval",
+            format!(
+                "the native fluid's viscosity is explicit: a sub-step needs nu dt (1/hx^2 + 1/hy^2 + 1/hz^2) <= {VISCOUS_LIMIT}, and the fluid step {dt_f:.3e} s gives {:.3e}, more than {MAX_SUBSTEPS} sub-steps can cover; the largest safe interval is {} (a fluid step of {:.3e} s), or use coarser cells",
+                r.viscous_number,
+                safe_interval(cap * VISCOUS_LIMIT / (nu_max * inv_h2)),
+                cap * VISCOUS_LIMIT / (nu_max * inv_h2)
+            ),
+        ));
+    }
+    if r.substeps > 1.0 && r.errors.is_empty() {
+        r.warnings.push(format!(
+            "the native fluid splits each {dt_f:.3e} s fluid step into about {} sub-steps (Courant number {:.2} against fluid.max_courant {}, viscous number {:.3} against {VISCOUS_LIMIT}); each costs a pressure solve. External mode refuses a Courant number above 1 (OpenFOAM runs the fixed step)",
+            r.substeps, r.courant, f.max_courant, r.viscous_number
+        ));
+    }
+    r.external_courant_error = (r.courant > 1.0).then(|| {
+        SceneError::new(
+            "coupling.interval",
+            format!(
+                "external mode: OpenFOAM runs the fluid step {dt_f:.3e} s unsplit, and it gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells (at most 1); the largest safe interval is {} (the native mode sub-steps it)",
+                r.courant,
+                safe_interval(h_min / v_max)
+            ),
+        )
+    });
     // The densest phase gives the shortest relaxation time.
     let dense = phases
         .iter()

@@ -1,7 +1,8 @@
 //! The fluid: the locally averaged Navier-Stokes equations of the paper (Eqs. 2-3) on a
 //! uniform staggered grid, one phase or air and water (VOF).
 //!
-//! Per fluid step of length dt (split into sub-steps when the Courant number asks for it):
+//! Per fluid step of length dt (split into sub-steps when the Courant number or the explicit
+//! viscous term asks for it, at most [`MAX_SUBSTEPS`]):
 //! 1. [`momentum`]: a predictor without the pressure gradient, advection upwind and
 //!    explicit, viscosity explicit, the particle drag implicit (coefficient K, CFDEM's Ksl);
 //! 2. [`pressure`]: the projection onto the locally averaged continuity equation
@@ -267,6 +268,22 @@ fn hydrostatic(model: &FluidModel, s: &FluidState) -> Vec<f64> {
     p
 }
 
+/// The most sub-steps one fluid step is split into (Courant and viscous limits).
+pub const MAX_SUBSTEPS: usize = 1000;
+
+/// Stability limit of the explicit viscous term: nu dt (1/hx^2 + 1/hy^2 + 1/hz^2).
+pub const VISCOUS_LIMIT: f64 = 0.5;
+
+/// Largest mu / rho of the phases: a mixture cell's (a mu_w + (1 - a) mu_a) /
+/// (a rho_w + (1 - a) rho_a) lies between the two, so this bounds every cell's.
+pub fn max_kinematic_viscosity(model: &FluidModel) -> f64 {
+    [model.water, model.air]
+        .iter()
+        .flatten()
+        .map(|p| p.viscosity / p.density)
+        .fold(0.0, f64::max)
+}
+
 /// Advances the fluid by `dt` from void fraction `state.eps` to `eps_new` with the given
 /// particle sources (empty vectors: no particles). The continuity source and the water
 /// transport take `state.eps_volume` to `eps_new`: the same as `state.eps` unless the caller
@@ -284,7 +301,14 @@ pub fn advance(
         let umax = state.u[a].iter().fold(0.0f64, |m, x| m.max(x.abs()));
         co += umax * dt / g.h[a];
     }
-    let n = ((co / model.max_courant).ceil() as usize).clamp(1, 1000);
+    // Viscosity is explicit: a sub-step needs nu h (1/hx^2 + 1/hy^2 + 1/hz^2) <= 1/2 too,
+    // with nu the largest kinematic viscosity of the phases. Where that already holds for the whole step this gives one sub-step, so
+    // only steps that the explicit term would blow up are split.
+    let inv_h2: f64 = g.h.iter().map(|x| 1.0 / (x * x)).sum();
+    let nu_max = max_kinematic_viscosity(model);
+    let visc = nu_max * dt * inv_h2;
+    let n =
+        ((co / model.max_courant).max(visc / VISCOUS_LIMIT).ceil() as usize).clamp(1, MAX_SUBSTEPS);
     let eps_old = state.eps.clone();
     let vol_old = state.eps_volume.clone();
     let mut stats = StepStats {

@@ -1,6 +1,7 @@
 //! External mode: LIGGGHTS for the particles and an interFoam-derived OpenFOAM solver for the
 //! fluid, with bridge exchanging void fractions and forces between them ([`engine`]).
 //!
+//! - [`accepts`]: what external mode can run, checked before either engine starts;
 //! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene;
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
 //! - [`dump`]: its particle state read back;
@@ -12,6 +13,7 @@
 //! - [`counts`]: particles inserted and removed, from LIGGGHTS' pour count;
 //! - [`liggghts`]: finding the binary, templates, data files, log parsing.
 
+pub mod accepts;
 pub mod contacts;
 pub mod counts;
 pub mod driver;
