@@ -20,7 +20,7 @@ pub enum ReportError {
         source: std::io::Error,
     },
     /// A JSON file that does not parse.
-    #[error("{}: {source}", path.display())]
+    #[error("{}: {source} (cut off, or not written by bridge: give a run folder that `bridge run` wrote)", path.display())]
     Json {
         path: PathBuf,
         #[source]

@@ -209,6 +209,37 @@ fn analytic_error(summary: &Value) -> Result<f64, ReportError> {
 }
 
 /// Runs one grid point as a child `bridge run`.
+/// Whether `--resume` can keep the run in `dir`: a completed run of the same scene and
+/// settings. A folder with no run (or one cut off) is run again; a summary.json that does
+/// not parse, or a completed run of another scene, is an error: `--resume` would otherwise
+/// mix foreign results into the sweep.
+fn resumable(dir: &Path, expected: Option<&Value>) -> Result<bool, ReportError> {
+    let path = dir.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(false);
+    };
+    let summary: Value = serde_json::from_str(&text).map_err(|e| {
+        ReportError::Sweep(format!(
+            "--resume: {} is not a bridge summary ({e}); remove {} to run that point again",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    if summary["status"] != "completed" {
+        return Ok(false);
+    }
+    let scene = std::fs::read_to_string(dir.join("scene.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok());
+    if scene.as_ref() != expected {
+        return Err(ReportError::Sweep(format!(
+            "--resume: {} holds a completed run of another scene or other settings (its scene.json differs from this grid point's); remove it, or give another --out",
+            dir.display()
+        )));
+    }
+    Ok(true)
+}
+
 fn run_point(
     exe: &Path,
     o: &SweepOptions,
@@ -253,11 +284,21 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, ReportError> {
     // unstable coupling interval on fine cells, say) are reported and skipped.
     let g = grid(&o.vary);
     let mut invalid = Vec::new();
+    // The scene.json each point's run writes (run_point sets output.vtk=false first).
+    let mut expected: Vec<Option<Value>> = Vec::new();
     for settings in &g {
-        let mut sets = o.sets.clone();
+        let mut sets = vec!["output.vtk=false".to_string()];
+        sets.extend(o.sets.iter().cloned());
         sets.extend(settings.iter().map(|(p, v)| format!("{p}={v}")));
+        let prepared = crate::scene::prepare(&o.scene, &sets);
+        expected.push(
+            prepared
+                .as_ref()
+                .ok()
+                .and_then(|(sc, _)| serde_json::to_value(sc).ok()),
+        );
         invalid.push(
-            crate::scene::prepare(&o.scene, &sets)
+            prepared
                 .err()
                 .map(|e| e.to_string().trim().replace('\n', " ")),
         );
@@ -309,12 +350,9 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, ReportError> {
         }
     }
     if o.resume {
-        for p in points.iter_mut().filter(|p| p.status == "pending") {
-            let done = std::fs::read_to_string(p.dir.join("summary.json"))
-                .ok()
-                .and_then(|t| serde_json::from_str::<Value>(&t).ok())
-                .is_some_and(|s| s["status"] == "completed");
-            if done {
+        let n = g.len();
+        for (k, p) in points.iter_mut().enumerate() {
+            if p.status == "pending" && resumable(&p.dir, expected[k % n].as_ref())? {
                 p.status = "ran".into();
             }
         }

@@ -8,8 +8,10 @@ pub mod format;
 pub mod free_surface;
 pub mod names;
 pub mod overrides;
+pub mod placement;
 pub mod solver;
 pub mod stability;
+pub mod units;
 pub mod validate;
 
 use std::path::Path;
@@ -73,13 +75,42 @@ pub fn from_value(v: Value) -> Result<Scene, SceneErrors> {
     })
 }
 
-/// Reads, overrides, parses and validates a scene: what `run` and `check` share.
-pub fn prepare(arg: &str, sets: &[String]) -> Result<(Scene, String), SceneErrors> {
+/// Reads, overrides and parses a scene (no validation). A type error in a file read as
+/// it is (no `--set`) also gives its line and column in the file.
+pub fn parse(arg: &str, sets: &[String]) -> Result<(Scene, String), SceneErrors> {
     let (mut v, origin) = load_source(arg)?;
     for s in sets {
         overrides::apply(&mut v, s)?;
     }
-    let scene = from_value(v)?;
+    match from_value(v) {
+        Ok(scene) => Ok((scene, origin)),
+        Err(mut e) => {
+            if sets.is_empty() {
+                if let Some((line, column)) = error_position(arg) {
+                    for x in &mut e.0 {
+                        x.reason
+                            .push_str(&format!(" (at line {line} column {column} of {arg})"));
+                    }
+                }
+            }
+            Err(e)
+        }
+    }
+}
+
+/// Where in the file `arg` deserialising a [`Scene`] stops (serde_json counts lines and
+/// columns from 1), for a file that is valid JSON but not a valid scene.
+fn error_position(arg: &str) -> Option<(usize, usize)> {
+    let text = std::fs::read_to_string(Path::new(arg)).ok()?;
+    let mut de = serde_json::Deserializer::from_str(&text);
+    let e = serde_path_to_error::deserialize::<_, Scene>(&mut de).err()?;
+    let inner = e.inner();
+    (inner.line() > 0).then(|| (inner.line(), inner.column()))
+}
+
+/// Reads, overrides, parses and validates a scene: what `run` and `check` share.
+pub fn prepare(arg: &str, sets: &[String]) -> Result<(Scene, String), SceneErrors> {
+    let (scene, origin) = parse(arg, sets)?;
     validate::validate(&scene)?;
     Ok((scene, origin))
 }

@@ -286,7 +286,13 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
                     }
                 }
                 if !c.inside_domain(min) || !c.inside_domain(max) {
-                    c.err("pour.region", "must lie inside the domain");
+                    c.err(
+                        "pour.region",
+                        format!(
+                            "{min:?}..{max:?} must lie inside the domain {:?}..{:?}",
+                            scene.domain.min, scene.domain.max
+                        ),
+                    );
                 }
             }
             RegionSpec::Cylinder {
@@ -343,6 +349,12 @@ pub fn validate(scene: &Scene) -> Result<(), SceneErrors> {
         }
     }
     check_fluid(&mut c, &ids);
+    c.errors.extend(super::units::check(scene));
+    c.errors.extend(super::placement::sizes(scene));
+    if c.errors.is_empty() {
+        // The wall geometry is built from walls that passed the checks above.
+        c.errors.extend(super::placement::check(scene));
+    }
 
     if c.errors.is_empty() {
         // The time-step limit needs a scene that is otherwise sound.
@@ -514,7 +526,10 @@ fn check_fluid(c: &mut Checker, ids: &HashSet<u64>) {
         if !c.inside_domain(&pr.position) {
             c.err(
                 format!("fluid.probes[{k}].position"),
-                "must be inside the domain",
+                format!(
+                    "{:?} must be inside the domain {:?}..{:?}",
+                    pr.position, scene.domain.min, scene.domain.max
+                ),
             );
         }
     }
