@@ -75,6 +75,12 @@ pub fn main(a: RunArgs) -> i32 {
             return 1;
         }
     };
+    if mode == Mode::External {
+        if let Err(e) = external::accepts::check(&scene) {
+            eprint!("error: {e}");
+            return 1;
+        }
+    }
     let exe = if mode == Mode::External {
         match external::liggghts_or_hint() {
             Ok(exe) => Some(exe),
@@ -102,8 +108,7 @@ pub fn main(a: RunArgs) -> i32 {
         eprintln!("error: {e}");
         return 1;
     }
-    let _ =
-        ctrlc::set_handler(|| run::INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
+    run::catch_signals();
     let opts = RunOptions {
         out: out.clone(),
         progress: std::io::stderr().is_terminal(),
@@ -137,7 +142,7 @@ pub fn main(a: RunArgs) -> i32 {
                 summary.simulated_time,
                 out.display()
             );
-            1
+            run::interrupted_exit_code()
         }
         _ => {
             eprintln!(

@@ -14,13 +14,49 @@ pub mod watchdog;
 pub use error::RunError;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
+use std::sync::{Arc, OnceLock};
 
-/// Set by Ctrl-C; runs poll it and stop with status "interrupted".
+/// Set to stop a run as an interruption from inside the process; runs poll it (and the
+/// signals of [`catch_signals`]) and stop with status "interrupted".
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
+/// The number of the signal that asked the run to stop (0: none).
+static SIGNALLED: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
+
+/// SIGINT and SIGTERM stop the run at the next poll, with every output flushed, the
+/// summary "interrupted" and the engines stopped; a second one ends the process at once
+/// (exit 128 + the signal).
+pub fn catch_signals() {
+    use signal_hook::consts::{SIGINT, SIGTERM};
+    let which = SIGNALLED
+        .get_or_init(|| Arc::new(AtomicUsize::new(0)))
+        .clone();
+    let again = Arc::new(AtomicBool::new(false));
+    for sig in [SIGINT, SIGTERM] {
+        // Registered in this order, the shutdown sees the flag of an earlier signal only.
+        let _ = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, again.clone());
+        let _ = signal_hook::flag::register(sig, again.clone());
+        let _ = signal_hook::flag::register_usize(sig, which.clone(), sig as usize);
+    }
+}
+
+/// The signal that interrupted the run, if one did.
+pub fn signal() -> Option<i32> {
+    match SIGNALLED.get().map_or(0, |s| s.load(Ordering::Relaxed)) {
+        0 => None,
+        s => Some(s as i32),
+    }
+}
+
+/// The exit status of an interrupted run: 128 + the signal (130 for SIGINT, 143 for
+/// SIGTERM), as a shell reports a process the signal killed.
+pub fn interrupted_exit_code() -> i32 {
+    128 + signal().unwrap_or(signal_hook::consts::SIGINT)
+}
+
 pub fn interrupted() -> bool {
-    INTERRUPTED.load(Ordering::Relaxed)
+    INTERRUPTED.load(Ordering::Relaxed) || signal().is_some()
 }
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,7 +125,17 @@ pub fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), String> {
             out.display()
         ));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))
+    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    // Writable? Known now rather than at the first output.
+    let probe = out.join(".bridge-write-test");
+    std::fs::write(&probe, b"")
+        .and_then(|()| std::fs::remove_file(&probe))
+        .map_err(|e| {
+            format!(
+                "cannot write into {}: {e}; give a writable --out",
+                out.display()
+            )
+        })
 }
 
 /// A fresh folder under `runs/`: `runs/STEM-YYYYmmdd-HHMMSS[-k]`, where STEM comes from the
