@@ -349,7 +349,8 @@ fn an_interrupted_external_run_leaves_no_engine_behind() {
     let t1 = Instant::now();
     let r = child.wait_with_output().unwrap();
     assert!(t1.elapsed() < Duration::from_secs(15));
-    assert_eq!(r.status.code(), Some(1));
+    // 128 + SIGINT, as a shell reports it (tests/interrupt.rs covers SIGTERM).
+    assert_eq!(r.status.code(), Some(130));
     let s: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
     assert_eq!(
