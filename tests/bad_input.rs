@@ -463,7 +463,11 @@ fn file_cases(dir: &Path) -> Vec<FileCase> {
             run(&typed, &[]),
             vec!["time.dt", "expected f64", typed_at].leak(),
         ),
-        ("an empty scene file", run(&empty, &[]), &["malformed JSON", "line 1"]),
+        (
+            "an empty scene file",
+            run(&empty, &[]),
+            &["malformed JSON", "line 1"],
+        ),
         (
             "a foreign file as scene",
             run(&foreign, &[]),
@@ -516,17 +520,38 @@ fn file_cases(dir: &Path) -> Vec<FileCase> {
         ),
         (
             "compare of cut-off runs",
-            v(&["compare", &s(&broken_run), &s(&foreign_run), "--out", &o("o-cmp1")]),
-            &["broken-run/summary.json", "cut off, or not written by bridge"],
+            v(&[
+                "compare",
+                &s(&broken_run),
+                &s(&foreign_run),
+                "--out",
+                &o("o-cmp1"),
+            ]),
+            &[
+                "broken-run/summary.json",
+                "cut off, or not written by bridge",
+            ],
         ),
         (
             "compare --analytic of a foreign run",
-            v(&["compare", &s(&foreign_run), "--analytic", "--out", &o("o-cmp2")]),
+            v(&[
+                "compare",
+                &s(&foreign_run),
+                "--analytic",
+                "--out",
+                &o("o-cmp2"),
+            ]),
             &["--analytic needs the settling or consolidation analysis"],
         ),
         (
             "analyze sandpile of a foreign run",
-            v(&["analyze", "sandpile", &s(&foreign_run), "--out", &o("o-an1")]),
+            v(&[
+                "analyze",
+                "sandpile",
+                &s(&foreign_run),
+                "--out",
+                &o("o-an1"),
+            ]),
             &["foreign-run", "no `disc` wall"],
         ),
         (
@@ -545,23 +570,21 @@ fn file_cases(dir: &Path) -> Vec<FileCase> {
             &["--resume", "another scene or other settings", "remove it"],
         ),
         (
-            "external mode refuses a pour size distribution before the engines start",
+            "external mode refuses a fluid step over the Courant limit before the engines start",
             run(
                 &write(
                     dir,
-                    "distribution.json",
-                    &with(
-                        good(),
-                        "pour",
-                        json!({"region": {"type": "box", "min": [0, 0, 0.04], "max": [0.02, 0.02, 0.05]},
-                               "count": 10, "rate": 100, "material": "sand",
-                               "size_distribution": [[0.0008, 0.0], [0.001, 1.0]]}),
-                    )
-                    .to_string(),
+                    "courant.json",
+                    &with(wet(), "coupling.interval", json!(1000)).to_string(),
                 ),
                 &["--external"],
             ),
-            &["external mode", "size_distribution"],
+            &[
+                "coupling.interval",
+                "external mode",
+                "Courant",
+                "largest safe interval is",
+            ],
         ),
     ]
 }

@@ -200,11 +200,15 @@ fn external_check_refuses_walls_it_cannot_match() {
         let path = dir.path().join("scene.json");
         std::fs::write(&path, sc.to_string()).unwrap();
         let plain = bridge().arg("check").arg(&path).output().unwrap();
-        assert!(
-            plain.status.success(),
-            "{}",
-            String::from_utf8_lossy(&plain.stderr)
-        );
+        let plain_err = String::from_utf8_lossy(&plain.stderr);
+        if says.starts_with("behind") {
+            // Both modes refuse a particle behind a one-sided plane (scene::placement): the
+            // native solver would ignore it where LIGGGHTS cannot place it.
+            assert_eq!(plain.status.code(), Some(1), "{plain_err}");
+            assert!(plain_err.contains("behind walls[0] (plane)"), "{plain_err}");
+            continue;
+        }
+        assert!(plain.status.success(), "{plain_err}");
         let o = bridge()
             .args(["check", "--external"])
             .arg(&path)
