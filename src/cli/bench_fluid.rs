@@ -266,7 +266,7 @@ pub fn coupled(scenes: &[String]) -> i32 {
         };
         let opts = |sub: &str| crate::run::RunOptions {
             out: dir.path().join(sub),
-            progress: false,
+            progress: crate::run::ProgressMode::Off,
         };
         for sub in ["n", "e"] {
             let _ = std::fs::create_dir_all(dir.path().join(sub));

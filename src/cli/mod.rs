@@ -8,6 +8,7 @@ pub mod check;
 pub mod compare;
 pub mod replay;
 pub mod run;
+pub mod run_summary;
 pub mod scenes;
 pub mod setup;
 pub mod sweep;

@@ -7,7 +7,7 @@ use clap::Args;
 
 use crate::output::record::{FieldsEvery, RecordOptions};
 use crate::output::summary::Status;
-use crate::run::{self, external, Mode, RunOptions};
+use crate::run::{self, external, Mode, ProgressMode, RunOptions};
 use crate::scene::{self, builtin};
 
 #[derive(Args, Debug)]
@@ -38,6 +38,33 @@ pub struct RunArgs {
     /// When run.mcap holds the fluid fields.
     #[arg(long, value_enum, default_value = "output", value_name = "WHEN")]
     pub record_fields: Fields,
+    /// Progress on stderr: a bar on a terminal, a line every few seconds otherwise (auto).
+    #[arg(long, value_enum, default_value = "auto", value_name = "HOW")]
+    pub progress: Progress,
+}
+
+/// `--progress`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum)]
+pub enum Progress {
+    /// A bar when stderr is a terminal, plain lines every few seconds when it is not.
+    Auto,
+    /// A bar.
+    Bar,
+    /// Plain lines every few seconds.
+    Lines,
+    /// Nothing.
+    Off,
+}
+
+impl Progress {
+    fn mode(self) -> ProgressMode {
+        match self {
+            Progress::Auto if std::io::stderr().is_terminal() => ProgressMode::Bar,
+            Progress::Auto | Progress::Lines => ProgressMode::Lines,
+            Progress::Bar => ProgressMode::Bar,
+            Progress::Off => ProgressMode::Off,
+        }
+    }
 }
 
 /// `--record-fields`: when the recording holds the fluid's cell fields.
@@ -106,7 +133,7 @@ pub fn main(a: RunArgs) -> i32 {
         ctrlc::set_handler(|| run::INTERRUPTED.store(true, std::sync::atomic::Ordering::SeqCst));
     let opts = RunOptions {
         out: out.clone(),
-        progress: std::io::stderr().is_terminal(),
+        progress: a.progress.mode(),
     };
     let record = (!a.no_record).then_some(RecordOptions {
         fields: a.record_fields.into(),
@@ -118,16 +145,7 @@ pub fn main(a: RunArgs) -> i32 {
     let summary = run::run(&scene, &source, &opts, engines.as_ref(), record);
     match summary.status {
         Status::Completed => {
-            println!(
-                "{}: completed {} steps ({:.4} s simulated) in {:.2} s; {} particles, {} removed -> {}",
-                summary.scene,
-                summary.dem_steps,
-                summary.simulated_time,
-                summary.wall_seconds,
-                summary.particles,
-                summary.removed,
-                out.display()
-            );
+            print!("{}", super::run_summary::text(&summary, &scene, &out));
             0
         }
         Status::Interrupted => {

@@ -225,6 +225,7 @@ fn run_point(
         .arg(if external { "--external" } else { "--native" })
         .arg(if o.record { "--record" } else { "--no-record" })
         .arg("--overwrite")
+        .args(["--progress", "off"])
         .arg("--out")
         .arg(dir)
         .args(["--set", "output.vtk=false"]);

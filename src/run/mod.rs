@@ -40,7 +40,18 @@ impl Mode {
 
 pub struct RunOptions {
     pub out: PathBuf,
-    pub progress: bool,
+    pub progress: ProgressMode,
+}
+
+/// How a run shows its progress on stderr.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ProgressMode {
+    /// A bar redrawn in place (stderr is a terminal).
+    Bar,
+    /// A plain line every few seconds (CI logs, nohup).
+    Lines,
+    /// Nothing.
+    Off,
 }
 
 /// Where external mode finds its engines.

@@ -3,13 +3,15 @@
 //! They see frames, not engines, so each is written once for every mode.
 
 use std::path::{Path, PathBuf};
+use std::time::{Duration, Instant};
 
-use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+use indicatif::{HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use native_solver::cfd::grid::Grid;
 
 use super::engine::{Control, ExchangeNeeds, Observer};
 use super::error::RunError;
+use super::ProgressMode;
 use crate::analysis::{self, Analyser, Snapshot};
 use crate::output::csv::{EnergyWriter, TraceWriter};
 use crate::output::fluid::{probe_cells, FluidVtk, FluidWriter, ProbeCell, ProbeWriter};
@@ -220,39 +222,142 @@ impl Observer for Finite {
     }
 }
 
-/// The progress bar on a terminal (nothing otherwise).
+/// The progress display: a bar redrawn in place with the simulated time, the steps per
+/// second and the time left ([`ProgressMode::Bar`]), or a plain line every
+/// [`LINE_EVERY`] ([`ProgressMode::Lines`], for logs), both on stderr; updated at outputs.
 pub struct Progress {
     bar: ProgressBar,
+    end: f64,
+    lines: Option<Lines>,
+}
+
+/// How often the plain progress line is written.
+pub const LINE_EVERY: Duration = Duration::from_secs(5);
+
+struct Lines {
+    name: String,
+    steps: u64,
+    end: f64,
+    t0: Instant,
+    last: Instant,
 }
 
 impl Progress {
-    pub fn new(name: &str, steps: u64, terminal: bool) -> Self {
-        let bar = if terminal {
+    /// `steps`: the run's DEM steps to `end` (s, simulated).
+    pub fn new(name: &str, steps: u64, end: f64, mode: ProgressMode) -> Self {
+        let bar = if mode == ProgressMode::Bar {
             let b = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
             b.set_style(
                 ProgressStyle::with_template(
-                    "{spinner} {msg} [{bar:40}] {percent}% t={prefix} eta {eta}",
+                    "{msg} [{bar:30}] {percent:>3}% t = {prefix} s, {per_sec}, {eta} left",
                 )
-                .unwrap_or_else(|_| ProgressStyle::default_bar()),
+                .unwrap_or_else(|_| ProgressStyle::default_bar())
+                .progress_chars("=> "),
             );
             b.set_message(name.to_string());
+            b.set_prefix(format!("{:.4}/{end}", 0.0));
             b
         } else {
             ProgressBar::hidden()
         };
-        Self { bar }
+        let now = Instant::now();
+        let lines = (mode == ProgressMode::Lines).then(|| Lines {
+            name: name.to_string(),
+            steps,
+            end,
+            t0: now,
+            last: now,
+        });
+        Self { bar, end, lines }
     }
+}
+
+impl Lines {
+    /// The line at `step`, simulated time `t`, when it is due.
+    fn due(&mut self, step: u64, t: f64, now: Instant) -> Option<String> {
+        if now.duration_since(self.last) < LINE_EVERY {
+            return None;
+        }
+        self.last = now;
+        Some(line(
+            &self.name,
+            step,
+            self.steps,
+            t,
+            self.end,
+            now - self.t0,
+        ))
+    }
+}
+
+/// "NAME: t = 0.1200 of 0.4 s (30%), 870 steps/s, about 32 s left".
+pub fn line(name: &str, step: u64, steps: u64, t: f64, end: f64, wall: Duration) -> String {
+    let w = wall.as_secs_f64();
+    let rate = if w > 0.0 { step as f64 / w } else { 0.0 };
+    let left = if rate > 0.0 {
+        format!(
+            "about {} left",
+            HumanDuration(Duration::from_secs_f64(
+                steps.saturating_sub(step) as f64 / rate
+            ))
+        )
+    } else {
+        "time left unknown".into()
+    };
+    let pct = if steps > 0 {
+        100.0 * step as f64 / steps as f64
+    } else {
+        100.0
+    };
+    format!("{name}: t = {t:.4} of {end} s ({pct:.0}%), {rate:.0} steps/s, {left}")
 }
 
 impl Observer for Progress {
     fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
         self.bar.set_position(f.step);
-        self.bar.set_prefix(format!("{:.4}", f.time));
+        if let Some(l) = &mut self.lines {
+            if let Some(text) = l.due(f.step, f.time, Instant::now()) {
+                eprintln!("{text}");
+            }
+        } else {
+            self.bar.set_prefix(format!("{:.4}/{}", f.time, self.end));
+        }
         Ok(Control::Continue)
     }
 
     fn finish(&mut self, _s: &mut Summary, _out: &Path) -> Result<(), RunError> {
         self.bar.finish_and_clear();
         Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_plain_line_gives_time_rate_and_time_left() {
+        // 1000 of 4000 steps in 2 s: 500 steps/s, 3000 steps left = 6 s.
+        let l = line("settling", 1000, 4000, 0.1, 0.4, Duration::from_secs(2));
+        assert!(l.contains("t = 0.1000 of 0.4 s (25%)"), "{l}");
+        assert!(l.contains("500 steps/s"), "{l}");
+        assert!(l.contains("6 seconds left"), "{l}");
+    }
+
+    #[test]
+    fn lines_come_at_most_every_few_seconds() {
+        let t0 = Instant::now();
+        let mut l = Lines {
+            name: "x".into(),
+            steps: 10,
+            end: 1.0,
+            t0,
+            last: t0,
+        };
+        assert!(l.due(1, 0.1, t0 + Duration::from_secs(1)).is_none());
+        assert!(l.due(2, 0.2, t0 + LINE_EVERY).is_some());
+        assert!(l
+            .due(3, 0.3, t0 + LINE_EVERY + Duration::from_secs(1))
+            .is_none());
     }
 }

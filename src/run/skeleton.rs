@@ -117,6 +117,7 @@ fn begin(
     o.push(Box::new(Progress::new(
         &scene.name,
         total_steps(scene),
+        scene.time.end,
         spec.opts.progress,
     )));
     engine.start(out, observers)?;

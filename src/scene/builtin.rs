@@ -6,13 +6,15 @@ pub struct Builtin {
     pub json: &'static str,
 }
 
-/// The scene `bridge run` uses when given none.
-pub const DEFAULT: &str = "drop";
+/// The scene `bridge run` uses when given none: the coupled settling benchmark (DEM, VOF
+/// fluid and the coupling, with its references; about 15 s of CPU on this project's
+/// machine).
+pub const DEFAULT: &str = "settling";
 
 const BUILTINS: &[Builtin] = &[
     Builtin {
         name: "drop",
-        summary: "the paper's settling box without fluid: a 1 mm sphere dropped 45 mm onto the floor (default)",
+        summary: "the paper's settling box without fluid: a 1 mm sphere dropped 45 mm onto the floor",
         json: include_str!("builtin/drop.json"),
     },
     Builtin {
@@ -27,7 +29,7 @@ const BUILTINS: &[Builtin] = &[
     },
     Builtin {
         name: "settling",
-        summary: "the paper's section 3.1: a 1 mm sphere falling through air into water in a 20 x 10 x 30 cell box (VOF, Di Felice drag)",
+        summary: "the paper's section 3.1: a 1 mm sphere falling through air into water in a 20 x 10 x 30 cell box (VOF, Di Felice drag; default)",
         json: include_str!("builtin/settling.json"),
     },
     Builtin {
