@@ -199,14 +199,18 @@ fn external_check_refuses_walls_it_cannot_match() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("scene.json");
         std::fs::write(&path, sc.to_string()).unwrap();
-        let plain = bridge().arg("check").arg(&path).output().unwrap();
+        let plain = bridge()
+            .args(["check", "--no-estimate"])
+            .arg(&path)
+            .output()
+            .unwrap();
         assert!(
             plain.status.success(),
             "{}",
             String::from_utf8_lossy(&plain.stderr)
         );
         let o = bridge()
-            .args(["check", "--external"])
+            .args(["check", "--external", "--no-estimate"])
             .arg(&path)
             .output()
             .unwrap();

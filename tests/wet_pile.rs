@@ -218,7 +218,11 @@ fn check_warns_that_the_pour_lifts_the_water_to_the_open_top() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("scene.json");
         std::fs::write(&path, s.to_string()).unwrap();
-        let o = bridge().arg("check").arg(&path).output().unwrap();
+        let o = bridge()
+            .args(["check", "--no-estimate"])
+            .arg(&path)
+            .output()
+            .unwrap();
         assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
         String::from_utf8_lossy(&o.stdout).into_owned()
     };

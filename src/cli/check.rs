@@ -15,6 +15,9 @@ pub struct CheckArgs {
     /// per wall sent as a mesh its facet count and largest distance from the exact surface.
     #[arg(long)]
     pub external: bool,
+    /// Skip the timed probe that estimates the run's wall time.
+    #[arg(long)]
+    pub no_estimate: bool,
 }
 
 pub fn main(a: CheckArgs) -> i32 {
@@ -147,6 +150,14 @@ pub fn main(a: CheckArgs) -> i32 {
             return 1;
         }
     }
+    if validation.is_ok() {
+        for w in super::check_estimate::pour_warnings(&sc) {
+            println!("warning: {w}");
+        }
+        if !a.no_estimate {
+            wall_time(&sc, &origin, a.external);
+        }
+    }
     match validation {
         Ok(()) => {
             println!("OK");
@@ -156,6 +167,57 @@ pub fn main(a: CheckArgs) -> i32 {
             eprint!("error: {e}");
             1
         }
+    }
+}
+
+/// Prints the estimated wall time of the run in the mode asked for (a warning past a day).
+fn wall_time(sc: &crate::scene::format::Scene, origin: &str, external: bool) {
+    use super::check_estimate::{self as ce, human};
+    let engines = if external {
+        match ce::external_engines(sc) {
+            Ok(e) => Some(e),
+            Err(hint) => {
+                println!("wall time: not estimated, external mode cannot start: {hint}");
+                return;
+            }
+        }
+    } else {
+        None
+    };
+    let mode = if external { "external" } else { "native" };
+    match ce::estimate(sc, origin, engines.as_ref()) {
+        Ok(e) => {
+            let pour = if e.count_scale != 1.0 {
+                format!(
+                    ", times {:.2} for the pour's growing particle count",
+                    e.count_scale
+                )
+            } else {
+                String::new()
+            };
+            println!(
+                "estimated wall time ({mode}, this machine at its present load, {} thread(s), default outputs): {} to time.end = {} s ({} DEM steps at {:.3e} s each{pour}, start-up {:.2} s); from timed probes up to {} steps ({:.2} s), {:.1} s of probing",
+                rayon::current_num_threads(),
+                human(e.predicted),
+                sc.time.end,
+                e.total_steps,
+                e.per_step,
+                e.start_up,
+                e.probe_steps,
+                e.probe_wall,
+                e.probing
+            );
+            if e.predicted > ce::LONG_RUN {
+                println!(
+                    "warning: the run is predicted to take {} ({:.3e} s, more than a day): {} steps at {:.3e} s each; a larger time.dt (`largest safe dt` above), fewer cells, a larger coupling.interval or a shorter time.end cut it",
+                    human(e.predicted),
+                    e.predicted,
+                    e.total_steps,
+                    e.per_step * e.count_scale
+                );
+            }
+        }
+        Err(err) => println!("warning: wall time not estimated: {err}"),
     }
 }
 

@@ -5,6 +5,7 @@ pub mod analyze;
 pub mod bench;
 pub mod bench_fluid;
 pub mod check;
+pub mod check_estimate;
 pub mod compare;
 pub mod replay;
 pub mod run;

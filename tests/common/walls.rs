@@ -82,7 +82,7 @@ pub fn meshes(scene: &Value) -> Vec<(usize, f64)> {
     let path = dir.path().join("scene.json");
     std::fs::write(&path, scene.to_string()).unwrap();
     let o = bridge()
-        .args(["check", "--external"])
+        .args(["check", "--external", "--no-estimate"])
         .arg(&path)
         .output()
         .unwrap();
