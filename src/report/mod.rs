@@ -4,6 +4,7 @@
 //! as SVG files) and a JSON file of the numbers.
 
 pub mod compare;
+pub mod html;
 pub mod error;
 pub mod plot;
 pub mod sweep;
@@ -193,74 +194,7 @@ pub fn fmt(x: f64) -> String {
     }
 }
 
-/// Writes report.html (plots inline), report.md and the plots as SVG files beside them.
-/// `sections`: (heading, markdown-ish table rows as cells) ; `plots`: (file stem, title, svg).
-pub struct Report {
-    pub title: String,
-    pub intro: Vec<String>,
-    pub tables: Vec<(String, Vec<String>, Vec<Vec<String>>)>,
-    pub plots: Vec<(String, String, String)>,
-}
-
-impl Report {
-    pub fn write(&self, out: &Path) -> std::io::Result<()> {
-        std::fs::create_dir_all(out)?;
-        let mut html = format!(
-            "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{t}</title>\n<style>body{{font-family:sans-serif;max-width:1000px;margin:2em auto}}table{{border-collapse:collapse;margin:1em 0}}td,th{{border:1px solid #bbb;padding:2px 6px;text-align:right}}th{{background:#eee}}td:first-child{{text-align:left}}.fail{{color:#b00;font-weight:bold}}figure{{margin:1em 0}}</style></head><body>\n<h1>{t}</h1>\n",
-            t = html_escape(&self.title)
-        );
-        let mut md = format!("# {}\n\n", self.title);
-        for p in &self.intro {
-            html.push_str(&format!("<p>{}</p>\n", html_escape(p)));
-            md.push_str(&format!("{p}\n\n"));
-        }
-        for (heading, head, rows) in &self.tables {
-            html.push_str(&format!(
-                "<h2>{}</h2>\n<table><tr>{}</tr>\n",
-                html_escape(heading),
-                head.iter()
-                    .map(|h| format!("<th>{}</th>", html_escape(h)))
-                    .collect::<String>()
-            ));
-            md.push_str(&format!(
-                "## {heading}\n\n| {} |\n|{}\n",
-                head.join(" | "),
-                "---|".repeat(head.len())
-            ));
-            for r in rows {
-                html.push_str("<tr>");
-                for c in r {
-                    let class = if c.contains("FAIL") {
-                        " class=\"fail\""
-                    } else {
-                        ""
-                    };
-                    html.push_str(&format!("<td{class}>{}</td>", html_escape(c)));
-                }
-                html.push_str("</tr>\n");
-                md.push_str(&format!("| {} |\n", r.join(" | ")));
-            }
-            html.push_str("</table>\n");
-            md.push('\n');
-        }
-        if !self.plots.is_empty() {
-            html.push_str("<h2>Plots</h2>\n");
-            md.push_str("## Plots\n\n");
-        }
-        for (stem, title, svg) in &self.plots {
-            html.push_str(&format!(
-                "<figure>{svg}<figcaption>{}</figcaption></figure>\n",
-                html_escape(title)
-            ));
-            let file = format!("{stem}.svg");
-            std::fs::write(out.join(&file), svg)?;
-            md.push_str(&format!("![{title}]({file})\n\n"));
-        }
-        html.push_str("</body></html>\n");
-        crate::output::write_atomic(&out.join("report.html"), html.as_bytes())?;
-        crate::output::write_atomic(&out.join("report.md"), md.as_bytes())
-    }
-}
+pub use html::Report;
 
 #[cfg(test)]
 mod tests {

@@ -45,6 +45,12 @@ fn range(values: impl Iterator<Item = f64>) -> (f64, f64) {
     (lo - pad, hi + pad)
 }
 
+/// Font sizes (px at the plots' 760 px width; a report shows them at up to that size).
+const TITLE_PX: u32 = 20;
+const AXIS_PX: u32 = 17;
+const TICK_PX: u32 = 15;
+const LEGEND_PX: u32 = 15;
+
 fn svg_err<E: std::fmt::Debug>(e: E) -> ReportError {
     ReportError::Plot(format!("{e:?}"))
 }
@@ -63,16 +69,18 @@ pub fn lines(
         let (x0, x1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.0)));
         let (y0, y1) = range(series.iter().flat_map(|s| s.points.iter().map(|p| p.1)));
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
+            .caption(title, ("sans-serif", TITLE_PX))
+            .margin(14)
+            .x_label_area_size(52)
+            .y_label_area_size(92)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(svg_err)?;
         chart
             .configure_mesh()
             .x_desc(xlabel)
             .y_desc(ylabel)
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(svg_err)?;
@@ -101,6 +109,7 @@ pub fn lines(
         }
         chart
             .configure_series_labels()
+            .label_font(("sans-serif", LEGEND_PX))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
             .position(SeriesLabelPosition::UpperRight)
@@ -111,37 +120,53 @@ pub fn lines(
     Ok(s)
 }
 
-/// Error against cost: every setting as a point with its label, the Pareto-optimal ones
-/// filled red and joined by the front. Axes are log10 when `log` (values must be > 0).
+/// Error against cost: every setting as a point, the Pareto-optimal ones filled red, joined
+/// by the front and labelled (the others are hollow blue, named in the report's table).
+/// `log`: (x, y) on log axes, whose ticks read as the values themselves (values must be
+/// > 0).
 pub fn pareto(
     title: &str,
     points: &[(f64, f64, String)],
     front: &[usize],
-    log: bool,
+    log: (bool, bool),
 ) -> Result<String, ReportError> {
-    let tr = |v: f64| if log { v.max(1e-300).log10() } else { v };
+    let trx = |v: f64| if log.0 { v.max(1e-300).log10() } else { v };
+    let try_ = |v: f64| if log.1 { v.max(1e-300).log10() } else { v };
+    let tick = |on: bool| {
+        move |v: &f64| {
+            if on {
+                super::fmt(10f64.powf(*v))
+            } else {
+                super::fmt(*v)
+            }
+        }
+    };
     let mut s = String::new();
     {
-        let root = SVGBackend::with_string(&mut s, (760, 480)).into_drawing_area();
+        let root = SVGBackend::with_string(&mut s, (760, 500)).into_drawing_area();
         root.fill(&WHITE).map_err(svg_err)?;
-        let (x0, x1) = range(points.iter().map(|p| tr(p.0)));
-        let (y0, y1) = range(points.iter().map(|p| tr(p.1)));
-        let (xl, yl) = if log {
-            ("log10(wall time / s)", "log10(error)")
-        } else {
-            ("wall time (s)", "error")
-        };
+        let (x0, x1) = range(points.iter().map(|p| trx(p.0)));
+        let (y0, y1) = range(points.iter().map(|p| try_(p.1)));
+        let scale = |on: bool| if on { ", log scale" } else { "" };
+        let xl = format!("wall time (s{})", scale(log.0));
+        let yl = format!("error (relative{})", scale(log.1));
+        // Room on the right and at the top for the front's labels.
         let mut chart = ChartBuilder::on(&root)
-            .caption(title, ("sans-serif", 18))
-            .margin(12)
-            .x_label_area_size(40)
-            .y_label_area_size(80)
-            .build_cartesian_2d(x0..x1 + 0.25 * (x1 - x0), y0..y1)
+            .caption(title, ("sans-serif", TITLE_PX))
+            .margin(14)
+            .x_label_area_size(52)
+            .y_label_area_size(92)
+            .build_cartesian_2d(x0..x1 + 0.35 * (x1 - x0), y0..y1 + 0.08 * (y1 - y0))
             .map_err(svg_err)?;
+        let (fx, fy) = (tick(log.0), tick(log.1));
         chart
             .configure_mesh()
             .x_desc(xl)
             .y_desc(yl)
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
+            .label_style(("sans-serif", TICK_PX))
+            .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(svg_err)?;
@@ -149,37 +174,51 @@ pub fn pareto(
         let red = COLOURS[1];
         let mut f: Vec<(f64, f64)> = front
             .iter()
-            .map(|&k| (tr(points[k].0), tr(points[k].1)))
+            .map(|&k| (trx(points[k].0), try_(points[k].1)))
             .collect();
         f.sort_by(|a, b| a.0.total_cmp(&b.0));
         chart
             .draw_series(LineSeries::new(f, red.stroke_width(2)))
             .map_err(svg_err)?
-            .label("Pareto front")
+            .label("Pareto front (labelled)")
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-        for (k, (x, y, label)) in points.iter().enumerate() {
-            let on = front.contains(&k);
-            let c = if on { red } else { blue };
-            let p = (tr(*x), tr(*y));
+        let others: Vec<(f64, f64)> = (0..points.len())
+            .filter(|k| !front.contains(k))
+            .map(|k| (trx(points[k].0), try_(points[k].1)))
+            .collect();
+        chart
+            .draw_series(others.into_iter().map(|p| Circle::new(p, 5, blue.stroke_width(2))))
+            .map_err(svg_err)?
+            .label("other settings (see the table)")
+            .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.stroke_width(2)));
+        // The front, labelled left to right, alternately above and below its point so
+        // that neighbours' labels do not overlap.
+        let mut order: Vec<usize> = front.to_vec();
+        order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+        for (n, &k) in order.iter().enumerate() {
+            let (x, y, label) = &points[k];
+            let p = (trx(*x), try_(*y));
             chart
-                .draw_series(std::iter::once(Circle::new(
-                    p,
-                    5,
-                    if on { c.filled() } else { c.stroke_width(2) },
-                )))
+                .draw_series(std::iter::once(Circle::new(p, 6, red.filled())))
                 .map_err(svg_err)?;
+            let dy = if n % 2 == 0 { -22 } else { 8 };
             chart
-                .draw_series(std::iter::once(Text::new(
-                    label.clone(),
-                    p,
-                    ("sans-serif", 11).into_font().color(&BLACK),
-                )))
+                .draw_series(std::iter::once(
+                    EmptyElement::at(p)
+                        + Text::new(
+                            label.clone(),
+                            (9, dy),
+                            ("sans-serif", LEGEND_PX).into_font().color(&BLACK),
+                        ),
+                ))
                 .map_err(svg_err)?;
         }
         chart
             .configure_series_labels()
+            .label_font(("sans-serif", LEGEND_PX))
             .background_style(WHITE.mix(0.85))
             .border_style(BLACK)
+            .position(SeriesLabelPosition::UpperRight)
             .draw()
             .map_err(svg_err)?;
         root.present().map_err(svg_err)?;
