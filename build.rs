@@ -3,6 +3,8 @@
 //! it is not, instead of passing without running:
 //!
 //! - `cfg(external_liggghts)`: `liggghts` is on PATH (the dry external tests need only it);
+//! - `cfg(chromium)`: `chromium` is on PATH (tests/report_render.rs renders the example
+//!   reports in it; Debian's package, installed by `.ci/run`);
 //! - `cfg(external_engines)`: `bridge setup --check` would pass: the same script
 //!   (openfoam-case-templates/setup/setup-openfoam.sh --check) run on the same cache folder
 //!   (`$BRIDGE_CACHE`, default `$HOME/.cache/bridge`).
@@ -24,6 +26,7 @@ const SCRIPT: &str = "openfoam-case-templates/setup/setup-openfoam.sh";
 fn main() {
     println!("cargo::rustc-check-cfg=cfg(external_liggghts)");
     println!("cargo::rustc-check-cfg=cfg(external_engines)");
+    println!("cargo::rustc-check-cfg=cfg(chromium)");
     println!("cargo::rerun-if-changed=build.rs");
     println!("cargo::rerun-if-changed={SCRIPT}");
     println!("cargo::rerun-if-changed=openfoam-case-templates/solver");
@@ -50,6 +53,10 @@ fn main() {
     let liggghts = path_dirs.iter().any(|d| d.join("liggghts").is_file());
     if liggghts {
         println!("cargo::rustc-cfg=external_liggghts");
+    }
+
+    if path_dirs.iter().any(|d| d.join("chromium").is_file()) {
+        println!("cargo::rustc-cfg=chromium");
     }
 
     let root = cache_root();

@@ -28,7 +28,7 @@ h1{font-size:1.6em}h2{font-size:1.25em;margin-top:1.6em}\
 .scroll{overflow-x:auto;max-width:100%}\
 table{border-collapse:collapse;margin:0.5em 0 1em;font-size:14px}\
 td,th{border:1px solid #bbb;padding:2px 6px;text-align:right}\
-th{background:#eee;max-width:12em}td:first-child{text-align:left}\
+th{background:#eee;max-width:12em;overflow-wrap:anywhere}td:first-child{text-align:left}\
 .fail{color:#b00;font-weight:bold}.pass{color:#176}\
 figure{margin:1em 0}figure svg{max-width:100%;height:auto;display:block}\
 figcaption{font-size:14px;color:#333}";

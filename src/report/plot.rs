@@ -51,6 +51,27 @@ const AXIS_PX: u32 = 17;
 const TICK_PX: u32 = 15;
 const LEGEND_PX: u32 = 15;
 
+/// Tick labels for an axis from lo to hi: enough decimals that ticks a tenth of the range
+/// apart read differently, scientific notation for very small or large values.
+fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
+    let step = ((hi - lo).abs() / 10.0).max(1e-300);
+    let big = lo.abs().max(hi.abs());
+    move |v: &f64| {
+        // Zero, also as the sum of float steps (1.1e-19 for 0).
+        if v.abs() < step * 1e-6 {
+            return "0".into();
+        }
+        if big < 1e-3 || big >= 1e5 {
+            // Significant digits enough to tell steps apart.
+            let digits = ((big / step).log10().ceil() as usize).clamp(1, 6);
+            format!("{:.*e}", digits.saturating_sub(1).max(1), v)
+        } else {
+            let decimals = (-(step.log10().floor()) as i64).max(0) as usize;
+            format!("{v:.decimals$}")
+        }
+    }
+}
+
 fn svg_err<E: std::fmt::Debug>(e: E) -> ReportError {
     ReportError::Plot(format!("{e:?}"))
 }
@@ -75,10 +96,13 @@ pub fn lines(
             .y_label_area_size(92)
             .build_cartesian_2d(x0..x1, y0..y1)
             .map_err(svg_err)?;
+        let (fx, fy) = (ticks(x0, x1), ticks(y0, y1));
         chart
             .configure_mesh()
             .x_desc(xlabel)
             .y_desc(ylabel)
+            .x_label_formatter(&fx)
+            .y_label_formatter(&fy)
             .label_style(("sans-serif", TICK_PX))
             .axis_desc_style(("sans-serif", AXIS_PX))
             .light_line_style(WHITE.mix(0.0))
@@ -156,7 +180,10 @@ pub fn pareto(
             .margin(14)
             .x_label_area_size(52)
             .y_label_area_size(92)
-            .build_cartesian_2d(x0..x1 + 0.35 * (x1 - x0), y0..y1 + 0.08 * (y1 - y0))
+            .build_cartesian_2d(
+                x0..x1 + 0.35 * (x1 - x0),
+                y0 - 0.06 * (y1 - y0)..y1 + 0.08 * (y1 - y0),
+            )
             .map_err(svg_err)?;
         let (fx, fy) = (tick(log.0), tick(log.1));
         chart

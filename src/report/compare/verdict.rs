@@ -100,13 +100,29 @@ pub fn verdict(checks: &[ToleranceResult], diffs: &[Diff], la: &str, lb: &str) -
     }
     let within = |r: f64| diffs.iter().filter(|d| d.max_rel <= r).count();
     v.push(format!(
-        "Of {} quantities, {} agree within 1% of their scale and {} within 10%.",
+        "Of {} quantities compared, {} agree within 1% of their scale (their largest absolute value) and {} within 10%.",
         diffs.len(),
         within(0.01),
         within(0.1)
     ));
-    let mut worst: Vec<&Diff> = diffs.iter().filter(|d| d.max_abs > 0.0).collect();
+    // The largest differences among the curves and the analytical figures; metrics (often
+    // near zero in both runs, where a relative difference says little) are counted apart.
+    let mut worst: Vec<&Diff> = diffs
+        .iter()
+        .filter(|d| d.max_abs > 0.0 && !d.quantity.starts_with("metric."))
+        .collect();
     worst.sort_by(|a, b| b.max_rel.total_cmp(&a.max_rel));
+    let metrics: Vec<&Diff> = diffs
+        .iter()
+        .filter(|d| d.quantity.starts_with("metric."))
+        .collect();
+    if !metrics.is_empty() {
+        v.push(format!(
+            "Metrics of summary.json: {} of {} within 1% (the full table lists them all).",
+            metrics.iter().filter(|d| d.max_rel <= 0.01).count(),
+            metrics.len()
+        ));
+    }
     for (k, d) in worst.iter().take(3).enumerate() {
         let (what, unit) = words(&d.quantity);
         v.push(format!(
