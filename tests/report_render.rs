@@ -81,7 +81,10 @@ fn render(html: &str, files_from: Option<&Path>, width: u32) -> serde_json::Valu
             "--hide-scrollbars",
             "--virtual-time-budget=2000",
         ])
-        .arg(format!("--user-data-dir={}", tmp.path().join("profile").display()))
+        .arg(format!(
+            "--user-data-dir={}",
+            tmp.path().join("profile").display()
+        ))
         .arg(format!("--window-size={width},900"))
         .arg("--dump-dom")
         .arg(format!("file://{}", page.display()))
@@ -102,18 +105,28 @@ fn render(html: &str, files_from: Option<&Path>, width: u32) -> serde_json::Valu
 }
 
 #[test]
-#[cfg_attr(not(chromium), ignore = "chromium is not on PATH (apt-get install chromium)")]
+#[cfg_attr(
+    not(chromium),
+    ignore = "chromium is not on PATH (apt-get install chromium)"
+)]
 fn the_check_finds_a_too_wide_element_and_a_missing_svg() {
     let html = "<!DOCTYPE html><html><body><div style=\"width:3000px\">wide</div>\
                 <img src=\"missing.svg\"></body></html>";
     let r = render(html, None, 800);
     assert_eq!(r["overflow"].as_array().unwrap().len(), 1, "{r}");
     let bad = r["bad_svgs"].as_array().unwrap();
-    assert!(bad.iter().any(|b| b.as_str().unwrap().contains("missing.svg")), "{r}");
+    assert!(
+        bad.iter()
+            .any(|b| b.as_str().unwrap().contains("missing.svg")),
+        "{r}"
+    );
 }
 
 #[test]
-#[cfg_attr(not(chromium), ignore = "chromium is not on PATH (apt-get install chromium)")]
+#[cfg_attr(
+    not(chromium),
+    ignore = "chromium is not on PATH (apt-get install chromium)"
+)]
 fn every_example_report_fits_the_page_and_its_svgs_render() {
     let reports = examples();
     assert!(reports.len() >= 5, "{reports:?}");

@@ -90,14 +90,18 @@ fn two_by_two_consolidation_sweep() {
         );
     }
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    // The verdict: "- Pareto-optimal (2 of 4 runs): LABEL (native): error E in T s; ...".
     let line = md
         .lines()
-        .find(|l| l.starts_with("Pareto-optimal settings:"))
-        .expect("the report names the front");
+        .find(|l| l.starts_with("- Pareto-optimal ("))
+        .expect("the report's verdict names the front");
     let named: Vec<&str> = line
-        .trim_start_matches("Pareto-optimal settings: ")
+        .split_once("): ")
+        .unwrap()
+        .1
         .trim_end_matches('.')
         .split("; ")
+        .map(|e| e.split(" (").next().unwrap())
         .collect();
     let mut a = named.clone();
     let mut b = optimal.clone();

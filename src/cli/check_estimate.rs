@@ -22,7 +22,7 @@ use crate::run::{self, Engines, ProgressMode, RunOptions};
 use crate::scene::format::{Pour, RegionSpec, Scene};
 
 /// A probe long enough to time: seconds of wall time.
-pub const PROBE_SECONDS: f64 = 1.0;
+pub const PROBE_SECONDS: f64 = 2.0;
 /// A run predicted to take longer than this (s) is a warning.
 pub const LONG_RUN: f64 = 86_400.0;
 /// Random sequential placement of equal spheres jams at a volume fraction of about 0.38

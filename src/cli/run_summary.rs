@@ -202,12 +202,18 @@ fn results(m: &Map<String, Value>) -> Vec<String> {
     for (k, r, words, unit, what) in PAIRS {
         if let (Some(v), Some(rv)) = (num(k), num(r)) {
             let err = if rv != 0.0 {
-                format!("{:+.2}%", (v / rv - 1.0) * 100.0)
+                let pct = (v / rv - 1.0) * 100.0;
+                if pct != 0.0 && pct.abs() < 0.01 {
+                    format!("{pct:+.1e}%")
+                } else {
+                    format!("{pct:+.2}%")
+                }
             } else {
                 "n/a".into()
             };
+            let (v, rv) = (crate::report::fmt(v), crate::report::fmt(rv));
             out.push(format!(
-                "{words:<26} {v:<11.5} {unit:<4} reference {rv:<11.5} ({what}): error {err}"
+                "{words:<26} {v:<11} {unit:<4} reference {rv:<11} ({what}): error {err}"
             ));
         }
     }

@@ -4,8 +4,8 @@
 //! as SVG files) and a JSON file of the numbers.
 
 pub mod compare;
-pub mod html;
 pub mod error;
+pub mod html;
 pub mod plot;
 pub mod sweep;
 

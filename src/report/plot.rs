@@ -214,7 +214,11 @@ pub fn pareto(
             .map(|k| (trx(points[k].0), try_(points[k].1)))
             .collect();
         chart
-            .draw_series(others.into_iter().map(|p| Circle::new(p, 5, blue.stroke_width(2))))
+            .draw_series(
+                others
+                    .into_iter()
+                    .map(|p| Circle::new(p, 5, blue.stroke_width(2))),
+            )
             .map_err(svg_err)?
             .label("other settings (see the table)")
             .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.stroke_width(2)));

@@ -388,4 +388,3 @@ fn isochrones(
     }
     Ok(())
 }
-

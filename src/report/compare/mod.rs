@@ -332,7 +332,10 @@ pub fn compare(
     let title = if rb.is_some() {
         format!("bridge compare: {} - {la} against {lb}", ra.name())
     } else {
-        format!("bridge compare: {} - {la} against its analytical solution", ra.name())
+        format!(
+            "bridge compare: {} - {la} against its analytical solution",
+            ra.name()
+        )
     };
     Report {
         title,

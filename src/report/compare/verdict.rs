@@ -159,9 +159,15 @@ pub fn tables(
         let passed = checks.iter().all(|c| c.passed);
         t.push((
             format!("Tolerances: {}", if passed { "passed" } else { "FAILED" }),
-            ["quantity", "allowed max rel", "worst quantity", "max rel", "result"]
-                .map(String::from)
-                .to_vec(),
+            [
+                "quantity",
+                "allowed max rel",
+                "worst quantity",
+                "max rel",
+                "result",
+            ]
+            .map(String::from)
+            .to_vec(),
             checks
                 .iter()
                 .map(|c| {
@@ -177,14 +183,7 @@ pub fn tables(
         ));
     }
     let head: Vec<String> = [
-        "quantity",
-        "unit",
-        "samples",
-        "max abs",
-        "rms abs",
-        "max rel",
-        "rms rel",
-        "at",
+        "quantity", "unit", "samples", "max abs", "rms abs", "max rel", "rms rel", "at",
     ]
     .iter()
     .map(|s| s.to_string())
@@ -241,12 +240,18 @@ mod tests {
 
     #[test]
     fn the_verdict_names_the_runs_and_the_largest_difference() {
-        let d = super::super::diff("trace.1.vz", "time", &[(0.1, 1.0, 0.9), (0.2, 2.0, 2.0)])
-            .unwrap();
+        let d =
+            super::super::diff("trace.1.vz", "time", &[(0.1, 1.0, 0.9), (0.2, 2.0, 2.0)]).unwrap();
         let v = verdict(&[], &[d], "a (native)", "b (external)");
         // |1.0 - 0.9| = 0.1 over the scale 2.0: 5.0%.
         let line = v.iter().find(|l| l.starts_with("Largest")).unwrap();
-        assert!(line.contains("particle 1's vz, by 0.1000 m/s (5.0%"), "{line}");
-        assert!(line.contains("a (native) 1.000, b (external) 0.9000"), "{line}");
+        assert!(
+            line.contains("particle 1's vz, by 0.1000 m/s (5.0%"),
+            "{line}"
+        );
+        assert!(
+            line.contains("a (native) 1.000, b (external) 0.9000"),
+            "{line}"
+        );
     }
 }

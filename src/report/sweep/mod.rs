@@ -437,4 +437,3 @@ pub fn sweep(o: &SweepOptions) -> Result<Vec<Point>, ReportError> {
     write(o, &points)?;
     Ok(points)
 }
-

@@ -95,7 +95,10 @@ fn verdict(points: &[Point]) -> Vec<String> {
         .map(|p| p.label.as_str())
         .collect();
     if !failed.is_empty() {
-        v.push(format!("Without an error figure (failed or skipped): {}.", failed.join("; ")));
+        v.push(format!(
+            "Without an error figure (failed or skipped): {}.",
+            failed.join("; ")
+        ));
     }
     v
 }
