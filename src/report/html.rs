@@ -49,7 +49,7 @@ impl Report {
                 (false, true) => " pass",
                 _ => "",
             };
-            let _ = write!(html, "<div class=\"verdict{class}\"><ul>\n");
+            let _ = writeln!(html, "<div class=\"verdict{class}\"><ul>");
             md.push_str("## Verdict\n\n");
             for v in &self.verdict {
                 let _ = writeln!(html, "<li>{}</li>", mark(&html_escape(v)));

@@ -61,7 +61,7 @@ fn ticks(lo: f64, hi: f64) -> impl Fn(&f64) -> String {
         if v.abs() < step * 1e-6 {
             return "0".into();
         }
-        if big < 1e-3 || big >= 1e5 {
+        if !(1e-3..1e5).contains(&big) {
             // Significant digits enough to tell steps apart.
             let digits = ((big / step).log10().ceil() as usize).clamp(1, 6);
             format!("{:.*e}", digits.saturating_sub(1).max(1), v)
