@@ -228,6 +228,7 @@ impl Observer for Finite {
 pub struct Progress {
     bar: ProgressBar,
     end: f64,
+    t0: Instant,
     lines: Option<Lines>,
 }
 
@@ -248,14 +249,12 @@ impl Progress {
         let bar = if mode == ProgressMode::Bar {
             let b = ProgressBar::with_draw_target(Some(steps), ProgressDrawTarget::stderr());
             b.set_style(
-                ProgressStyle::with_template(
-                    "{msg} [{bar:30}] {percent:>3}% t = {prefix} s, {per_sec}, {eta} left",
-                )
-                .unwrap_or_else(|_| ProgressStyle::default_bar())
-                .progress_chars("=> "),
+                ProgressStyle::with_template("{msg} [{bar:30}] {percent:>3}% {prefix}, {eta} left")
+                    .unwrap_or_else(|_| ProgressStyle::default_bar())
+                    .progress_chars("=> "),
             );
             b.set_message(name.to_string());
-            b.set_prefix(format!("{:.4}/{end}", 0.0));
+            b.set_prefix(format!("t = 0/{end} s"));
             b
         } else {
             ProgressBar::hidden()
@@ -268,7 +267,12 @@ impl Progress {
             t0: now,
             last: now,
         });
-        Self { bar, end, lines }
+        Self {
+            bar,
+            end,
+            t0: now,
+            lines,
+        }
     }
 }
 
@@ -320,7 +324,12 @@ impl Observer for Progress {
                 eprintln!("{text}");
             }
         } else {
-            self.bar.set_prefix(format!("{:.4}/{}", f.time, self.end));
+            let w = self.t0.elapsed().as_secs_f64();
+            let rate = if w > 0.0 { f.step as f64 / w } else { 0.0 };
+            self.bar.set_prefix(format!(
+                "t = {:.4}/{} s, {rate:.0} steps/s",
+                f.time, self.end
+            ));
         }
         Ok(Control::Continue)
     }
