@@ -262,7 +262,11 @@ fn unstable_coupling_gives_the_reason_and_a_safe_interval() {
     let dir = tempfile::tempdir().unwrap();
     let path = dir.path().join("scene.json");
     std::fs::write(&path, s.to_string()).unwrap();
-    let out = bridge().arg("check").arg(&path).output().unwrap();
+    let out = bridge()
+        .args(["check", "--no-estimate"])
+        .arg(&path)
+        .output()
+        .unwrap();
     let text = String::from_utf8_lossy(&out.stdout);
     assert_eq!(out.status.code(), Some(0), "{text}");
     assert!(text.contains("sub-steps"), "{text}");

@@ -150,7 +150,10 @@ fn variants_are_their_base_with_the_documented_overrides() {
         for c in bridge::scene::builtin::Column::ALL {
             let name = format!("{base}-{}", c.suffix());
             assert!(list.contains(&name), "bridge scenes lists {name}");
-            let check = bridge().args(["check", &name]).output().unwrap();
+            let check = bridge()
+                .args(["check", "--no-estimate", &name])
+                .output()
+                .unwrap();
             assert!(
                 check.status.success(),
                 "{name}: {}",

@@ -199,7 +199,11 @@ fn external_check_refuses_walls_it_cannot_match() {
         let dir = tempfile::tempdir().unwrap();
         let path = dir.path().join("scene.json");
         std::fs::write(&path, sc.to_string()).unwrap();
-        let plain = bridge().arg("check").arg(&path).output().unwrap();
+        let plain = bridge()
+            .args(["check", "--no-estimate"])
+            .arg(&path)
+            .output()
+            .unwrap();
         let plain_err = String::from_utf8_lossy(&plain.stderr);
         if says.starts_with("behind") {
             // Both modes refuse a particle behind a one-sided plane (scene::placement): the
@@ -210,7 +214,7 @@ fn external_check_refuses_walls_it_cannot_match() {
         }
         assert!(plain.status.success(), "{plain_err}");
         let o = bridge()
-            .args(["check", "--external"])
+            .args(["check", "--external", "--no-estimate"])
             .arg(&path)
             .output()
             .unwrap();

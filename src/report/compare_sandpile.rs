@@ -60,8 +60,14 @@ pub type Table = (String, Vec<String>, Vec<Vec<String>>);
 pub type SandpileComparison = (Vec<Diff>, Table, Vec<Plot>);
 
 /// What `bridge compare` adds for two sandpile runs: the diffs (`sandpile.*`), a table and
-/// the profiles' figure. None when either run is not a sandpile.
-pub fn compare(a: &RunDir, b: &RunDir) -> Option<Result<SandpileComparison, String>> {
+/// the profiles' figure, the runs named `la` and `lb`. None when either run is not a
+/// sandpile.
+pub fn compare(
+    a: &RunDir,
+    b: &RunDir,
+    la: &str,
+    lb: &str,
+) -> Option<Result<SandpileComparison, String>> {
     let (ra, rb) = (report_of(&a.dir)?, report_of(&b.dir)?);
     let (ra, rb) = match (ra, rb) {
         (Ok(x), Ok(y)) => (x, y),
@@ -122,18 +128,28 @@ pub fn compare(a: &RunDir, b: &RunDir) -> Option<Result<SandpileComparison, Stri
             criterion,
         ]);
     }
-    let head = ["quantity", "A", "B", "A − B", "combined error", "criterion"]
-        .map(String::from)
-        .to_vec();
+    let head: Vec<String> = [
+        "quantity".to_string(),
+        la.to_string(),
+        lb.to_string(),
+        format!("({la}) − ({lb})"),
+        "combined error".to_string(),
+        "criterion".to_string(),
+    ]
+    .to_vec();
     let table = (
         "Sandpile (Table 2 quantities, sandpile.json)".to_string(),
         head,
         rows,
     );
-    Some(Ok((diffs, table, profiles(&ra, &rb).into_iter().collect())))
+    Some(Ok((
+        diffs,
+        table,
+        profiles(&ra, &rb, la, lb).into_iter().collect(),
+    )))
 }
 
-fn profiles(a: &Value, b: &Value) -> Option<Plot> {
+fn profiles(a: &Value, b: &Value, la: &str, lb: &str) -> Option<Plot> {
     let series = |v: &Value, name: &str, style| -> Option<Series> {
         let radius = num(&v["panel"], "radius");
         let points = v["base_pressure"]["rings"]
@@ -151,8 +167,8 @@ fn profiles(a: &Value, b: &Value) -> Option<Plot> {
             colour: None,
         })
     };
-    let s = [series(a, "A", Style::Line)?, series(b, "B", Style::Dashed)?];
-    let title = "Base pressure: A (line) and B (dashed)";
-    let svg = plot::lines(title, "r / R", "σ / (γ H_a)", &s).ok()?;
-    Some(("sandpile_base_pressure".into(), title.into(), svg))
+    let s = [series(a, la, Style::Line)?, series(b, lb, Style::Dashed)?];
+    let title = format!("Base pressure: {la} (line) and {lb} (dashed)");
+    let svg = plot::lines(&title, "r / R (panel radius)", "σ / (γ H_a)", &s).ok()?;
+    Some(("sandpile_base_pressure".into(), title, svg))
 }

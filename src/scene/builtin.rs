@@ -27,13 +27,15 @@ enum Source {
     },
 }
 
-/// The scene `bridge run` uses when given none.
-pub const DEFAULT: &str = "drop";
+/// The scene `bridge run` uses when given none: the coupled settling benchmark (DEM, VOF
+/// fluid and the coupling, with its references; about 15 s of CPU on this project's
+/// machine).
+pub const DEFAULT: &str = "settling";
 
 const FILES: &[(&str, &str, &str)] = &[
     (
         "drop",
-        "the paper's settling box without fluid: a 1 mm sphere dropped 45 mm onto the floor (default)",
+        "the paper's settling box without fluid: a 1 mm sphere dropped 45 mm onto the floor",
         include_str!("builtin/drop.json"),
     ),
     (
@@ -48,7 +50,7 @@ const FILES: &[(&str, &str, &str)] = &[
     ),
     (
         "settling",
-        "the paper's section 3.1: a 1 mm sphere falling through air into water in a 20 x 10 x 30 cell box (VOF, Di Felice drag)",
+        "the paper's section 3.1: a 1 mm sphere falling through air into water in a 20 x 10 x 30 cell box (VOF, Di Felice drag; default)",
         include_str!("builtin/settling.json"),
     ),
     (
@@ -58,7 +60,7 @@ const FILES: &[(&str, &str, &str)] = &[
     ),
     (
         "sandpile",
-        "the paper's section 4 (Table 1): 15,000 spheres of 2 mm poured through a 14 mm hopper into water onto a 5 cm panel, 70 GPa, dt 5e-7 s (days of computing; variants sandpile-{dry,wet}-{mono,poly}-{mr0,mr01})",
+        "the paper's section 4 (Table 1): 15,000 spheres of 2 mm poured through a 14 mm hopper into water onto a 5 cm panel, 70 GPa, dt 5e-7 s (many hours of computing; variants sandpile-{dry,wet}-{mono,poly}-{mr0,mr01})",
         include_str!("builtin/sandpile.json"),
     ),
     (

@@ -344,6 +344,7 @@ pub fn write(o: &StudyOptions, runs: &[RunRecord]) -> std::io::Result<()> {
     ];
     let report = Report {
         title: format!("bridge study sandpile: {}", o.base()),
+        verdict: verdict(&found, &cases),
         intro,
         tables,
         plots,
@@ -364,4 +365,34 @@ pub fn write(o: &StudyOptions, runs: &[RunRecord]) -> std::io::Result<()> {
         &o.out.join("study.json"),
         serde_json::to_string_pretty(&j).expect("json").as_bytes(),
     )
+}
+
+/// The report's first lines: each finding's verdict per mode, and the cross-code repose
+/// angles and counts where both modes ran.
+fn verdict(found: &[(&str, Vec<findings::Finding>)], cases: &[CaseSummary]) -> Vec<String> {
+    let mut v: Vec<String> = found
+        .iter()
+        .flat_map(|(mode, f)| {
+            f.iter()
+                .map(move |x| format!("{mode}: {}: {}.", x.title, x.verdict))
+        })
+        .collect();
+    for n in cases.iter().filter(|s| s.mode == "native") {
+        if let Some(x) = cases
+            .iter()
+            .find(|s| s.mode == "external" && s.column == n.column)
+        {
+            v.push(format!(
+                "{}: repose angle native {:.1}° against external {:.1}° ({:+.1}°), final particles {:.0} against {:.0} ({:+.1}%).",
+                column_label(n),
+                n.repose_angle_deg.mean,
+                x.repose_angle_deg.mean,
+                n.repose_angle_deg.mean - x.repose_angle_deg.mean,
+                n.final_particles.mean,
+                x.final_particles.mean,
+                100.0 * (n.final_particles.mean - x.final_particles.mean) / x.final_particles.mean
+            ));
+        }
+    }
+    v
 }
