@@ -128,10 +128,10 @@ mod tests {
         assert!((radii[7] - 0.5 * 2.875e-3).abs() < 1e-12, "{radii:?}");
         let pdd = t.lines().last().unwrap();
         assert!(pdd.starts_with("fix pdd all particledistribution/discrete/massbased 32452843 8 "));
+        // Words: fix pdd all STYLE SEED N, then N pairs `ptsK weight`.
         let w: Vec<f64> = pdd
             .split_whitespace()
             .skip(7)
-            .skip(1)
             .step_by(2)
             .map(|x| x.parse().unwrap())
             .collect();
