@@ -172,13 +172,7 @@ fn cross_code(cases: &[CaseSummary]) -> Option<(Vec<String>, Vec<Vec<String>>)> 
     .map(String::from)
     .to_vec();
     let mut rows = Vec::new();
-    for n in cases.iter().filter(|s| s.mode == "native") {
-        let Some(x) = cases
-            .iter()
-            .find(|s| s.mode == "external" && s.column == n.column)
-        else {
-            continue;
-        };
+    for (n, x) in native_external(cases) {
         let (a, b) = (n.final_particles.mean, x.final_particles.mean);
         let dd = 100.0 * (n.relative_pressure_dip.mean - x.relative_pressure_dip.mean);
         let de = 100.0
@@ -377,22 +371,27 @@ fn verdict(found: &[(&str, Vec<findings::Finding>)], cases: &[CaseSummary]) -> V
                 .map(move |x| format!("{mode}: {}: {}.", x.title, x.verdict))
         })
         .collect();
-    for n in cases.iter().filter(|s| s.mode == "native") {
-        if let Some(x) = cases
-            .iter()
-            .find(|s| s.mode == "external" && s.column == n.column)
-        {
-            v.push(format!(
-                "{}: repose angle native {:.1}° against external {:.1}° ({:+.1}°), final particles {:.0} against {:.0} ({:+.1}%).",
-                column_label(n),
-                n.repose_angle_deg.mean,
-                x.repose_angle_deg.mean,
-                n.repose_angle_deg.mean - x.repose_angle_deg.mean,
-                n.final_particles.mean,
-                x.final_particles.mean,
-                100.0 * (n.final_particles.mean - x.final_particles.mean) / x.final_particles.mean
-            ));
-        }
+    for (n, x) in native_external(cases) {
+        v.push(format!(
+            "{}: repose angle native {:.1}° against external {:.1}° ({:+.1}°), final particles {:.0} against {:.0} ({:+.1}%).",
+            column_label(n),
+            n.repose_angle_deg.mean,
+            x.repose_angle_deg.mean,
+            n.repose_angle_deg.mean - x.repose_angle_deg.mean,
+            n.final_particles.mean,
+            x.final_particles.mean,
+            100.0 * (n.final_particles.mean - x.final_particles.mean) / x.final_particles.mean
+        ));
     }
     v
+}
+
+/// The (native, external) summaries of each case that ran in both modes.
+fn native_external(cases: &[CaseSummary]) -> impl Iterator<Item = (&CaseSummary, &CaseSummary)> {
+    cases.iter().filter(|s| s.mode == "native").filter_map(|n| {
+        cases
+            .iter()
+            .find(|s| s.mode == "external" && s.column == n.column)
+            .map(|x| (n, x))
+    })
 }

@@ -47,8 +47,8 @@ fn axis_of(v: &V3) -> Option<(usize, f64)> {
 
 const AXES: [&str; 3] = ["x", "y", "z"];
 
-/// The smallest prime >= n (n below 2^31).
-fn next_prime(n: u64) -> u64 {
+/// The smallest prime >= n (n below 2^31; LIGGGHTS' seeds must be primes).
+pub(super) fn next_prime(n: u64) -> u64 {
     let prime = |m: u64| {
         m >= 2
             && (2..)

@@ -38,21 +38,6 @@ pub fn largest_diameter(p: &Pour) -> f64 {
         .unwrap_or(0.0)
 }
 
-fn is_prime(n: u64) -> bool {
-    n >= 2
-        && (2..)
-            .take_while(|k| k * k <= n)
-            .all(|k| !n.is_multiple_of(k))
-}
-
-/// The k-th prime from `start` on (k = 0: the first).
-fn prime_from(start: u64, k: u64) -> u64 {
-    (start..)
-        .filter(|&n| is_prime(n))
-        .nth(k as usize)
-        .expect("primes go on")
-}
-
 /// The templates and the distribution `pdd` for atom type `t` of density `rho`.
 pub fn templates(p: &Pour, t: usize, rho: f64, pdd_seed: u64) -> String {
     let mut s = String::new();
@@ -77,6 +62,8 @@ pub fn templates(p: &Pour, t: usize, rho: f64, pdd_seed: u64) -> String {
         DistributionBasis::Number => "number",
     };
     let mut pairs = Vec::new();
+    // Each template its own seed: the successive primes from 15485863 on.
+    let mut seed = 15_485_863 - 1;
     for w in curve.windows(2) {
         let frac = w[1][1] - w[0][1];
         if frac <= 0.0 {
@@ -86,10 +73,11 @@ pub fn templates(p: &Pour, t: usize, rho: f64, pdd_seed: u64) -> String {
             let x = (j as f64 + 0.5) / SUB_BINS as f64;
             let d = w[0][0] + x * (w[1][0] - w[0][0]);
             let id = format!("pts{}", pairs.len() + 1);
+            seed = super::input::next_prime(seed + 1);
             let _ = writeln!(
                 s,
                 "fix {id} all particletemplate/sphere {} atom_type {t} density constant {rho:e} radius constant {:e}",
-                prime_from(15_485_863, pairs.len() as u64),
+                seed,
                 0.5 * d
             );
             pairs.push(format!("{id} {:e}", frac / SUB_BINS as f64));
@@ -123,6 +111,13 @@ mod tests {
             .map(|r| r.parse().unwrap())
             .collect();
         assert_eq!(radii.len(), 2 * SUB_BINS);
+        // Seeds: the successive primes from 15485863 (the millionth prime) on.
+        let seeds: Vec<&str> = t
+            .lines()
+            .filter_map(|l| l.split_whitespace().nth(4))
+            .take(3)
+            .collect();
+        assert_eq!(seeds, ["15485863", "15485867", "15485917"]);
         // Sub-bin middles: 1.125 mm ... 2.875 mm diameters.
         assert!((radii[0] - 0.5 * 1.125e-3).abs() < 1e-12, "{radii:?}");
         assert!((radii[7] - 0.5 * 2.875e-3).abs() < 1e-12, "{radii:?}");
