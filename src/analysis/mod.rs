@@ -54,13 +54,13 @@ pub fn finish(
     a: &dyn Analyser,
     metrics: &mut serde_json::Map<String, Value>,
     out: &std::path::Path,
-) -> Result<(), String> {
+) -> std::io::Result<()> {
     for (k, v) in a.metrics() {
         metrics.insert(k, v);
     }
     for (name, text) in a.files() {
         crate::output::write_atomic(&out.join(&name), text.as_bytes())
-            .map_err(|e| format!("writing {name}: {e}"))?;
+            .map_err(|e| std::io::Error::new(e.kind(), format!("writing {name}: {e}")))?;
     }
     Ok(())
 }

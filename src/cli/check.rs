@@ -2,6 +2,8 @@
 
 use clap::Args;
 
+use crate::scene::fluid_stability::FluidReport;
+use crate::scene::format::Scene;
 use crate::scene::{self, stability};
 
 #[derive(Args, Debug)]
@@ -42,6 +44,42 @@ pub fn main(a: CheckArgs) -> i32 {
         }
     }
     let report = stability::analyse(&sc);
+    print_dem(&sc, &origin, &report);
+    if let Some(f) = crate::scene::fluid_stability::analyse(&sc, report.v_max) {
+        print_fluid(&sc, &report, &f);
+    }
+    if a.external && validation.is_ok() {
+        if let Err(e) = crate::run::external::accepts::check(&sc) {
+            eprint!("error: {e}");
+            return 1;
+        }
+        if let Err(e) = external_walls(&sc) {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    }
+    if validation.is_ok() {
+        for w in super::check_estimate::pour_warnings(&sc) {
+            println!("warning: {w}");
+        }
+        if !a.no_estimate {
+            wall_time(&sc, &origin, a.external);
+        }
+    }
+    match validation {
+        Ok(()) => {
+            println!("OK");
+            0
+        }
+        Err(e) => {
+            eprint!("error: {e}");
+            1
+        }
+    }
+}
+
+/// The scene, its time step and the DEM limits, overlaps and warnings.
+fn print_dem(sc: &Scene, origin: &str, report: &stability::Report) {
     println!("scene: {} ({origin})", sc.name);
     println!(
         "particles: {} initial{}; walls: {}; contact: {:?}",
@@ -76,101 +114,76 @@ pub fn main(a: CheckArgs) -> i32 {
     for w in &report.warnings {
         println!("warning: {w}");
     }
-    if let Some(f) = crate::scene::fluid_stability::analyse(&sc, report.v_max) {
-        let cp = sc.coupling.clone().unwrap_or_default();
-        let fl = sc.fluid.as_ref().expect("fluid");
+}
+
+/// The fluid: cells, phases, the fluid step's Courant and viscous numbers, sub-steps, the
+/// particle relaxation time, cell size, void fraction and free surface.
+fn print_fluid(sc: &Scene, report: &stability::Report, f: &FluidReport) {
+    let cp = sc.coupling.clone().unwrap_or_default();
+    let fl = sc.fluid.as_ref().expect("fluid");
+    println!(
+        "fluid: {}x{}x{} cells, {}; coupling every {} DEM steps: fluid step {:.3e} s",
+        fl.cells[0],
+        fl.cells[1],
+        fl.cells[2],
+        match (&fl.phases.water, &fl.phases.air) {
+            (Some(_), Some(_)) => "water and air (VOF)",
+            (Some(_), None) => "water",
+            _ => "air",
+        },
+        cp.interval,
+        f.fluid_dt
+    );
+    println!(
+        "  Courant number at {:.3} m/s: {:.3} (native: sub-steps of at most fluid.max_courant = {}; external: at most 1)",
+        report.v_max, f.courant, fl.max_courant
+    );
+    println!(
+        "  viscous number nu dt_f sum 1/h^2: {:.3} (native: sub-steps of at most 0.5; external: implicit, no limit)",
+        f.viscous_number
+    );
+    println!(
+        "  native fluid sub-steps per fluid step: about {} (at most {})",
+        f.substeps,
+        native_solver::cfd::MAX_SUBSTEPS
+    );
+    if f.relaxation_time.is_finite() {
         println!(
-            "fluid: {}x{}x{} cells, {}; coupling every {} DEM steps: fluid step {:.3e} s",
-            fl.cells[0],
-            fl.cells[1],
-            fl.cells[2],
-            match (&fl.phases.water, &fl.phases.air) {
-                (Some(_), Some(_)) => "water and air (VOF)",
-                (Some(_), None) => "water",
-                _ => "air",
+            "  particle relaxation time m/beta: {:.3e} s at the terminal speed {:.4} m/s; fluid step / relaxation time = {:.3} ({} drag{})",
+            f.relaxation_time,
+            f.terminal_velocity,
+            f.fluid_dt / f.relaxation_time,
+            match cp.drag_treatment {
+                crate::scene::format::DragTreatmentName::Explicit => "explicit",
+                _ => "semi-implicit",
             },
-            cp.interval,
-            f.fluid_dt
+            match cp.drag_treatment {
+                crate::scene::format::DragTreatmentName::Explicit => ": at most 1",
+                _ => ": stable at any ratio",
+            }
         );
-        println!(
-            "  Courant number at {:.3} m/s: {:.3} (native: sub-steps of at most fluid.max_courant = {}; external: at most 1)",
-            report.v_max, f.courant, fl.max_courant
-        );
-        println!(
-            "  viscous number nu dt_f sum 1/h^2: {:.3} (native: sub-steps of at most 0.5; external: implicit, no limit)",
-            f.viscous_number
-        );
-        println!(
-            "  native fluid sub-steps per fluid step: about {} (at most {})",
-            f.substeps,
-            native_solver::cfd::MAX_SUBSTEPS
-        );
-        if f.relaxation_time.is_finite() {
-            println!(
-                "  particle relaxation time m/beta: {:.3e} s at the terminal speed {:.4} m/s; fluid step / relaxation time = {:.3} ({} drag{})",
-                f.relaxation_time,
-                f.terminal_velocity,
-                f.fluid_dt / f.relaxation_time,
-                match cp.drag_treatment {
-                    crate::scene::format::DragTreatmentName::Explicit => "explicit",
-                    _ => "semi-implicit",
-                },
-                match cp.drag_treatment {
-                    crate::scene::format::DragTreatmentName::Explicit => ": at most 1",
-                    _ => ": stable at any ratio",
-                }
-            );
-        }
-        println!(
-            "  cell size / particle diameter: {:.3}",
-            f.cell_over_diameter
-        );
-        println!(
-            "  void fraction: a lone particle makes {:.4} in its cell; a packed bed about 0.36-0.45; floor {}",
-            f.lone_particle_void_fraction, cp.void_fraction_min
-        );
-        if let Some(r) = crate::scene::free_surface::rise(&sc) {
-            println!(
-                "  free surface: the particles that can end up under water ({:.3e} m^3) raise it by up to {:.2} mm, to {:.4} m; headroom to the {} top {:.2} mm, needed {:.2} mm (rise + one cell)",
-                r.displaced,
-                1e3 * r.rise,
-                r.level,
-                if r.top_open { "open" } else { "closed" },
-                1e3 * r.headroom,
-                1e3 * r.needed
-            );
-        }
-        for w in &f.warnings {
-            println!("warning: {w}");
-        }
     }
-    if a.external && validation.is_ok() {
-        if let Err(e) = crate::run::external::accepts::check(&sc) {
-            eprint!("error: {e}");
-            return 1;
-        }
-        if let Err(e) = external_walls(&sc) {
-            eprintln!("error: {e}");
-            return 1;
-        }
+    println!(
+        "  cell size / particle diameter: {:.3}",
+        f.cell_over_diameter
+    );
+    println!(
+        "  void fraction: a lone particle makes {:.4} in its cell; a packed bed about 0.36-0.45; floor {}",
+        f.lone_particle_void_fraction, cp.void_fraction_min
+    );
+    if let Some(r) = crate::scene::free_surface::rise(sc) {
+        println!(
+            "  free surface: the particles that can end up under water ({:.3e} m^3) raise it by up to {:.2} mm, to {:.4} m; headroom to the {} top {:.2} mm, needed {:.2} mm (rise + one cell)",
+            r.displaced,
+            1e3 * r.rise,
+            r.level,
+            if r.top_open { "open" } else { "closed" },
+            1e3 * r.headroom,
+            1e3 * r.needed
+        );
     }
-    if validation.is_ok() {
-        for w in super::check_estimate::pour_warnings(&sc) {
-            println!("warning: {w}");
-        }
-        if !a.no_estimate {
-            wall_time(&sc, &origin, a.external);
-        }
-    }
-    match validation {
-        Ok(()) => {
-            println!("OK");
-            0
-        }
-        Err(e) => {
-            eprint!("error: {e}");
-            1
-        }
+    for w in &f.warnings {
+        println!("warning: {w}");
     }
 }
 

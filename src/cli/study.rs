@@ -5,8 +5,8 @@ use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 
+use super::sweep::ModeArg;
 use crate::report::study::{self, StudyOptions};
-use crate::report::sweep::SweepMode;
 
 #[derive(Clone, Debug, PartialEq, Eq, ValueEnum)]
 pub enum StudyKind {
@@ -22,7 +22,7 @@ pub struct StudyArgs {
     pub small: bool,
     /// Which mode runs the cases.
     #[arg(long, value_enum, default_value = "native")]
-    pub mode: SweepMode,
+    pub mode: ModeArg,
     /// Pour seeds, comma-separated: each case runs once per seed.
     #[arg(long, default_value = "1", value_delimiter = ',')]
     pub seeds: Vec<u64>,
@@ -58,7 +58,7 @@ pub fn main(a: StudyArgs) -> i32 {
     };
     let o = StudyOptions {
         small: a.small,
-        mode: a.mode,
+        mode: a.mode.into(),
         seeds: a.seeds,
         cases,
         sets: a.sets,

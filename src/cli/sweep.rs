@@ -3,9 +3,46 @@
 
 use std::path::PathBuf;
 
-use clap::Args;
+use clap::{Args, ValueEnum};
 
 use crate::report::sweep::{self, Reference, SweepMode, SweepOptions, Vary};
+
+/// `--mode`: the command line's names of [`SweepMode`] (clap stays in cli/).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ModeArg {
+    Native,
+    External,
+    Both,
+}
+
+impl From<ModeArg> for SweepMode {
+    fn from(m: ModeArg) -> Self {
+        match m {
+            ModeArg::Native => SweepMode::Native,
+            ModeArg::External => SweepMode::External,
+            ModeArg::Both => SweepMode::Both,
+        }
+    }
+}
+
+/// `--reference`: the command line's names of [`Reference`].
+#[derive(Clone, Copy, Debug, PartialEq, Eq, ValueEnum)]
+pub enum ReferenceArg {
+    Analytic,
+    Finest,
+    /// Sandpiles: the Table 2 quantities against the stiffest run.
+    Stiffest,
+}
+
+impl From<ReferenceArg> for Reference {
+    fn from(r: ReferenceArg) -> Self {
+        match r {
+            ReferenceArg::Analytic => Reference::Analytic,
+            ReferenceArg::Finest => Reference::Finest,
+            ReferenceArg::Stiffest => Reference::Stiffest,
+        }
+    }
+}
 
 #[derive(Args, Debug)]
 pub struct SweepArgs {
@@ -20,10 +57,10 @@ pub struct SweepArgs {
     pub sets: Vec<String>,
     /// Which mode runs the grid.
     #[arg(long, value_enum, default_value = "native")]
-    pub mode: SweepMode,
+    pub mode: ModeArg,
     /// What the error is measured against.
     #[arg(long, value_enum, default_value = "analytic")]
-    pub reference: Reference,
+    pub reference: ReferenceArg,
     /// Runs at a time (each gets cores / N solver threads; timings are cleanest with 1).
     #[arg(long, default_value_t = 1)]
     pub jobs: usize,
@@ -44,8 +81,8 @@ pub fn main(a: SweepArgs) -> i32 {
         scene: a.scene,
         vary: a.vary,
         sets: a.sets,
-        mode: a.mode,
-        reference: a.reference,
+        mode: a.mode.into(),
+        reference: a.reference.into(),
         jobs: a.jobs,
         out: a.out,
         record: a.record,

@@ -10,7 +10,7 @@ use serde_json::Value;
 
 use super::compare::{diff, Diff, Plot};
 use super::plot::{self, Series, Style};
-use super::{fmt, RunDir};
+use super::{fmt, ReportError, RunDir};
 
 /// (sandpile.json key, its error's key or "").
 pub const QUANTITIES: [(&str, &str); 8] = [
@@ -30,9 +30,10 @@ pub const REPOSE_WITHIN_DEG: f64 = 2.0;
 pub const FINAL_WITHIN: f64 = 0.03;
 
 /// A run's sandpile.json, or its analysis now; None for a run that is not a sandpile.
-pub fn report_of(dir: &Path) -> Option<Result<Value, String>> {
-    if let Ok(t) = std::fs::read_to_string(dir.join("sandpile.json")) {
-        return Some(serde_json::from_str(&t).map_err(|e| format!("sandpile.json: {e}")));
+pub fn report_of(dir: &Path) -> Option<Result<Value, ReportError>> {
+    let path = dir.join("sandpile.json");
+    if let Ok(t) = std::fs::read_to_string(&path) {
+        return Some(serde_json::from_str(&t).map_err(|source| ReportError::Json { path, source }));
     }
     let scene: Value =
         serde_json::from_str(&std::fs::read_to_string(dir.join("scene.json")).ok()?).ok()?;
@@ -44,8 +45,8 @@ pub fn report_of(dir: &Path) -> Option<Result<Value, String>> {
     }
     Some(
         crate::analysis::sandpile::analyze(dir)
-            .map_err(|e| e.to_string())
-            .and_then(|r| serde_json::to_value(r).map_err(|e| e.to_string())),
+            .map_err(|e| ReportError::Missing(format!("{}: {e}", dir.display())))
+            .map(|r| serde_json::to_value(r).expect("a sandpile report serialises")),
     )
 }
 
@@ -67,12 +68,11 @@ pub fn compare(
     b: &RunDir,
     la: &str,
     lb: &str,
-) -> Option<Result<SandpileComparison, String>> {
+) -> Option<Result<SandpileComparison, ReportError>> {
     let (ra, rb) = (report_of(&a.dir)?, report_of(&b.dir)?);
     let (ra, rb) = match (ra, rb) {
         (Ok(x), Ok(y)) => (x, y),
-        (Err(e), _) => return Some(Err(format!("{}: {e}", a.dir.display()))),
-        (_, Err(e)) => return Some(Err(format!("{}: {e}", b.dir.display()))),
+        (Err(e), _) | (_, Err(e)) => return Some(Err(e)),
     };
     let mut diffs = Vec::new();
     let mut rows = Vec::new();
@@ -88,33 +88,7 @@ pub fn compare(
             "scalar",
             &[(f64::NAN, x, y)],
         ));
-        let criterion = match k {
-            "repose_angle_deg" => {
-                let ok = (x - y).abs() <= REPOSE_WITHIN_DEG;
-                format!(
-                    "Δ within ±{REPOSE_WITHIN_DEG}°: {}",
-                    if ok { "ok" } else { "FAIL" }
-                )
-            }
-            "final_particles" => {
-                let signed = (x - y) / (0.5 * (x + y));
-                let rel = signed.abs();
-                format!(
-                    "Δ/mean = {:.1} % within ±{} %: {}",
-                    100.0 * signed,
-                    100.0 * FINAL_WITHIN,
-                    if rel <= FINAL_WITHIN { "ok" } else { "FAIL" }
-                )
-            }
-            _ if err.is_finite() => {
-                let within = (x - y).abs() <= 2.0 * err;
-                format!(
-                    "{} 2 combined errors",
-                    if within { "within" } else { "beyond" }
-                )
-            }
-            _ => String::new(),
-        };
+        let criterion = criterion(k, x, y, err);
         rows.push(vec![
             k.to_string(),
             fmt(x),
@@ -147,6 +121,39 @@ pub fn compare(
         table,
         profiles(&ra, &rb, la, lb).into_iter().collect(),
     )))
+}
+
+/// The cross-code criterion of one quantity, with its outcome: the repose angle within
+/// REPOSE_WITHIN_DEG, the particles left within FINAL_WITHIN of their mean, the others
+/// within 2 combined errors.
+fn criterion(k: &str, x: f64, y: f64, err: f64) -> String {
+    match k {
+        "repose_angle_deg" => {
+            let ok = (x - y).abs() <= REPOSE_WITHIN_DEG;
+            format!(
+                "Δ within ±{REPOSE_WITHIN_DEG}°: {}",
+                if ok { "ok" } else { "FAIL" }
+            )
+        }
+        "final_particles" => {
+            let signed = (x - y) / (0.5 * (x + y));
+            let rel = signed.abs();
+            format!(
+                "Δ/mean = {:.1} % within ±{} %: {}",
+                100.0 * signed,
+                100.0 * FINAL_WITHIN,
+                if rel <= FINAL_WITHIN { "ok" } else { "FAIL" }
+            )
+        }
+        _ if err.is_finite() => {
+            let within = (x - y).abs() <= 2.0 * err;
+            format!(
+                "{} 2 combined errors",
+                if within { "within" } else { "beyond" }
+            )
+        }
+        _ => String::new(),
+    }
 }
 
 fn profiles(a: &Value, b: &Value, la: &str, lb: &str) -> Option<Plot> {

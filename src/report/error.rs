@@ -49,6 +49,12 @@ pub enum ReportError {
     /// the scene.
     #[error("{0}")]
     Sweep(String),
+    /// The study cannot start: nothing to run.
+    #[error("{0}")]
+    Study(String),
+    /// A scene of the sweep or study that does not prepare (a bad --set, say).
+    #[error("{scene}: {message}")]
+    Scene { scene: String, message: String },
 }
 
 impl ReportError {
@@ -80,4 +86,7 @@ pub enum ArgError {
         n: usize,
         value: String,
     },
+    /// `--cases` naming a column the study does not have.
+    #[error("unknown case '{case}' (known: all, {known})")]
+    UnknownCase { case: String, known: String },
 }

@@ -7,6 +7,7 @@ pub mod compare;
 pub mod compare_sandpile;
 pub mod error;
 pub mod html;
+pub mod jobs;
 pub mod plot;
 pub mod study;
 pub mod sweep;

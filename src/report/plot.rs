@@ -197,53 +197,11 @@ pub fn pareto(
             .light_line_style(WHITE.mix(0.0))
             .draw()
             .map_err(svg_err)?;
-        let blue = COLOURS[0];
-        let red = COLOURS[1];
-        let mut f: Vec<(f64, f64)> = front
+        let pts: Vec<(f64, f64, &str)> = points
             .iter()
-            .map(|&k| (trx(points[k].0), try_(points[k].1)))
+            .map(|(x, y, l)| (trx(*x), try_(*y), l.as_str()))
             .collect();
-        f.sort_by(|a, b| a.0.total_cmp(&b.0));
-        chart
-            .draw_series(LineSeries::new(f, red.stroke_width(2)))
-            .map_err(svg_err)?
-            .label("Pareto front (labelled)")
-            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
-        let others: Vec<(f64, f64)> = (0..points.len())
-            .filter(|k| !front.contains(k))
-            .map(|k| (trx(points[k].0), try_(points[k].1)))
-            .collect();
-        chart
-            .draw_series(
-                others
-                    .into_iter()
-                    .map(|p| Circle::new(p, 5, blue.stroke_width(2))),
-            )
-            .map_err(svg_err)?
-            .label("other settings (see the table)")
-            .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.stroke_width(2)));
-        // The front, labelled left to right, alternately above and below its point so
-        // that neighbours' labels do not overlap.
-        let mut order: Vec<usize> = front.to_vec();
-        order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
-        for (n, &k) in order.iter().enumerate() {
-            let (x, y, label) = &points[k];
-            let p = (trx(*x), try_(*y));
-            chart
-                .draw_series(std::iter::once(Circle::new(p, 6, red.filled())))
-                .map_err(svg_err)?;
-            let dy = if n % 2 == 0 { -22 } else { 8 };
-            chart
-                .draw_series(std::iter::once(
-                    EmptyElement::at(p)
-                        + Text::new(
-                            label.clone(),
-                            (9, dy),
-                            ("sans-serif", LEGEND_PX).into_font().color(&BLACK),
-                        ),
-                ))
-                .map_err(svg_err)?;
-        }
+        draw_pareto_points(&mut chart, &pts, front)?;
         chart
             .configure_series_labels()
             .label_font(("sans-serif", LEGEND_PX))
@@ -255,4 +213,63 @@ pub fn pareto(
         root.present().map_err(svg_err)?;
     }
     Ok(s)
+}
+
+type Chart<'a, 'b> = ChartContext<
+    'a,
+    SVGBackend<'b>,
+    Cartesian2d<plotters::coord::types::RangedCoordf64, plotters::coord::types::RangedCoordf64>,
+>;
+
+/// The Pareto plot's points (already on the axes' scales, with their labels): the front as a
+/// red line of filled, labelled points, the others hollow blue.
+fn draw_pareto_points(
+    chart: &mut Chart,
+    points: &[(f64, f64, &str)],
+    front: &[usize],
+) -> Result<(), ReportError> {
+    let blue = COLOURS[0];
+    let red = COLOURS[1];
+    let mut f: Vec<(f64, f64)> = front.iter().map(|&k| (points[k].0, points[k].1)).collect();
+    f.sort_by(|a, b| a.0.total_cmp(&b.0));
+    chart
+        .draw_series(LineSeries::new(f, red.stroke_width(2)))
+        .map_err(svg_err)?
+        .label("Pareto front (labelled)")
+        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], red.stroke_width(2)));
+    let others: Vec<(f64, f64)> = (0..points.len())
+        .filter(|k| !front.contains(k))
+        .map(|k| (points[k].0, points[k].1))
+        .collect();
+    chart
+        .draw_series(
+            others
+                .into_iter()
+                .map(|p| Circle::new(p, 5, blue.stroke_width(2))),
+        )
+        .map_err(svg_err)?
+        .label("other settings (see the table)")
+        .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.stroke_width(2)));
+    // The front, labelled left to right, alternately above and below its point so that
+    // neighbours' labels do not overlap.
+    let mut order: Vec<usize> = front.to_vec();
+    order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    for (n, &k) in order.iter().enumerate() {
+        let (x, y, label) = points[k];
+        chart
+            .draw_series(std::iter::once(Circle::new((x, y), 6, red.filled())))
+            .map_err(svg_err)?;
+        let dy = if n % 2 == 0 { -22 } else { 8 };
+        chart
+            .draw_series(std::iter::once(
+                EmptyElement::at((x, y))
+                    + Text::new(
+                        label.to_string(),
+                        (9, dy),
+                        ("sans-serif", LEGEND_PX).into_font().color(&BLACK),
+                    ),
+            ))
+            .map_err(svg_err)?;
+    }
+    Ok(())
 }

@@ -181,10 +181,7 @@ impl Observer for Analysis {
     }
 
     fn finish(&mut self, s: &mut Summary, out: &Path) -> Result<(), RunError> {
-        analysis::finish(self.0.as_ref(), &mut s.metrics, out).map_err(|e| RunError::Output {
-            dir: out.to_path_buf(),
-            source: std::io::Error::other(e),
-        })
+        analysis::finish(self.0.as_ref(), &mut s.metrics, out).map_err(RunError::output(out))
     }
 }
 

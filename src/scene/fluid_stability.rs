@@ -53,17 +53,39 @@ pub fn drag_model(name: DragName) -> native_solver::coupling::DragModel {
 pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
     let f = scene.fluid.as_ref()?;
     let cp = scene.coupling.clone().unwrap_or_default();
-    let mut r = FluidReport::default();
-    let dt_f = cp.interval as f64 * scene.time.dt;
-    r.fluid_dt = dt_f;
-    let h: Vec<f64> = (0..3)
-        .map(|a| (scene.domain.max[a] - scene.domain.min[a]) / f.cells[a].max(1) as f64)
-        .collect();
+    let mut r = FluidReport {
+        fluid_dt: cp.interval as f64 * scene.time.dt,
+        ..Default::default()
+    };
+    let h: [f64; 3] = std::array::from_fn(|a| {
+        (scene.domain.max[a] - scene.domain.min[a]) / f.cells[a].max(1) as f64
+    });
+    step_limits(&mut r, scene, f, v_max, &h);
+    drag_limits(&mut r, scene, f, &cp, &h);
+    r.warnings.extend(super::free_surface::warnings(scene));
+    let vc = h.iter().product::<f64>();
+    let d_max = sizes(scene).iter().map(|s| s.0).fold(0.0, f64::max);
+    if 1.0 - std::f64::consts::PI / 6.0 * d_max.powi(3) / vc < cp.void_fraction_min {
+        r.warnings.push(format!(
+            "one particle fills more of a cell than the void fraction floor {} allows: the floor will cap it",
+            cp.void_fraction_min
+        ));
+    }
+    Some(r)
+}
+
+/// The interval whose fluid step is at most `dt_f_max` (at least 1).
+fn safe_interval(scene: &Scene, dt_f_max: f64) -> u64 {
+    ((dt_f_max / scene.time.dt).floor() as u64).max(1)
+}
+
+/// The Courant and viscous numbers of the fluid step, the native sub-steps they need (an
+/// error beyond MAX_SUBSTEPS) and external mode's Courant limit.
+fn step_limits(r: &mut FluidReport, scene: &Scene, f: &Fluid, v_max: f64, h: &[f64; 3]) {
+    let dt_f = r.fluid_dt;
     let h_min = h.iter().cloned().fold(f64::INFINITY, f64::min);
     r.courant = v_max * dt_f / h_min;
-    let safe_interval = |dt_f_max: f64| ((dt_f_max / scene.time.dt).floor() as u64).max(1);
-    let phases = [f.phases.water, f.phases.air];
-    let nu_max = phases
+    let nu_max = [f.phases.water, f.phases.air]
         .iter()
         .flatten()
         .map(|p| p.viscosity / p.density)
@@ -84,7 +106,7 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
                 "the fluid step {dt_f:.3e} s gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells, more than {MAX_SUBSTEPS} sub-steps of fluid.max_courant = {} can cover; the largest safe interval is {}",
                 r.courant,
                 f.max_courant,
-                safe_interval(cap * f.max_courant * h_min / v_max)
+                safe_interval(scene, cap * f.max_courant * h_min / v_max)
             ),
         ));
     }
@@ -94,7 +116,7 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             format!(
                 "the native fluid's viscosity is explicit: a sub-step needs nu dt (1/hx^2 + 1/hy^2 + 1/hz^2) <= {VISCOUS_LIMIT}, and the fluid step {dt_f:.3e} s gives {:.3e}, more than {MAX_SUBSTEPS} sub-steps can cover; the largest safe interval is {} (a fluid step of {:.3e} s), or use coarser cells",
                 r.viscous_number,
-                safe_interval(cap * VISCOUS_LIMIT / (nu_max * inv_h2)),
+                safe_interval(scene, cap * VISCOUS_LIMIT / (nu_max * inv_h2)),
                 cap * VISCOUS_LIMIT / (nu_max * inv_h2)
             ),
         ));
@@ -111,18 +133,14 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             format!(
                 "external mode: OpenFOAM runs the fluid step {dt_f:.3e} s unsplit, and it gives a Courant number of {:.2} at {v_max:.3} m/s on {h_min:.3e} m cells (at most 1); the largest safe interval is {} (the native mode sub-steps it)",
                 r.courant,
-                safe_interval(h_min / v_max)
+                safe_interval(scene, h_min / v_max)
             ),
         )
     });
-    // The densest phase gives the shortest relaxation time.
-    let dense = phases
-        .iter()
-        .flatten()
-        .max_by(|a, b| a.density.total_cmp(&b.density))
-        .copied();
-    let vc = h.iter().product::<f64>();
-    let g = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
+}
+
+/// (diameter, density) of every particle and of the pour's smallest size.
+fn sizes(scene: &Scene) -> Vec<(f64, f64)> {
     let mut sizes: Vec<(f64, f64)> = scene
         .particles
         .iter()
@@ -142,11 +160,27 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             sizes.push((d, m.density));
         }
     }
+    sizes
+}
+
+/// The shortest particle relaxation time in the densest phase (an error for explicit drag
+/// at a longer fluid step), the void fraction of a lone particle and the cell size over the
+/// largest diameter.
+fn drag_limits(r: &mut FluidReport, scene: &Scene, f: &Fluid, cp: &Coupling, h: &[f64; 3]) {
+    let dt_f = r.fluid_dt;
+    // The densest phase gives the shortest relaxation time.
+    let dense = [f.phases.water, f.phases.air]
+        .iter()
+        .flatten()
+        .max_by(|a, b| a.density.total_cmp(&b.density))
+        .copied();
+    let vc = h.iter().product::<f64>();
+    let g = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
     let drag = drag_model(cp.drag);
     r.relaxation_time = f64::INFINITY;
     let mut d_max: f64 = 0.0;
     let mut eps_lone: f64 = 1.0;
-    for (d, rho_p) in sizes {
+    for (d, rho_p) in sizes(scene) {
         d_max = d_max.max(d);
         let vp = std::f64::consts::PI / 6.0 * d * d * d;
         let eps = (1.0 - vp / vc).max(cp.void_fraction_min);
@@ -168,6 +202,7 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
         }
     }
     r.lone_particle_void_fraction = eps_lone;
+    let h_min = h.iter().cloned().fold(f64::INFINITY, f64::min);
     r.cell_over_diameter = if d_max > 0.0 {
         h_min / d_max
     } else {
@@ -179,7 +214,7 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             format!(
                 "explicit drag is unstable when the fluid step ({dt_f:.3e} s) exceeds the particle relaxation time m/beta ({:.3e} s); the largest safe interval is {}, or use \"drag_treatment\": \"semi_implicit\"",
                 r.relaxation_time,
-                safe_interval(r.relaxation_time)
+                safe_interval(scene, r.relaxation_time)
             ),
         ));
     }
@@ -188,12 +223,4 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
             "cells ({h_min:.3e} m) are smaller than the particles ({d_max:.3e} m): the unresolved method is outside its range; cells of 3 diameters or more are advised"
         ));
     }
-    r.warnings.extend(super::free_surface::warnings(scene));
-    if 1.0 - std::f64::consts::PI / 6.0 * d_max.powi(3) / vc < cp.void_fraction_min {
-        r.warnings.push(format!(
-            "one particle fills more of a cell than the void fraction floor {} allows: the floor will cap it",
-            cp.void_fraction_min
-        ));
-    }
-    Some(r)
 }

@@ -106,87 +106,75 @@ pub fn build_model(scene: &Scene) -> (DemModel, Vec<ParticleInit>, Vec<String>) 
 pub fn walls(scene: &Scene, mat: &dyn Fn(&str) -> usize, domain: &Aabb) -> Vec<Wall> {
     let mut walls = Vec::new();
     for (source, w) in scene.walls.iter().enumerate() {
-        let m = mat(w.material()) as u16;
-        let mut push = |geometry, kind| {
+        let material = mat(w.material()) as u16;
+        for (geometry, kind) in geometries(w, domain) {
             walls.push(Wall {
                 geometry,
-                material: m,
+                material,
                 kind,
                 source,
-            })
-        };
-        match w {
-            WallSpec::Plane { point, normal, .. } => push(
-                WallGeometry::Plane(Plane::new(v3(point), v3(normal))),
-                "plane",
-            ),
-            WallSpec::Domain { .. } => {
-                for k in 0..3 {
-                    let mut n = Vec3::zeros();
-                    n[k] = 1.0;
-                    push(WallGeometry::Plane(Plane::new(domain.min, n)), "domain");
-                    push(WallGeometry::Plane(Plane::new(domain.max, -n)), "domain");
-                }
-            }
-            WallSpec::Cylinder {
-                center,
-                axis,
-                radius,
-                height,
-                ..
-            } => push(
-                WallGeometry::Axisymmetric(Axisymmetric::cylinder(
-                    v3(center),
-                    v3(axis),
-                    *radius,
-                    *height,
-                )),
-                "cylinder",
-            ),
-            WallSpec::Ring {
-                center,
-                axis,
-                radius,
-                height,
-                ..
-            } => push(
-                WallGeometry::Axisymmetric(Axisymmetric::cylinder(
-                    v3(center),
-                    v3(axis),
-                    *radius,
-                    *height,
-                )),
-                "ring",
-            ),
-            WallSpec::Cone {
-                center,
-                axis,
-                radius_bottom,
-                radius_top,
-                height,
-                ..
-            } => push(
-                WallGeometry::Axisymmetric(Axisymmetric::cone(
-                    v3(center),
-                    v3(axis),
-                    *radius_bottom,
-                    *radius_top,
-                    *height,
-                )),
-                "cone",
-            ),
-            WallSpec::Disc {
-                center,
-                normal,
-                radius,
-                ..
-            } => push(
-                WallGeometry::Axisymmetric(Axisymmetric::disc(v3(center), v3(normal), *radius)),
-                "disc",
-            ),
+            });
         }
     }
     walls
+}
+
+/// The solver geometries of one scene wall, with its kind.
+fn geometries(w: &WallSpec, domain: &Aabb) -> Vec<(WallGeometry, &'static str)> {
+    let axisymmetric = |a: Axisymmetric, kind| vec![(WallGeometry::Axisymmetric(a), kind)];
+    match w {
+        WallSpec::Plane { point, normal, .. } => vec![(
+            WallGeometry::Plane(Plane::new(v3(point), v3(normal))),
+            "plane",
+        )],
+        WallSpec::Domain { .. } => (0..3)
+            .flat_map(|k| {
+                let mut n = Vec3::zeros();
+                n[k] = 1.0;
+                [
+                    (WallGeometry::Plane(Plane::new(domain.min, n)), "domain"),
+                    (WallGeometry::Plane(Plane::new(domain.max, -n)), "domain"),
+                ]
+            })
+            .collect(),
+        WallSpec::Cylinder {
+            center,
+            axis,
+            radius,
+            height,
+            ..
+        } => axisymmetric(
+            Axisymmetric::cylinder(v3(center), v3(axis), *radius, *height),
+            "cylinder",
+        ),
+        WallSpec::Ring {
+            center,
+            axis,
+            radius,
+            height,
+            ..
+        } => axisymmetric(
+            Axisymmetric::cylinder(v3(center), v3(axis), *radius, *height),
+            "ring",
+        ),
+        WallSpec::Cone {
+            center,
+            axis,
+            radius_bottom,
+            radius_top,
+            height,
+            ..
+        } => axisymmetric(
+            Axisymmetric::cone(v3(center), v3(axis), *radius_bottom, *radius_top, *height),
+            "cone",
+        ),
+        WallSpec::Disc {
+            center,
+            normal,
+            radius,
+            ..
+        } => axisymmetric(Axisymmetric::disc(v3(center), v3(normal), *radius), "disc"),
+    }
 }
 
 fn pour(scene: &Scene, mat: &dyn Fn(&str) -> usize) -> Option<PourSpec> {

@@ -99,8 +99,42 @@ fn sphere_mass(m: &Material, d: f64) -> f64 {
 pub fn analyse(scene: &Scene) -> Report {
     let mut r = Report {
         dt: scene.time.dt,
+        v_max: fastest_impact(scene),
         ..Default::default()
     };
+    let used = smallest_diameter_by_material(scene);
+    let wall_mats: Vec<&str> = {
+        let mut v: Vec<&str> = scene.walls.iter().map(|w| w.material()).collect();
+        v.sort();
+        v.dedup();
+        v
+    };
+    for (name, d) in &used {
+        let Some(m) = scene.materials.get(name) else {
+            continue;
+        };
+        if scene.contact.model == ContactModelName::Hertz {
+            rayleigh_limit(&mut r, name, m, *d);
+        }
+        for (what, m2, m_eff, r_eff) in partners(scene, &used, &wall_mats, name, m, *d) {
+            contact_limit(
+                &mut r,
+                scene,
+                what,
+                PairParams::new(m, m2),
+                m_eff,
+                r_eff,
+                0.5 * d,
+            );
+        }
+    }
+    r
+}
+
+/// The fastest impact to expect (at least 1 mm/s): the largest initial or pour speed plus
+/// free fall over the domain's height along gravity, or the terminal speed in the fluid's
+/// lightest phase when that is less.
+fn fastest_impact(scene: &Scene) -> f64 {
     let g: f64 = scene.gravity.iter().map(|x| x * x).sum::<f64>().sqrt();
     let height = if g > 0.0 {
         (0..3)
@@ -120,123 +154,138 @@ pub fn analyse(scene: &Scene) -> Report {
     }
     let mut fall = (2.0 * g * height).sqrt();
     // In a fluid a particle cannot fall faster than its terminal speed in the lightest phase.
-    if let Some(f) = &scene.fluid {
-        let drag =
-            super::fluid_stability::drag_model(scene.coupling.clone().unwrap_or_default().drag);
-        if let Some(light) = [f.phases.water, f.phases.air]
-            .iter()
-            .flatten()
-            .min_by(|a, b| a.density.total_cmp(&b.density))
-        {
-            let at = native_solver::coupling::drag::FluidAt {
-                density: light.density,
-                viscosity: light.viscosity,
-                eps: 1.0,
-            };
-            let ut = smallest_diameter_by_material(scene)
-                .iter()
-                .filter_map(|(m, _)| scene.materials.get(m).map(|mat| (mat.density, m)))
-                .flat_map(|(rho, m)| {
-                    let ds: Vec<f64> = scene
-                        .particles
-                        .iter()
-                        .filter(|p| &p.material == m)
-                        .map(|p| p.diameter)
-                        .chain(scene.pour.iter().filter(|p| &p.material == m).map(|p| {
-                            p.diameter
-                                .or_else(|| p.size_distribution.as_ref().map(|s| s[s.len() - 1][0]))
-                                .unwrap_or(0.0)
-                        }))
-                        .collect();
-                    ds.into_iter().map(move |d| {
-                        native_solver::coupling::single_particle::terminal_velocity(
-                            drag, &at, rho, d, g,
-                        )
-                    })
-                })
-                .fold(0.0, f64::max);
-            if ut > 0.0 {
-                fall = fall.min(ut);
-            }
-        }
+    if let Some(ut) = terminal_speed(scene, g).filter(|&ut| ut > 0.0) {
+        fall = fall.min(ut);
     }
-    r.v_max = (v0 + fall).max(1e-3);
+    (v0 + fall).max(1e-3)
+}
 
-    let used = smallest_diameter_by_material(scene);
-    let wall_mats: Vec<&str> = {
-        let mut v: Vec<&str> = scene.walls.iter().map(|w| w.material()).collect();
-        v.sort();
-        v.dedup();
-        v
+/// The largest terminal speed of any particle (or poured size) in the fluid's lightest
+/// phase; `None` for a dry scene.
+fn terminal_speed(scene: &Scene, g: f64) -> Option<f64> {
+    let f = scene.fluid.as_ref()?;
+    let drag = super::fluid_stability::drag_model(scene.coupling.clone().unwrap_or_default().drag);
+    let phases = [f.phases.water, f.phases.air];
+    let light = phases
+        .iter()
+        .flatten()
+        .min_by(|a, b| a.density.total_cmp(&b.density))?;
+    let at = native_solver::coupling::drag::FluidAt {
+        density: light.density,
+        viscosity: light.viscosity,
+        eps: 1.0,
     };
-    let mat = |n: &str| scene.materials.get(n);
-    for (name, d) in &used {
-        let Some(m) = mat(name) else { continue };
-        let radius = 0.5 * d;
-        let mass = sphere_mass(m, *d);
-        if scene.contact.model == ContactModelName::Hertz {
-            let t = st::rayleigh_time(radius, m.density, m.shear_modulus(), m.poisson_ratio);
-            r.limits.push(Limit {
-                name: format!("Rayleigh time of a {d:.3e} m '{name}' particle"),
-                time: t,
-                dt_max: RAYLEIGH_LIMIT * t,
-            });
-            if scene.time.dt > RAYLEIGH_ADVISED * t && scene.time.dt <= RAYLEIGH_LIMIT * t {
-                r.warnings.push(format!(
-                    "dt is {:.2} of the Rayleigh time of '{name}' (LIGGGHTS advises at most {RAYLEIGH_ADVISED}); fine for slow, dense flows",
-                    scene.time.dt / t
-                ));
-            }
-        }
-        // Partners: the same material (particle-particle) and every wall material.
-        let mut partners: Vec<(String, &Material, f64, f64)> = Vec::new();
-        for (other, d2) in &used {
-            if let Some(m2) = mat(other) {
-                let m_eff = mass * sphere_mass(m2, *d2) / (mass + sphere_mass(m2, *d2));
-                let r_eff = radius * 0.5 * d2 / (radius + 0.5 * d2);
-                partners.push((format!("'{name}'-'{other}' particles"), m2, m_eff, r_eff));
-            }
-        }
-        for w in &wall_mats {
-            if let Some(mw) = mat(w) {
-                partners.push((
-                    format!("'{name}' particle on a '{w}' wall"),
-                    mw,
-                    mass,
-                    radius,
-                ));
-            }
-        }
-        for (what, m2, m_eff, r_eff) in partners {
-            let pp = PairParams::new(m, m2);
-            let (tc, overlap) = match scene.contact.model {
-                ContactModelName::Hertz => (
-                    st::hertz_contact_time(pp.y_star, r_eff, m_eff, r.v_max),
-                    st::hertz_max_overlap(pp.y_star, r_eff, m_eff, r.v_max),
-                ),
-                ContactModelName::Hooke => {
-                    let kn = scene.contact.normal_stiffness.unwrap_or(f64::NAN);
-                    (
-                        st::hooke_contact_time(kn, m_eff, damping_beta(pp.restitution)),
-                        st::hooke_max_overlap(kn, m_eff, r.v_max),
-                    )
-                }
-            };
-            r.limits.push(Limit {
-                name: format!("contact time of {what} at {:.3} m/s", r.v_max),
-                time: tc,
-                dt_max: tc / STEPS_PER_CONTACT,
-            });
-            let ratio = overlap / radius;
-            if ratio > 0.05 {
-                r.warnings.push(format!(
-                    "{what}: an impact at {:.3} m/s overlaps by {:.1}% of the radius; stiffer contacts or slower impacts keep DEM accurate",
-                    r.v_max,
-                    100.0 * ratio
-                ));
-            }
-            r.overlaps.push((what, overlap, ratio));
+    let ut = smallest_diameter_by_material(scene)
+        .iter()
+        .filter_map(|(m, _)| scene.materials.get(m).map(|mat| (mat.density, m)))
+        .flat_map(|(rho, m)| {
+            diameters_of(scene, m).into_iter().map(move |d| {
+                native_solver::coupling::single_particle::terminal_velocity(drag, &at, rho, d, g)
+            })
+        })
+        .fold(0.0, f64::max);
+    Some(ut)
+}
+
+/// The diameters of material `m`: each particle's, and the pour's largest.
+fn diameters_of(scene: &Scene, m: &str) -> Vec<f64> {
+    scene
+        .particles
+        .iter()
+        .filter(|p| p.material == m)
+        .map(|p| p.diameter)
+        .chain(scene.pour.iter().filter(|p| p.material == m).map(|p| {
+            p.diameter
+                .or_else(|| p.size_distribution.as_ref().map(|s| s[s.len() - 1][0]))
+                .unwrap_or(0.0)
+        }))
+        .collect()
+}
+
+/// Hertz: the Rayleigh limit of the smallest particle of a material, and the warning above
+/// LIGGGHTS' advised fraction.
+fn rayleigh_limit(r: &mut Report, name: &str, m: &Material, d: f64) {
+    let t = st::rayleigh_time(0.5 * d, m.density, m.shear_modulus(), m.poisson_ratio);
+    r.limits.push(Limit {
+        name: format!("Rayleigh time of a {d:.3e} m '{name}' particle"),
+        time: t,
+        dt_max: RAYLEIGH_LIMIT * t,
+    });
+    if r.dt > RAYLEIGH_ADVISED * t && r.dt <= RAYLEIGH_LIMIT * t {
+        r.warnings.push(format!(
+            "dt is {:.2} of the Rayleigh time of '{name}' (LIGGGHTS advises at most {RAYLEIGH_ADVISED}); fine for slow, dense flows",
+            r.dt / t
+        ));
+    }
+}
+
+/// The contact partners of material `name` (diameter `d`): every particle material and
+/// every wall material, as (what, partner material, effective mass, effective radius).
+fn partners<'a>(
+    scene: &'a Scene,
+    used: &[(String, f64)],
+    wall_mats: &[&str],
+    name: &str,
+    m: &Material,
+    d: f64,
+) -> Vec<(String, &'a Material, f64, f64)> {
+    let (radius, mass) = (0.5 * d, sphere_mass(m, d));
+    let mut out = Vec::new();
+    for (other, d2) in used {
+        if let Some(m2) = scene.materials.get(other) {
+            let m_eff = mass * sphere_mass(m2, *d2) / (mass + sphere_mass(m2, *d2));
+            let r_eff = radius * 0.5 * d2 / (radius + 0.5 * d2);
+            out.push((format!("'{name}'-'{other}' particles"), m2, m_eff, r_eff));
         }
     }
-    r
+    for w in wall_mats {
+        if let Some(mw) = scene.materials.get(*w) {
+            out.push((
+                format!("'{name}' particle on a '{w}' wall"),
+                mw,
+                mass,
+                radius,
+            ));
+        }
+    }
+    out
+}
+
+/// Ten steps per contact of one pair at the fastest impact, and its overlap.
+fn contact_limit(
+    r: &mut Report,
+    scene: &Scene,
+    what: String,
+    pp: PairParams,
+    m_eff: f64,
+    r_eff: f64,
+    radius: f64,
+) {
+    let (tc, overlap) = match scene.contact.model {
+        ContactModelName::Hertz => (
+            st::hertz_contact_time(pp.y_star, r_eff, m_eff, r.v_max),
+            st::hertz_max_overlap(pp.y_star, r_eff, m_eff, r.v_max),
+        ),
+        ContactModelName::Hooke => {
+            let kn = scene.contact.normal_stiffness.unwrap_or(f64::NAN);
+            (
+                st::hooke_contact_time(kn, m_eff, damping_beta(pp.restitution)),
+                st::hooke_max_overlap(kn, m_eff, r.v_max),
+            )
+        }
+    };
+    r.limits.push(Limit {
+        name: format!("contact time of {what} at {:.3} m/s", r.v_max),
+        time: tc,
+        dt_max: tc / STEPS_PER_CONTACT,
+    });
+    let ratio = overlap / radius;
+    if ratio > 0.05 {
+        r.warnings.push(format!(
+            "{what}: an impact at {:.3} m/s overlaps by {:.1}% of the radius; stiffer contacts or slower impacts keep DEM accurate",
+            r.v_max,
+            100.0 * ratio
+        ));
+    }
+    r.overlaps.push((what, overlap, ratio));
 }

@@ -15,8 +15,13 @@ pub(super) const GREEN: RGBColor = RGBColor(44, 160, 44);
 pub(super) const GREY: RGBColor = RGBColor(150, 150, 150);
 pub(super) const MM: f64 = 1e3;
 
-pub(super) fn err<E: std::fmt::Debug>(e: E) -> String {
-    format!("plot: {e:?}")
+/// plotters failed to draw a figure (its SVG backend reports only formatting errors).
+#[derive(Debug, thiserror::Error)]
+#[error("plot: {0}")]
+pub struct PlotError(String);
+
+pub(super) fn err<E: std::fmt::Debug>(e: E) -> PlotError {
+    PlotError(format!("{e:?}"))
 }
 
 /// Pixel height for a plot `width` wide showing x0..x1 by y0..y1 at equal scales.
@@ -32,7 +37,7 @@ pub fn repose(
     surface: &[(f64, f64)],
     rep: &Repose,
     panel_r: f64,
-) -> Result<String, String> {
+) -> Result<String, PlotError> {
     let top = surface
         .iter()
         .map(|p| p.1)
@@ -99,7 +104,7 @@ pub fn repose(
 type Chart<'a, 'b> = ChartContext<'a, SVGBackend<'b>, Cartesian2d<RangedCoordf64, RangedCoordf64>>;
 
 /// The two fitted lines (the headline solid red) and the flat-top height, with legends.
-fn draw_fits(chart: &mut Chart, rep: &Repose, panel_r: f64, x_max: f64) -> Result<(), String> {
+fn draw_fits(chart: &mut Chart, rep: &Repose, panel_r: f64, x_max: f64) -> Result<(), PlotError> {
     for (k, f) in rep.fits.iter().enumerate() {
         let c = if f.name == rep.headline { RED } else { GREEN };
         let line = [0.0, panel_r].map(|r| (r * MM, (f.apex_height + f.slope * r) * MM));
@@ -136,7 +141,7 @@ fn draw_fits(chart: &mut Chart, rep: &Repose, panel_r: f64, x_max: f64) -> Resul
 }
 
 /// Fig. 7: the normalised ring pressures against r/R with their sampling errors.
-pub fn base_pressure(p: &Profile, panel_r: f64) -> Result<String, String> {
+pub fn base_pressure(p: &Profile, panel_r: f64) -> Result<String, PlotError> {
     let pts: Vec<(f64, f64, f64)> = p
         .rings
         .iter()
@@ -203,7 +208,7 @@ pub fn base_pressure(p: &Profile, panel_r: f64) -> Result<String, String> {
 
 /// Fig. 8: the histogram (as a probability density) of the counted local void ratios with
 /// the fitted Gamma density.
-pub fn void_histogram(e: &[f64], fit: Option<&GammaFit>) -> Result<String, String> {
+pub fn void_histogram(e: &[f64], fit: Option<&GammaFit>) -> Result<String, PlotError> {
     let (lo, hi) = e
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {

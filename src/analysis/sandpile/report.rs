@@ -324,7 +324,7 @@ pub fn write(out: &Path, rep: &SandpileReport, f: &Figures) -> Result<(), Error>
     ];
     for (k, svg) in svgs.into_iter().enumerate() {
         let name = OUTPUTS[2 + k];
-        put(name, &svg.map_err(|e| Error::new(name, e))?)?;
+        put(name, &svg.map_err(|e| Error::new(name, e.to_string()))?)?;
     }
     Ok(())
 }

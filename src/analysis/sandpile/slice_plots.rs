@@ -3,7 +3,7 @@
 
 use plotters::prelude::*;
 
-use super::plots::{equal_height, err, MM, RED};
+use super::plots::{equal_height, err, PlotError, MM, RED};
 use super::void_ratio::SliceCell;
 
 /// A contact of the force network drawn from `from` to `to` in (u, w) (m), force in N.
@@ -38,7 +38,7 @@ fn colour(v: f64, lo: f64, hi: f64) -> RGBColor {
 
 /// Fig. 9: the cells cut by the vertical plane through the axis, filled by their void
 /// ratio (not-counted cells grey), with a colour bar.
-pub fn void_map(slice: &[SliceCell], panel_r: f64, top: f64) -> Result<String, String> {
+pub fn void_map(slice: &[SliceCell], panel_r: f64, top: f64) -> Result<String, PlotError> {
     let counted: Vec<f64> = slice
         .iter()
         .filter(|c| c.counted)
@@ -127,7 +127,11 @@ pub fn void_map(slice: &[SliceCell], panel_r: f64, top: f64) -> Result<String, S
 /// Fig. 10: the contact force network of the slice |y| < one mean diameter: a line between
 /// the centres of each pair in contact (to the contact point for the panel), width and
 /// darkness by the force over the mean force of the slice.
-pub fn force_network(segments: &[ForceSegment], panel_r: f64, top: f64) -> Result<String, String> {
+pub fn force_network(
+    segments: &[ForceSegment],
+    panel_r: f64,
+    top: f64,
+) -> Result<String, PlotError> {
     let mean = segments.iter().map(|s| s.force).sum::<f64>() / segments.len().max(1) as f64;
     let (x, y) = (
         (-panel_r * MM * 1.05, panel_r * MM * 1.05),

@@ -265,6 +265,41 @@ pub fn check(
         .collect()
 }
 
+/// The quantities and plots of a comparison, and the sandpile's Table 2 where both runs
+/// are sandpiles.
+struct Gathered {
+    diffs: Vec<Diff>,
+    plots: Vec<Plot>,
+    sandpile_table: Option<ReportTable>,
+}
+
+/// A report table: its title, header and rows.
+type ReportTable = (String, Vec<String>, Vec<Vec<String>>);
+
+fn gather(ra: &RunDir, rb: Option<&RunDir>, la: &str, lb: &str) -> Result<Gathered, ReportError> {
+    let (mut diffs, mut plots) = match rb {
+        Some(rb) => runs_named(ra, rb, la, lb),
+        None => analytic(ra)?,
+    };
+    let mut sandpile_table = None;
+    if let Some(r) = rb.and_then(|rb| super::compare_sandpile::compare(ra, rb, la, lb)) {
+        let (d, t, p) = r?;
+        diffs.extend(d);
+        plots.extend(p);
+        sandpile_table = Some(t);
+    }
+    if diffs.is_empty() {
+        return Err(ReportError::Missing(
+            "nothing to compare: no common traced particles, probes or metrics".into(),
+        ));
+    }
+    Ok(Gathered {
+        diffs,
+        plots,
+        sandpile_table,
+    })
+}
+
 /// Runs the comparison and writes report.html, report.md and comparison.json into `out`.
 pub fn compare(
     a: &Path,
@@ -278,25 +313,11 @@ pub fn compare(
         Some(rb) => verdict::run_names(&ra, rb),
         None => (verdict::run_name(&ra), "analytical solution".to_string()),
     };
-    let (mut diffs, mut plots) = match &rb {
-        Some(rb) => runs_named(&ra, rb, &la, &lb),
-        None => analytic(&ra)?,
-    };
-    let mut sandpile_table = None;
-    if let Some(r) = rb
-        .as_ref()
-        .and_then(|rb| super::compare_sandpile::compare(&ra, rb, &la, &lb))
-    {
-        let (d, t, p) = r.map_err(ReportError::Missing)?;
-        diffs.extend(d);
-        plots.extend(p);
-        sandpile_table = Some(t);
-    }
-    if diffs.is_empty() {
-        return Err(ReportError::Missing(
-            "nothing to compare: no common traced particles, probes or metrics".into(),
-        ));
-    }
+    let Gathered {
+        diffs,
+        plots,
+        sandpile_table,
+    } = gather(&ra, rb.as_ref(), &la, &lb)?;
     let checks = check(&diffs, tolerances)?;
     let passed = checks.iter().all(|c| c.passed);
     let label_b = b.map_or("analytical solution".to_string(), |p| {
@@ -333,39 +354,67 @@ pub fn compare(
     let path = out.join("comparison.json");
     crate::output::write_atomic(&path, text.as_bytes())
         .map_err(|e| ReportError::io(format!("writing {}", path.display()), e))?;
-    let mut intro = vec![
-        format!("{la}: {}", a.display()),
-        format!("{lb}: {}", if rb.is_some() { label_b.as_str() } else { "the scene's reference (see docs/reports.md)" }),
-        format!("Differences ({la}) - ({lb}) per quantity; relative ones are over the largest absolute value of the quantity in either. `at` is the time (s), Tv or depth z/H of the largest difference."),
-    ];
-    intro.extend(warnings);
-    let title = if rb.is_some() {
-        format!("bridge compare: {} - {la} against {lb}", ra.name())
-    } else {
-        format!(
-            "bridge compare: {} - {la} against its analytical solution",
-            ra.name()
-        )
+    let names = Names {
+        scene: ra.name(),
+        a: a.display().to_string(),
+        b: rb.is_some().then_some(label_b),
+        la,
+        lb,
     };
-    Report {
-        title,
-        verdict: verdict::verdict(&checks, &diffs, &la, &lb),
-        intro,
-        tables: {
-            let mut t = verdict::tables(&checks, &diffs, &la, &lb);
-            // The sandpile's Table 2 quantities right after the tolerances.
-            if let Some(sp) = sandpile_table {
-                t.insert(usize::from(!checks.is_empty()), sp);
-            }
-            t
-        },
-        plots,
-    }
-    .write(out)
-    .map_err(|e| ReportError::io(format!("writing the report in {}", out.display()), e))?;
+    let parts = (diffs.as_slice(), plots, sandpile_table);
+    write_report(&names, &checks, warnings, parts, out)?;
     Ok(Comparison {
         json,
         passed,
         diffs,
     })
+}
+
+/// Who is compared: the scene, run a's folder, run b's (none against the analytical
+/// solution) and the names the report gives them.
+struct Names {
+    scene: String,
+    a: String,
+    b: Option<String>,
+    la: String,
+    lb: String,
+}
+
+/// report.html and report.md: the verdict, the introduction, the tables and the plots.
+fn write_report(
+    n: &Names,
+    checks: &[ToleranceResult],
+    warnings: Vec<String>,
+    (diffs, plots, sandpile_table): (&[Diff], Vec<Plot>, Option<ReportTable>),
+    out: &Path,
+) -> Result<(), ReportError> {
+    let (la, lb) = (&n.la, &n.lb);
+    let mut intro = vec![
+        format!("{la}: {}", n.a),
+        format!("{lb}: {}", n.b.as_deref().unwrap_or("the scene's reference (see docs/reports.md)")),
+        format!("Differences ({la}) - ({lb}) per quantity; relative ones are over the largest absolute value of the quantity in either. `at` is the time (s), Tv or depth z/H of the largest difference."),
+    ];
+    intro.extend(warnings);
+    let title = if n.b.is_some() {
+        format!("bridge compare: {} - {la} against {lb}", n.scene)
+    } else {
+        format!(
+            "bridge compare: {} - {la} against its analytical solution",
+            n.scene
+        )
+    };
+    let mut tables = verdict::tables(checks, diffs, la, lb);
+    // The sandpile's Table 2 quantities right after the tolerances.
+    if let Some(sp) = sandpile_table {
+        tables.insert(usize::from(!checks.is_empty()), sp);
+    }
+    Report {
+        title,
+        verdict: verdict::verdict(checks, diffs, la, lb),
+        intro,
+        tables,
+        plots,
+    }
+    .write(out)
+    .map_err(|e| ReportError::io(format!("writing the report in {}", out.display()), e))
 }

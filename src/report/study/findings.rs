@@ -139,10 +139,19 @@ fn name(c: Column) -> String {
     )
 }
 
+/// The paper's four findings against the study's seed means.
 pub fn check(cases: &[CaseSummary]) -> Vec<Finding> {
+    vec![
+        water(cases),
+        rolling(cases),
+        polydispersity(cases),
+        gamma(cases),
+    ]
+}
+
+/// 1. Water flattens the dip.
+fn water(cases: &[CaseSummary]) -> Finding {
     let col = Column::of;
-    let mut out = Vec::new();
-    // 1. Water.
     let mut c = Vec::new();
     for (p, r) in [(false, false), (false, true), (true, false), (true, true)] {
         let (dry, wet) = (col(p, r, false), col(p, r, true));
@@ -154,11 +163,12 @@ pub fn check(cases: &[CaseSummary]) -> Vec<Finding> {
             format!("{}: wet − dry (%)", name(dry)),
         ));
     }
-    out.push(finding(
-        "Water flattens the dip (relative dip wet < dry)",
-        c,
-    ));
-    // 2. Rolling resistance.
+    finding("Water flattens the dip (relative dip wet < dry)", c)
+}
+
+/// 2. Rolling resistance raises the monosized dip and lowers the polydisperse one.
+fn rolling(cases: &[CaseSummary]) -> Finding {
+    let col = Column::of;
     let mut c = Vec::new();
     for (p, w) in [(false, false), (false, true), (true, false), (true, true)] {
         let (a, b) = (col(p, false, w), col(p, true, w));
@@ -176,11 +186,15 @@ pub fn check(cases: &[CaseSummary]) -> Vec<Finding> {
             ),
         ));
     }
-    out.push(finding(
+    finding(
         "Rolling resistance raises the dip for monosized and lowers it for polydisperse packings",
         c,
-    ));
-    // 3. Polydispersity.
+    )
+}
+
+/// 3. Polydispersity lowers the dip.
+fn polydispersity(cases: &[CaseSummary]) -> Finding {
+    let col = Column::of;
     let mut c = Vec::new();
     for (r, w) in [(false, false), (true, false), (false, true), (true, true)] {
         let (a, b) = (col(false, r, w), col(true, r, w));
@@ -196,8 +210,12 @@ pub fn check(cases: &[CaseSummary]) -> Vec<Finding> {
             ),
         ));
     }
-    out.push(finding("Polydispersity lowers the dip", c));
-    // 4. Gamma.
+    finding("Polydispersity lowers the dip", c)
+}
+
+/// 4. The monosized void ratio follows a Gamma distribution.
+fn gamma(cases: &[CaseSummary]) -> Finding {
+    let col = Column::of;
     let mut c = Vec::new();
     for (r, w) in [(false, false), (false, true), (true, false), (true, true)] {
         let m = col(false, r, w);
@@ -221,11 +239,10 @@ pub fn check(cases: &[CaseSummary]) -> Vec<Finding> {
             },
         });
     }
-    out.push(finding(
+    finding(
         "The monosized local void ratio follows a Gamma distribution (KS p ≥ 0.05: not rejected)",
         c,
-    ));
-    out
+    )
 }
 
 fn finding(title: &str, comparisons: Vec<Comparison>) -> Finding {

@@ -20,6 +20,7 @@ use serde::Serialize;
 use serde_json::Value;
 
 use crate::report::sweep::SweepMode;
+use crate::report::{ArgError, ReportError};
 use crate::scene::builtin::Column;
 
 pub struct StudyOptions {
@@ -169,66 +170,65 @@ pub fn collect(r: &mut RunRecord) {
 }
 
 /// Runs (or resumes) the study and writes its report; returns the runs.
-pub fn study(o: &StudyOptions) -> Result<Vec<RunRecord>, String> {
+pub fn study(o: &StudyOptions) -> Result<Vec<RunRecord>, ReportError> {
     if o.cases.is_empty() || o.seeds.is_empty() {
-        return Err("nothing to run: give at least one case and one seed".into());
+        return Err(ReportError::Study(
+            "nothing to run: give at least one case and one seed".into(),
+        ));
     }
     let mut runs = plan(o);
     // Every scene is checked before anything runs: a bad --set fails at once.
     for r in &runs {
         let mut sets = o.sets.clone();
         sets.push(format!("pour.seed={}", r.seed));
-        crate::scene::prepare(&r.scene, &sets)
-            .map_err(|e| format!("{}: {}", r.scene, e.to_string().trim()))?;
+        crate::scene::prepare(&r.scene, &sets).map_err(|e| ReportError::Scene {
+            scene: r.scene.clone(),
+            message: e.to_string().trim().to_string(),
+        })?;
     }
     if o.resume {
         for r in runs.iter_mut().filter(|r| completed(&r.dir)) {
             r.status = "kept".into();
         }
     }
-    let exe = std::env::current_exe().map_err(|e| format!("cannot find the bridge binary: {e}"))?;
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    let jobs = o.jobs.max(1);
-    let threads = (cores / jobs).max(1);
-    let todo: Vec<usize> = (0..runs.len())
-        .filter(|&k| runs[k].status == "pending" && !o.report_only)
-        .collect();
-    let results: std::sync::Mutex<Vec<(usize, i32, String)>> = Default::default();
-    let next = std::sync::atomic::AtomicUsize::new(0);
-    std::thread::scope(|s| {
-        for _ in 0..jobs.min(todo.len().max(1)) {
-            s.spawn(|| loop {
-                let i = next.fetch_add(1, std::sync::atomic::Ordering::SeqCst);
-                let Some(&k) = todo.get(i) else { break };
-                let r = &runs[k];
-                let (code, err) = run_child(&exe, r, &o.sets, threads);
-                eprintln!(
-                    "study: {} {} seed {} {}",
-                    r.mode,
-                    r.case,
-                    r.seed,
-                    if code == 0 { "done" } else { "FAILED" }
-                );
-                results.lock().expect("lock").push((k, code, err));
-            });
-        }
-    });
-    for (k, code, err) in results.into_inner().expect("lock") {
-        runs[k].status = if code == 0 { "ran" } else { "failed" }.into();
-        if code != 0 {
-            runs[k].error_message = err.lines().last().map(String::from);
-        }
+    if !o.report_only {
+        run_pending(o, &mut runs)?;
     }
     for r in runs.iter_mut() {
         collect(r);
     }
     write::write(o, &runs)
-        .map_err(|e| format!("writing the report in {}: {e}", o.out.display()))?;
+        .map_err(|e| ReportError::io(format!("writing the report in {}", o.out.display()), e))?;
     Ok(runs)
 }
 
+/// The pending runs, `o.jobs` at a time, each a child `bridge run`.
+fn run_pending(o: &StudyOptions, runs: &mut [RunRecord]) -> Result<(), ReportError> {
+    let exe =
+        std::env::current_exe().map_err(|e| ReportError::io("cannot find the bridge binary", e))?;
+    let threads = super::jobs::threads_per_job(o.jobs);
+    let todo: Vec<usize> = (0..runs.len())
+        .filter(|&k| runs[k].status == "pending")
+        .collect();
+    let shared: &[RunRecord] = runs;
+    let results = super::jobs::each(&todo, o.jobs, |&k| {
+        let r = &shared[k];
+        let (code, err) = run_child(&exe, r, &o.sets, threads);
+        let word = if code == 0 { "done" } else { "FAILED" };
+        eprintln!("study: {} {} seed {} {word}", r.mode, r.case, r.seed);
+        (code, err)
+    });
+    for (k, (code, err)) in todo.into_iter().zip(results) {
+        runs[k].status = if code == 0 { "ran" } else { "failed" }.into();
+        if code != 0 {
+            runs[k].error_message = err.lines().last().map(String::from);
+        }
+    }
+    Ok(())
+}
+
 /// `dry-mono-mr0,wet-poly-mr01` (or `all`) to columns.
-pub fn parse_cases(s: &str) -> Result<Vec<Column>, String> {
+pub fn parse_cases(s: &str) -> Result<Vec<Column>, ArgError> {
     if s.trim() == "all" {
         return Ok(Column::ALL.to_vec());
     }
@@ -241,7 +241,10 @@ pub fn parse_cases(s: &str) -> Result<Vec<Column>, String> {
                 .find(|c| c.suffix() == x)
                 .ok_or_else(|| {
                     let known: Vec<String> = Column::ALL.iter().map(Column::suffix).collect();
-                    format!("unknown case '{x}' (known: all, {})", known.join(", "))
+                    ArgError::UnknownCase {
+                        case: x.into(),
+                        known: known.join(", "),
+                    }
                 })
         })
         .collect()

@@ -317,25 +317,7 @@ pub fn write(o: &StudyOptions, runs: &[RunRecord]) -> std::io::Result<()> {
     }
     let (h, r) = runs_table(runs);
     tables.push(("Runs".into(), h, r));
-    let seeds: Vec<String> = o.seeds.iter().map(u64::to_string).collect();
-    let intro = vec![
-        format!(
-            "The built-in {} variants, one per column of the paper's Table 2, seeds {} (pour.seed), modes {}{}.",
-            o.base(),
-            seeds.join(", "),
-            o.modes().join(", "),
-            if o.sets.is_empty() {
-                String::new()
-            } else {
-                format!(", with --set {}", o.sets.join(" --set "))
-            }
-        ),
-        "Each value is the mean over the seeds; its error is the larger of the runs' own sampling errors combined (√Σσ²/n: the ring pressures' contact statistics, the repose fit, σ_e/√N for the void ratio, the isotropic floor 7.5/√N_c for the anisotropy) and the seed scatter s/√n. Dip, peak and relative dip come from the seed-mean ring profile. Definitions: docs/sandpile.md.".into(),
-        format!(
-            "A finding's difference agrees when it has the paper's sign and exceeds {} combined standard errors, contradicts when it has the other sign and exceeds them, and is not resolved otherwise: within the errors is not a contradiction. More seeds shrink the errors by √n.",
-            findings::RESOLVE_SIGMAS
-        ),
-    ];
+    let intro = intro(o);
     let report = Report {
         title: format!("bridge study sandpile: {}", o.base()),
         verdict: verdict(&found, &cases),
@@ -359,6 +341,29 @@ pub fn write(o: &StudyOptions, runs: &[RunRecord]) -> std::io::Result<()> {
         &o.out.join("study.json"),
         serde_json::to_string_pretty(&j).expect("json").as_bytes(),
     )
+}
+
+/// The report's introduction: what ran, how errors combine, when a finding is resolved.
+fn intro(o: &StudyOptions) -> Vec<String> {
+    let seeds: Vec<String> = o.seeds.iter().map(u64::to_string).collect();
+    vec![
+        format!(
+            "The built-in {} variants, one per column of the paper's Table 2, seeds {} (pour.seed), modes {}{}.",
+            o.base(),
+            seeds.join(", "),
+            o.modes().join(", "),
+            if o.sets.is_empty() {
+                String::new()
+            } else {
+                format!(", with --set {}", o.sets.join(" --set "))
+            }
+        ),
+        "Each value is the mean over the seeds; its error is the larger of the runs' own sampling errors combined (√Σσ²/n: the ring pressures' contact statistics, the repose fit, σ_e/√N for the void ratio, the isotropic floor 7.5/√N_c for the anisotropy) and the seed scatter s/√n. Dip, peak and relative dip come from the seed-mean ring profile. Definitions: docs/sandpile.md.".into(),
+        format!(
+            "A finding's difference agrees when it has the paper's sign and exceeds {} combined standard errors, contradicts when it has the other sign and exceeds them, and is not resolved otherwise: within the errors is not a contradiction. More seeds shrink the errors by √n.",
+            findings::RESOLVE_SIGMAS
+        ),
+    ]
 }
 
 /// The report's first lines: each finding's verdict per mode, and the cross-code repose

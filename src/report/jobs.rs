@@ -1,0 +1,45 @@
+//! Child runs `jobs` at a time, for the sweep and the study: a shared counter hands out the
+//! next item to whichever worker is free; results come back in the items' order.
+
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::Mutex;
+
+/// `f` on every item with at most `jobs` at once (at least one); the results in item order.
+pub fn each<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sync) -> Vec<R> {
+    let results: Mutex<Vec<(usize, R)>> = Mutex::new(Vec::with_capacity(items.len()));
+    let next = AtomicUsize::new(0);
+    std::thread::scope(|s| {
+        for _ in 0..jobs.max(1).min(items.len().max(1)) {
+            s.spawn(|| loop {
+                let i = next.fetch_add(1, Ordering::SeqCst);
+                let Some(item) = items.get(i) else { break };
+                let r = f(item);
+                results
+                    .lock()
+                    .expect("no worker panics holding the lock")
+                    .push((i, r));
+            });
+        }
+    });
+    let mut r = results.into_inner().expect("no worker panicked");
+    r.sort_by_key(|x| x.0);
+    r.into_iter().map(|x| x.1).collect()
+}
+
+/// Solver threads for each of `jobs` child runs at a time: the cores shared among them.
+pub fn threads_per_job(jobs: usize) -> usize {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    (cores / jobs.max(1)).max(1)
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn every_item_once_in_order_whatever_the_job_count() {
+        let items: Vec<u32> = (0..37).collect();
+        for jobs in [0, 1, 3, 64] {
+            let out = super::each(&items, jobs, |x| x * 2);
+            assert_eq!(out, items.iter().map(|x| x * 2).collect::<Vec<_>>());
+        }
+    }
+}

@@ -1,0 +1,124 @@
+//! Running the grid points: each a child `bridge run` of the same binary, `jobs` at a time,
+//! and `--resume`'s test of a folder that already holds a run.
+
+use std::path::Path;
+use std::process::Command;
+
+use serde_json::Value;
+
+use super::super::ReportError;
+use super::{Point, SweepOptions};
+
+/// Whether `--resume` can keep the run in `dir`: a completed run of the same scene and
+/// settings. A folder with no run (or one cut off) is run again; a summary.json that does
+/// not parse, or a completed run of another scene, is an error: `--resume` would otherwise
+/// mix foreign results into the sweep.
+pub(super) fn resumable(dir: &Path, expected: Option<&Value>) -> Result<bool, ReportError> {
+    let path = dir.join("summary.json");
+    let Ok(text) = std::fs::read_to_string(&path) else {
+        return Ok(false);
+    };
+    let summary: Value = serde_json::from_str(&text).map_err(|e| {
+        ReportError::Sweep(format!(
+            "--resume: {} is not a bridge summary ({e}); remove {} to run that point again",
+            path.display(),
+            dir.display()
+        ))
+    })?;
+    if summary["status"] != "completed" {
+        return Ok(false);
+    }
+    let scene = std::fs::read_to_string(dir.join("scene.json"))
+        .ok()
+        .and_then(|t| serde_json::from_str::<Value>(&t).ok());
+    if scene.as_ref() != expected {
+        return Err(ReportError::Sweep(format!(
+            "--resume: {} holds a completed run of another scene or other settings (its scene.json differs from this grid point's); remove it, or give another --out",
+            dir.display()
+        )));
+    }
+    Ok(true)
+}
+
+/// Runs one grid point as a child `bridge run`: its exit code and stderr.
+fn run_point(
+    exe: &Path,
+    o: &SweepOptions,
+    settings: &[(String, String)],
+    external: bool,
+    dir: &Path,
+    threads: usize,
+) -> (i32, String) {
+    let mut cmd = Command::new(exe);
+    cmd.arg("--threads")
+        .arg(threads.to_string())
+        .arg("run")
+        .arg(&o.scene)
+        .arg(if external { "--external" } else { "--native" })
+        .arg(if o.record { "--record" } else { "--no-record" })
+        .arg("--overwrite")
+        .args(["--progress", "off"])
+        .arg("--out")
+        .arg(dir)
+        .args(["--set", "output.vtk=false"]);
+    for s in &o.sets {
+        cmd.args(["--set", s]);
+    }
+    for (p, v) in settings {
+        cmd.arg("--set").arg(format!("{p}={v}"));
+    }
+    match cmd.output() {
+        Ok(out) => (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        ),
+        Err(e) => (-1, format!("cannot start {}: {e}", exe.display())),
+    }
+}
+
+/// External mode: one run first; if it cannot run the scene, say so and stop.
+pub(super) fn first_external(
+    exe: &Path,
+    o: &SweepOptions,
+    points: &mut [Point],
+    threads: usize,
+) -> Result<(), ReportError> {
+    let Some(p) = points
+        .iter_mut()
+        .find(|p| p.mode == "external" && p.status == "pending")
+    else {
+        return Ok(());
+    };
+    let (code, err) = run_point(exe, o, &p.settings, true, &p.dir, threads);
+    if code != 0 {
+        return Err(ReportError::Sweep(format!(
+            "external mode cannot run {} yet (`bridge run --external` failed): {}",
+            o.scene,
+            err.lines().last().unwrap_or("")
+        )));
+    }
+    p.status = "ran".into();
+    Ok(())
+}
+
+/// The pending points, `jobs` at a time; each ends "ran" or "failed" with the last line of
+/// its stderr.
+pub(super) fn run_pending(exe: &Path, o: &SweepOptions, points: &mut [Point], threads: usize) {
+    let todo: Vec<usize> = (0..points.len())
+        .filter(|&k| points[k].status == "pending")
+        .collect();
+    let shared: &[Point] = points;
+    let results = super::super::jobs::each(&todo, o.jobs, |&k| {
+        let p = &shared[k];
+        let (code, err) = run_point(exe, o, &p.settings, p.mode == "external", &p.dir, threads);
+        let word = if code == 0 { "done" } else { "FAILED" };
+        eprintln!("sweep: {} {word}", p.label);
+        (code, err)
+    });
+    for (k, (code, err)) in todo.into_iter().zip(results) {
+        points[k].status = if code == 0 { "ran" } else { "failed" }.into();
+        if code != 0 {
+            points[k].error_message = err.lines().last().map(String::from);
+        }
+    }
+}
