@@ -28,6 +28,7 @@ fn model(n: [usize; 3], size: [f64; 3], boundaries: [Boundary; 6], two_phase: bo
         boundaries,
         gravity: Vec3::new(0.0, 0.0, -9.81),
         tolerance: 1e-10,
+        pressure_solver: Default::default(),
         max_courant: 0.5,
         compression: 1.0,
         x_top: domain.max,

@@ -40,6 +40,7 @@ fn column(two_phase: bool) -> FluidModel {
         boundaries: [Wall, Wall, Wall, Wall, Wall, Open],
         gravity: Vec3::new(0.0, 0.0, -9.81),
         tolerance: 1e-12,
+        pressure_solver: Default::default(),
         max_courant: 0.5,
         compression: 1.0,
         x_top: domain.max,

@@ -421,12 +421,25 @@ pub struct Fluid {
     /// Relative residual of the pressure solve.
     #[serde(default = "default_tolerance")]
     pub pressure_tolerance: f64,
+    /// Preconditioner of the native pressure solve's conjugate gradients.
+    #[serde(default)]
+    pub pressure_solver: PressureSolverName,
     /// Largest Courant number of a fluid sub-step; a fluid step is split when needed.
     #[serde(default = "default_courant")]
     pub max_courant: f64,
     /// Interface compression of the water fraction, 0 (central) to 1 (sharpest).
     #[serde(default = "one")]
     pub interface_compression: f64,
+}
+
+#[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]
+#[serde(rename_all = "snake_case")]
+pub enum PressureSolverName {
+    /// Conjugate gradients preconditioned by a geometric multigrid V-cycle.
+    #[default]
+    Multigrid,
+    /// Conjugate gradients preconditioned by diagonal incomplete Cholesky.
+    PcgDic,
 }
 
 #[derive(Clone, Copy, Debug, Serialize, Deserialize, PartialEq, Eq, Default)]

@@ -8,7 +8,7 @@
 use std::collections::HashMap;
 
 use native_solver::cfd::grid::{Boundary, Grid};
-use native_solver::cfd::{FluidModel, Phase};
+use native_solver::cfd::{FluidModel, Phase, PressureSolver};
 use native_solver::coupling::{CouplingModel, DragTreatment, VoidFractionMethod};
 use native_solver::dem::contact::{ContactModel, HertzMindlin, HookeStiffness};
 use native_solver::dem::insertion::{PourSpec, Region, SizeDistribution};
@@ -250,6 +250,10 @@ pub fn build_fluid(scene: &Scene) -> Option<FluidCoupling> {
         boundaries: faces,
         gravity: v3(&scene.gravity),
         tolerance: f.pressure_tolerance,
+        pressure_solver: match f.pressure_solver {
+            PressureSolverName::Multigrid => PressureSolver::Multigrid,
+            PressureSolverName::PcgDic => PressureSolver::PcgDic,
+        },
         max_courant: f.max_courant,
         compression: f.interface_compression,
         x_top: domain.max,

@@ -6,7 +6,8 @@
 //! 1. [`momentum`]: a predictor without the pressure gradient, advection upwind and
 //!    explicit, viscosity explicit, the particle drag implicit (coefficient K, CFDEM's Ksl);
 //! 2. [`pressure`]: the projection onto the locally averaged continuity equation
-//!    d(eps)/dt + div(eps U) = 0 (Eq. 2 with incompressible phases), solved by PCG/DIC;
+//!    d(eps)/dt + div(eps U) = 0 (Eq. 2 with incompressible phases), solved by conjugate
+//!    gradients with a geometric multigrid (or DIC) preconditioner;
 //! 3. [`vof`]: the water fraction transported by d(eps alpha)/dt + div(eps U alpha) = 0
 //!    with a bounded, conservative flux-corrected scheme.
 //!
@@ -23,7 +24,9 @@
 
 pub mod grid;
 pub mod momentum;
+pub mod multigrid;
 pub mod open_boundary;
+pub mod par;
 pub mod pressure;
 pub mod projection;
 pub mod vof;
@@ -31,6 +34,7 @@ pub mod vof;
 use crate::math::Vec3;
 use grid::{Boundaries, Boundary, Grid};
 use open_boundary::boundary_outflow;
+pub use pressure::PressureSolver;
 use pressure::SolveStats;
 
 /// One fluid phase.
@@ -54,6 +58,8 @@ pub struct FluidModel {
     pub gravity: Vec3,
     /// Relative residual of the pressure solve.
     pub tolerance: f64,
+    /// Preconditioner of the pressure solve's conjugate gradients.
+    pub pressure_solver: PressureSolver,
     /// Largest Courant number of a sub-step.
     pub max_courant: f64,
     /// Interface compression of the water fraction (0: central, 1: downwind, limited).
@@ -90,7 +96,7 @@ impl FluidModel {
     pub fn modules(&self) -> Vec<String> {
         let mut m = vec![
             "fluid:locally_averaged_navier_stokes".to_string(),
-            "pressure:pcg_dic".to_string(),
+            self.pressure_solver.module().to_string(),
         ];
         if self.two_phase() {
             m.push("vof:fct".into());
@@ -362,6 +368,7 @@ fn substep(
         !model.any_open(),
         model.tolerance,
         cells.max(200) * 4,
+        model.pressure_solver,
     );
     stats.pressure = solve;
     stats.pressure_iterations_total += solve.iterations;

@@ -12,7 +12,7 @@
 
 use super::grid::{Boundary, Grid};
 use super::open_boundary::inflow_at;
-use super::{face_cells, face_coords, FluidModel, FluidState, Sources};
+use super::{face_cells, face_coords, par, FluidModel, FluidState, Sources};
 
 pub struct Predicted {
     pub u: [Vec<f64>; 3],
@@ -87,6 +87,8 @@ fn transverse(g: &Grid, u: &[f64], a: usize, b: usize, f: [usize; 3]) -> f64 {
     }
 }
 
+/// The predicted velocity and coefficient b of every face, face by face in parallel
+/// chunks (each face's value is computed alone, so the thread count changes nothing).
 pub fn predict(
     model: &FluidModel,
     state: &FluidState,
@@ -97,68 +99,85 @@ pub fn predict(
     dt: f64,
 ) -> Predicted {
     let g = &model.grid;
-    let has_k = !src.k.is_empty();
-    let has_f = !src.f_particles.is_empty();
+    let cells = Cells { eps, rho, mu, src };
     let mut out_u: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut out_b: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
-        let ua = &state.u[a];
         let nf = g.faces(a);
         let mut un = vec![0.0; nf];
         let mut bn = vec![0.0; nf];
-        for f in 0..nf {
-            let fc = face_coords(g, a, f);
-            let (lo, hi) = face_cells(g, a, fc);
-            let boundary = lo.is_none() || hi.is_none();
-            if boundary {
-                let side = 2 * a + hi.is_none() as usize;
-                if model.boundaries[side] != Boundary::Open {
-                    continue; // zero normal velocity, no coefficient
-                }
-            }
-            let mean = |x: &[f64]| super::face_mean(x, lo, hi);
-            let (eps_f, rho_f, mu_f) = (mean(eps), mean(rho), mean(mu));
-            let (k_f, kup_f, fp_f) = {
-                let k = if has_k { mean(&src.k) } else { 0.0 };
-                let pick = |v: &Vec<crate::math::Vec3>| match (lo, hi) {
-                    (Some(l), Some(r)) => 0.5 * (v[l][a] + v[r][a]),
-                    (Some(l), None) => v[l][a],
-                    (None, Some(r)) => v[r][a],
-                    (None, None) => 0.0,
-                };
-                let kup = if has_k { pick(&src.k_up) } else { 0.0 };
-                let fp = if has_f { pick(&src.f_particles) } else { 0.0 };
-                (k, kup, fp)
-            };
-            let here = ua[f];
-            let mut adv = 0.0;
-            let mut lap = 0.0;
-            if !boundary {
-                for d in 0..3 {
-                    let vel = if d == a {
-                        here
-                    } else {
-                        transverse(g, &state.u[d], a, d, fc)
-                    };
-                    let plus = neighbour(g, model, &state.u, a, fc, d, true, here);
-                    let minus = neighbour(g, model, &state.u, a, fc, d, false, here);
-                    adv += if vel > 0.0 {
-                        vel * (here - minus)
-                    } else {
-                        vel * (plus - here)
-                    } / g.h[d];
-                    lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
-                }
-            }
-            let m = eps_f * rho_f;
-            let diag = m / dt + k_f;
-            let rhs =
-                m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
-            un[f] = rhs / diag;
-            bn[f] = 1.0 / diag;
-        }
+        par::fill2(&mut un, &mut bn, |f| face(model, state, &cells, a, f, dt));
         out_u[a] = un;
         out_b[a] = bn;
     }
     Predicted { u: out_u, b: out_b }
+}
+
+/// The cell fields the predictor reads.
+struct Cells<'a> {
+    eps: &'a [f64],
+    rho: &'a [f64],
+    mu: &'a [f64],
+    src: &'a Sources,
+}
+
+/// (u*, b) of face f normal to a; (0, 0) on closed boundary faces.
+#[inline]
+fn face(
+    model: &FluidModel,
+    state: &FluidState,
+    cells: &Cells,
+    a: usize,
+    f: usize,
+    dt: f64,
+) -> (f64, f64) {
+    let g = &model.grid;
+    let src = cells.src;
+    let has_k = !src.k.is_empty();
+    let has_f = !src.f_particles.is_empty();
+    let ua = &state.u[a];
+    let fc = face_coords(g, a, f);
+    let (lo, hi) = face_cells(g, a, fc);
+    let boundary = lo.is_none() || hi.is_none();
+    if boundary {
+        let side = 2 * a + hi.is_none() as usize;
+        if model.boundaries[side] != Boundary::Open {
+            return (0.0, 0.0); // zero normal velocity, no coefficient
+        }
+    }
+    let mean = |x: &[f64]| super::face_mean(x, lo, hi);
+    let (eps_f, rho_f, mu_f) = (mean(cells.eps), mean(cells.rho), mean(cells.mu));
+    let pick = |v: &Vec<crate::math::Vec3>| match (lo, hi) {
+        (Some(l), Some(r)) => 0.5 * (v[l][a] + v[r][a]),
+        (Some(l), None) => v[l][a],
+        (None, Some(r)) => v[r][a],
+        (None, None) => 0.0,
+    };
+    let k_f = if has_k { mean(&src.k) } else { 0.0 };
+    let kup_f = if has_k { pick(&src.k_up) } else { 0.0 };
+    let fp_f = if has_f { pick(&src.f_particles) } else { 0.0 };
+    let here = ua[f];
+    let mut adv = 0.0;
+    let mut lap = 0.0;
+    if !boundary {
+        for d in 0..3 {
+            let vel = if d == a {
+                here
+            } else {
+                transverse(g, &state.u[d], a, d, fc)
+            };
+            let plus = neighbour(g, model, &state.u, a, fc, d, true, here);
+            let minus = neighbour(g, model, &state.u, a, fc, d, false, here);
+            adv += if vel > 0.0 {
+                vel * (here - minus)
+            } else {
+                vel * (plus - here)
+            } / g.h[d];
+            lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
+        }
+    }
+    let m = eps_f * rho_f;
+    let diag = m / dt + k_f;
+    let rhs = m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
+    (rhs / diag, 1.0 / diag)
 }

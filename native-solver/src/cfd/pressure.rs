@@ -1,12 +1,39 @@
 //! The pressure equation of the projection and its solver.
 //!
 //! The 7-point operator sum_f c_f (p_j - p_nb) on the cell grid is symmetric positive
-//! (semi-)definite; it is solved by conjugate gradients preconditioned with the diagonal
-//! incomplete Cholesky factorisation (DIC, as OpenFOAM's `PCG` + `DIC`). Without any fixed
-//! pressure face the operator is singular: the right-hand side is made mean-free and
-//! cell 0 pinned, which selects the solution with p_0 = 0 exactly.
+//! (semi-)definite; it is solved by conjugate gradients preconditioned with a geometric
+//! multigrid V-cycle ([`PressureSolver::Multigrid`], see [`super::multigrid`]) or with the
+//! diagonal incomplete Cholesky factorisation ([`PressureSolver::PcgDic`], as OpenFOAM's
+//! `PCG` + `DIC`). Both stop at the same relative residual. Without any fixed pressure
+//! face the operator is singular: the right-hand side is made mean-free and cell 0
+//! pinned, which selects the solution with p_0 = 0 exactly.
+//!
+//! The PCG/DIC path takes its dot products left to right, as it always did, so its
+//! results are those of the earlier sequential solver to the last bit; the multigrid path
+//! takes them chunk by chunk ([`par::dot`]), so neither depends on the thread count.
 
 use super::grid::Grid;
+use super::multigrid::Multigrid;
+use super::par;
+
+/// The preconditioner of the pressure solve (`fluid.pressure_solver`).
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub enum PressureSolver {
+    /// Conjugate gradients with a geometric multigrid V-cycle (MGPCG).
+    #[default]
+    Multigrid,
+    /// Conjugate gradients with the diagonal incomplete Cholesky factorisation.
+    PcgDic,
+}
+
+impl PressureSolver {
+    pub fn module(self) -> &'static str {
+        match self {
+            PressureSolver::Multigrid => "pressure:mgpcg",
+            PressureSolver::PcgDic => "pressure:pcg_dic",
+        }
+    }
+}
 
 /// The operator: diagonal and the coupling to the +x, +y, +z neighbour of each cell.
 #[derive(Clone, Debug, Default)]
@@ -27,23 +54,38 @@ impl Operator {
         [1, grid.n[0], grid.n[0] * grid.n[1]]
     }
 
-    /// y = A x.
+    /// y = A x, cell by cell: diag x less the -x, +x, -y, +y, -z, +z neighbours' terms in
+    /// that order (the order the earlier face-by-face loop added them in).
     pub fn apply(&self, grid: &Grid, x: &[f64], y: &mut [f64]) {
+        let n = grid.n;
         let s = Self::strides(grid);
-        for j in 0..x.len() {
-            y[j] = self.diag[j] * x[j];
-        }
-        for a in 0..3 {
-            let up = &self.up[a];
-            for j in 0..x.len() {
-                let c = up[j];
-                if c != 0.0 {
-                    let n = j + s[a];
-                    y[j] -= c * x[n];
-                    y[n] -= c * x[j];
+        let (u0, u1, u2) = (&self.up[0], &self.up[1], &self.up[2]);
+        par::rows(n, y, |row, j, k, out| {
+            let base = row * n[0];
+            for (i, o) in out.iter_mut().enumerate() {
+                let c = base + i;
+                let mut v = self.diag[c] * x[c];
+                if i > 0 {
+                    v -= u0[c - 1] * x[c - 1];
                 }
+                if i + 1 < n[0] {
+                    v -= u0[c] * x[c + 1];
+                }
+                if j > 0 {
+                    v -= u1[c - s[1]] * x[c - s[1]];
+                }
+                if j + 1 < n[1] {
+                    v -= u1[c] * x[c + s[1]];
+                }
+                if k > 0 {
+                    v -= u2[c - s[2]] * x[c - s[2]];
+                }
+                if k + 1 < n[2] {
+                    v -= u2[c] * x[c + s[2]];
+                }
+                *o = v;
             }
-        }
+        });
     }
 }
 
@@ -57,6 +99,7 @@ pub struct SolveStats {
 }
 
 /// Solves A p = b in place (p holds the initial guess). `singular`: no fixed pressure.
+#[allow(clippy::too_many_arguments)]
 pub fn solve(
     grid: &Grid,
     op: &mut Operator,
@@ -65,20 +108,54 @@ pub fn solve(
     singular: bool,
     tolerance: f64,
     max_iterations: usize,
+    solver: PressureSolver,
 ) -> SolveStats {
-    let n = b.len();
     if singular {
         pin(op, b);
     }
-    let dic = Dic::factor(grid, op);
-    let precondition = |r: &[f64], z: &mut [f64]| dic.apply(op, r, z);
-    let dot = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+    let op = &*op;
+    let limits = (tolerance, max_iterations);
+    match solver {
+        PressureSolver::PcgDic => {
+            let dic = Dic::factor(grid, op);
+            let seq = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
+            cg(grid, op, b, p, limits, |r, z| dic.apply(op, r, z), seq)
+        }
+        PressureSolver::Multigrid => {
+            let mut mg = Multigrid::new(grid.n, op);
+            cg(grid, op, b, p, limits, |r, z| mg.apply(op, r, z), par::dot)
+        }
+    }
+}
+
+/// x += s y.
+fn axpy(x: &mut [f64], s: f64, y: &[f64]) {
+    par::chunks(x, par::CHUNK, |st, ch| {
+        for (k, v) in ch.iter_mut().enumerate() {
+            *v += s * y[st + k];
+        }
+    });
+}
+
+/// Preconditioned conjugate gradients from the guess in p, to |r| <= tolerance |b|.
+fn cg(
+    grid: &Grid,
+    op: &Operator,
+    b: &[f64],
+    p: &mut [f64],
+    (tolerance, max_iterations): (f64, usize),
+    mut precondition: impl FnMut(&[f64], &mut [f64]),
+    dot: impl Fn(&[f64], &[f64]) -> f64,
+) -> SolveStats {
+    let n = b.len();
     let bnorm = dot(b, b).sqrt();
     let mut r = vec![0.0; n];
     op.apply(grid, p, &mut r);
-    for j in 0..n {
-        r[j] = b[j] - r[j];
-    }
+    par::chunks(&mut r, par::CHUNK, |st, ch| {
+        for (k, v) in ch.iter_mut().enumerate() {
+            *v = b[st + k] - *v;
+        }
+    });
     let mut stats = SolveStats::default();
     if bnorm == 0.0 {
         p.iter_mut().for_each(|x| *x = 0.0);
@@ -103,10 +180,8 @@ pub fn solve(
             break;
         }
         let alpha = rz / dq;
-        for j in 0..n {
-            p[j] += alpha * d[j];
-            r[j] -= alpha * q[j];
-        }
+        axpy(p, alpha, &d);
+        axpy(&mut r, -alpha, &q);
         rnorm = dot(&r, &r).sqrt();
         stats.iterations = it;
         if rnorm <= tolerance * bnorm {
@@ -117,9 +192,11 @@ pub fn solve(
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        for j in 0..n {
-            d[j] = z[j] + beta * d[j];
-        }
+        par::chunks(&mut d, par::CHUNK, |st, ch| {
+            for (k, v) in ch.iter_mut().enumerate() {
+                *v = z[st + k] + beta * *v;
+            }
+        });
     }
     stats.relative_residual = rnorm / bnorm;
     stats

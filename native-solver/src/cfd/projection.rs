@@ -7,7 +7,7 @@ use super::grid::{Boundary, Grid};
 use super::momentum::Predicted;
 use super::open_boundary::open_pressure;
 use super::pressure::Operator;
-use super::{face_cells, face_coords, face_mean, FluidModel, FluidState};
+use super::{face_cells, face_coords, face_mean, par, FluidModel, FluidState};
 
 /// Face areas normal to x, y and z.
 fn areas(g: &Grid) -> [f64; 3] {
@@ -15,7 +15,9 @@ fn areas(g: &Grid) -> [f64; 3] {
 }
 
 /// The pressure equation: sum_f eps_f b_f A_f (p_j - p_nb) / h = -div(eps u*) - d(eps V)/dt,
-/// with the open faces' pressure moved to the right-hand side.
+/// with the open faces' pressure moved to the right-hand side. Cell by cell in parallel
+/// chunks: each cell adds its six faces' terms in the order of the earlier face-by-face
+/// loop (the -x face, the +x face, then y, then z), so the sums are the same to the bit.
 pub(crate) fn assemble(
     model: &FluidModel,
     state: &FluidState,
@@ -27,54 +29,63 @@ pub(crate) fn assemble(
 ) -> (Operator, Vec<f64>) {
     let g = &model.grid;
     let cells = g.cells();
-    let mut op = Operator::zeros(cells);
     let vol = g.cell_volume();
-    let mut b: Vec<f64> = (0..cells)
-        .map(|c| -(ev1[c] - state.eps_volume[c]) * vol / dt)
-        .collect();
     let area = areas(g);
-    for a in 0..3 {
-        for f in 0..g.faces(a) {
-            let fc = face_coords(g, a, f);
-            let (lo, hi) = face_cells(g, a, fc);
-            let eps_f = face_mean(eps1, lo, hi);
-            let flux = eps_f * pred.u[a][f] * area[a];
-            let coef = eps_f * pred.b[a][f] * area[a];
-            match (lo, hi) {
-                (Some(l), Some(r)) => {
-                    let c = coef / g.h[a];
-                    op.diag[l] += c;
-                    op.diag[r] += c;
-                    op.up[a][l] = c;
-                    b[l] -= flux;
-                    b[r] += flux;
-                }
-                (Some(l), None) => {
-                    // Face on the max side: outward +a.
-                    b[l] -= flux;
-                    if model.boundaries[2 * a + 1] == Boundary::Open {
-                        let c = coef / (0.5 * g.h[a]);
-                        op.diag[l] += c;
-                        b[l] += c * open_pressure(model, rho, l, a, true, state.u[a][f]);
-                    }
-                }
-                (None, Some(r)) => {
-                    b[r] += flux;
-                    if model.boundaries[2 * a] == Boundary::Open {
-                        let c = coef / (0.5 * g.h[a]);
-                        op.diag[r] += c;
-                        b[r] += c * open_pressure(model, rho, r, a, false, -state.u[a][f]);
-                    }
-                }
-                (None, None) => {}
+    // The flux eps_f u* A and the coefficient eps_f b A of a face.
+    let face = |a: usize, f: usize| {
+        let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+        let eps_f = face_mean(eps1, lo, hi);
+        (
+            eps_f * pred.u[a][f] * area[a],
+            eps_f * pred.b[a][f] * area[a],
+        )
+    };
+    let rows: Vec<[f64; 5]> = par::collect(cells, |c| {
+        let x = g.coords(c);
+        let mut b = -(ev1[c] - state.eps_volume[c]) * vol / dt;
+        let (mut diag, mut up) = (0.0, [0.0; 3]);
+        for a in 0..3 {
+            // The -a face: this cell is above it.
+            let f = g.fidx(a, x);
+            let (flux, coef) = face(a, f);
+            b += flux;
+            if x[a] > 0 {
+                diag += coef / g.h[a];
+            } else if model.boundaries[2 * a] == Boundary::Open {
+                let k = coef / (0.5 * g.h[a]);
+                diag += k;
+                b += k * open_pressure(model, rho, c, a, false, -state.u[a][f]);
+            }
+            // The +a face: this cell is below it.
+            let mut xu = x;
+            xu[a] += 1;
+            let f = g.fidx(a, xu);
+            let (flux, coef) = face(a, f);
+            b -= flux;
+            if x[a] + 1 < g.n[a] {
+                let k = coef / g.h[a];
+                diag += k;
+                up[a] = k;
+            } else if model.boundaries[2 * a + 1] == Boundary::Open {
+                let k = coef / (0.5 * g.h[a]);
+                diag += k;
+                b += k * open_pressure(model, rho, c, a, true, state.u[a][f]);
             }
         }
+        [diag, up[0], up[1], up[2], b]
+    });
+    let mut op = Operator::zeros(cells);
+    let mut b = vec![0.0; cells];
+    par::fill(&mut op.diag, |c| rows[c][0]);
+    for a in 0..3 {
+        par::fill(&mut op.up[a], |c| rows[c][1 + a]);
     }
+    par::fill(&mut b, |c| rows[c][4]);
     (op, b)
 }
 
 /// The corrected face velocities u = u* - b grad p (state.p solved, state.u the old ones
-/// for the open faces' direction).
+/// for the open faces' direction), face by face.
 pub(crate) fn correct(
     model: &FluidModel,
     state: &FluidState,
@@ -84,29 +95,34 @@ pub(crate) fn correct(
     let g = &model.grid;
     let mut u = pred.u;
     for (a, ua) in u.iter_mut().enumerate() {
-        for (f, uf) in ua.iter_mut().enumerate() {
-            let fc = face_coords(g, a, f);
-            match face_cells(g, a, fc) {
-                (Some(l), Some(r)) => {
-                    *uf -= pred.b[a][f] * (state.p[r] - state.p[l]) / g.h[a];
+        let b = &pred.b[a];
+        par::chunks(ua, par::CHUNK, |start, ch| {
+            for (k, uf) in ch.iter_mut().enumerate() {
+                let f = start + k;
+                let fc = face_coords(g, a, f);
+                match face_cells(g, a, fc) {
+                    (Some(l), Some(r)) => {
+                        *uf -= b[f] * (state.p[r] - state.p[l]) / g.h[a];
+                    }
+                    (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
+                        let pb = open_pressure(model, rho, l, a, true, state.u[a][f]);
+                        *uf -= b[f] * (pb - state.p[l]) / (0.5 * g.h[a]);
+                    }
+                    (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
+                        let pb = open_pressure(model, rho, r, a, false, -state.u[a][f]);
+                        *uf -= b[f] * (state.p[r] - pb) / (0.5 * g.h[a]);
+                    }
+                    _ => {}
                 }
-                (Some(l), None) if model.boundaries[2 * a + 1] == Boundary::Open => {
-                    let pb = open_pressure(model, rho, l, a, true, state.u[a][f]);
-                    *uf -= pred.b[a][f] * (pb - state.p[l]) / (0.5 * g.h[a]);
-                }
-                (None, Some(r)) if model.boundaries[2 * a] == Boundary::Open => {
-                    let pb = open_pressure(model, rho, r, a, false, -state.u[a][f]);
-                    *uf -= pred.b[a][f] * (state.p[r] - pb) / (0.5 * g.h[a]);
-                }
-                _ => {}
             }
-        }
+        });
     }
     u
 }
 
 /// The volumetric face fluxes eps U A and the largest continuity error of a cell,
-/// |div(eps U A) + d(eps V)/dt| (m³/s).
+/// |div(eps U A) + d(eps V)/dt| (m³/s). The divergence is gathered cell by cell, the -x
+/// face first as in the earlier face-by-face loop.
 pub(crate) fn fluxes(
     g: &Grid,
     state: &FluidState,
@@ -118,25 +134,23 @@ pub(crate) fn fluxes(
     let cells = g.cells();
     let vol = g.cell_volume();
     let area = areas(g);
-    let mut phi: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
-    let mut div = vec![0.0; cells];
-    for a in 0..3 {
-        phi[a] = (0..g.faces(a))
-            .map(|f| {
-                let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
-                let x = face_mean(eps1, lo, hi) * u[a][f] * area[a];
-                if let Some(l) = lo {
-                    div[l] += x;
-                }
-                if let Some(r) = hi {
-                    div[r] -= x;
-                }
-                x
-            })
-            .collect();
-    }
-    let cont = (0..cells)
-        .map(|c| (div[c] + (ev1[c] - state.eps_volume[c]) * vol / dt).abs())
-        .fold(0.0, f64::max);
+    let phi: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
+        par::collect(g.faces(a), |f| {
+            let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+            face_mean(eps1, lo, hi) * u[a][f] * area[a]
+        })
+    });
+    let cont_of = |c: usize| {
+        let x = g.coords(c);
+        let mut div = 0.0;
+        for a in 0..3 {
+            let mut xu = x;
+            xu[a] += 1;
+            div -= phi[a][g.fidx(a, x)];
+            div += phi[a][g.fidx(a, xu)];
+        }
+        (div + (ev1[c] - state.eps_volume[c]) * vol / dt).abs()
+    };
+    let cont = par::collect(cells, cont_of).into_iter().fold(0.0, f64::max);
     (phi, cont)
 }

@@ -11,7 +11,7 @@
 //! energy it added drove the flow further, issue 15.)
 
 use super::grid::Grid;
-use super::{face_cells, face_coords, FluidModel};
+use super::{face_cells, face_coords, par, FluidModel};
 
 /// The water fraction of what enters through an open face: air (interFoam's
 /// `inletOutlet` with `inletValue 0`, as the external mode's alpha.water sets it).
@@ -37,7 +37,18 @@ pub fn boundary_alpha(out: f64, inside: f64) -> f64 {
     }
 }
 
-/// Advances `alpha` from void fraction `eps0` to `eps1` over `dt`.
+/// The two faces of cell `x` along axis a: (index of the -a face, is it inside the grid),
+/// (index of the +a face, is it inside the grid).
+#[inline]
+fn faces_of(g: &Grid, x: [usize; 3], a: usize) -> ((usize, bool), (usize, bool)) {
+    let mut xu = x;
+    xu[a] += 1;
+    ((g.fidx(a, x), x[a] > 0), (g.fidx(a, xu), x[a] + 1 < g.n[a]))
+}
+
+/// Advances `alpha` from void fraction `eps0` to `eps1` over `dt`. Face values are computed
+/// face by face and gathered cell by cell (each cell adds its faces in the order of the
+/// earlier face-by-face loop: -x, +x, -y, +y, -z, +z), in parallel chunks.
 pub fn transport(
     model: &FluidModel,
     alpha: &mut [f64],
@@ -51,16 +62,16 @@ pub fn transport(
     let vol = g.cell_volume();
     let lambda = 0.5 * (1.0 + model.compression.clamp(0.0, 1.0));
     let low = low_order(g, alpha, phi, lambda, dt);
-    let td: Vec<f64> = (0..n)
-        .map(|c| (eps0[c] * alpha[c] * vol - dt * low.net[c]) / (eps1[c] * vol))
-        .collect();
-    let (amax, amin) = local_bounds(g, alpha, &td, phi);
+    let td: Vec<f64> = par::collect(n, |c| {
+        (eps0[c] * alpha[c] * vol - dt * low.net[c]) / (eps1[c] * vol)
+    });
+    let (amax, amin) = local_bounds(g, alpha, &td);
     let net = limited_antidiffusion(g, &low.anti, &td, &amax, &amin, eps1, vol, dt);
+    let v: Vec<f64> = par::collect(n, |c| td[c] - dt * net[c] / (eps1[c] * vol));
     let mut clipped = 0.0;
     for c in 0..n {
-        let v = td[c] - dt * net[c] / (eps1[c] * vol);
-        let b = v.clamp(0.0, 1.0);
-        clipped += (b - v) * eps1[c] * vol;
+        let b = v[c].clamp(0.0, 1.0);
+        clipped += (b - v[c]) * eps1[c] * vol;
         alpha[c] = b;
     }
     Transported {
@@ -80,66 +91,98 @@ struct LowOrder {
 }
 
 fn low_order(g: &Grid, alpha: &[f64], phi: &[Vec<f64>; 3], lambda: f64, dt: f64) -> LowOrder {
-    let mut net_low = vec![0.0; alpha.len()];
-    let mut outflow = 0.0;
+    // Per face: the upwind water flux towards +a and the antidiffusive flux. Boundary faces
+    // carry a flux only where they are open (phi = 0 on walls).
+    let face = |a: usize, f: usize| -> (f64, f64) {
+        let ph = phi[a][f];
+        match face_cells(g, a, face_coords(g, a, f)) {
+            (Some(l), Some(r)) => {
+                let (up, dn) = if ph > 0.0 { (l, r) } else { (r, l) };
+                let low = ph * alpha[up];
+                let high = ph * (alpha[up] + lambda * (alpha[dn] - alpha[up]));
+                (low, high - low)
+            }
+            (Some(l), None) => (ph * boundary_alpha(ph, alpha[l]), 0.0),
+            (None, Some(r)) => (ph * boundary_alpha(-ph, alpha[r]), 0.0),
+            (None, None) => (0.0, 0.0),
+        }
+    };
+    let mut flux: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut anti: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
-        let mut af = vec![0.0; phi[a].len()];
-        for (f, &ph) in phi[a].iter().enumerate() {
-            if ph == 0.0 {
-                continue;
-            }
-            let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
-            match (lo, hi) {
-                (Some(l), Some(r)) => {
-                    let (up, dn) = if ph > 0.0 { (l, r) } else { (r, l) };
-                    let low = ph * alpha[up];
-                    let high = ph * (alpha[up] + lambda * (alpha[dn] - alpha[up]));
-                    net_low[l] += low;
-                    net_low[r] -= low;
-                    af[f] = high - low;
-                }
-                // Boundary faces carry a flux only where they are open.
-                (Some(l), None) => {
-                    let w = ph * boundary_alpha(ph, alpha[l]);
-                    net_low[l] += w;
-                    outflow += w * dt;
-                }
-                (None, Some(r)) => {
-                    let w = -ph * boundary_alpha(-ph, alpha[r]);
-                    net_low[r] += w;
-                    outflow += w * dt;
-                }
-                (None, None) => {}
-            }
-        }
-        anti[a] = af;
+        let mut fl = vec![0.0; phi[a].len()];
+        let mut an = vec![0.0; phi[a].len()];
+        par::fill2(&mut fl, &mut an, |f| face(a, f));
+        flux[a] = fl;
+        anti[a] = an;
     }
+    let net = par::collect(alpha.len(), |c| {
+        let x = g.coords(c);
+        let mut v = 0.0;
+        for a in 0..3 {
+            let ((lo, _), (hi, _)) = faces_of(g, x, a);
+            v -= flux[a][lo];
+            v += flux[a][hi];
+        }
+        v
+    });
     LowOrder {
-        net: net_low,
+        net,
         anti,
-        outflow,
+        outflow: outflow(g, &flux, dt),
     }
 }
 
-/// Local bounds from the old and upwind values of each cell and its face neighbours.
-fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64], phi: &[Vec<f64>; 3]) -> (Vec<f64>, Vec<f64>) {
-    let n = alpha.len();
-    let mut amax: Vec<f64> = (0..n).map(|c| alpha[c].max(td[c])).collect();
-    let mut amin: Vec<f64> = (0..n).map(|c| alpha[c].min(td[c])).collect();
-    let own_max = amax.clone();
-    let own_min = amin.clone();
+/// Water volume that left through the boundary faces over dt (m^3), added face by face in
+/// index order (as the earlier face-by-face loop did) over the boundary faces only.
+fn outflow(g: &Grid, flux: &[Vec<f64>; 3], dt: f64) -> f64 {
+    let mut out = 0.0;
     for a in 0..3 {
-        for f in 0..phi[a].len() {
-            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
-                amax[l] = amax[l].max(own_max[r]);
-                amax[r] = amax[r].max(own_max[l]);
-                amin[l] = amin[l].min(own_min[r]);
-                amin[r] = amin[r].min(own_min[l]);
+        let mut m = g.n;
+        m[a] += 1;
+        let range = |d: usize| -> Vec<usize> {
+            if d == a {
+                vec![0, g.n[a]]
+            } else {
+                (0..m[d]).collect()
+            }
+        };
+        for &k in &range(2) {
+            for &j in &range(1) {
+                for &i in &range(0) {
+                    let f = [i, j, k];
+                    let w = flux[a][g.fidx(a, f)];
+                    // Outward: -flux on the -a side, +flux on the +a side.
+                    let outward = if f[a] == 0 { -w } else { w };
+                    out += outward * dt;
+                }
             }
         }
     }
-    (amax, amin)
+    out
+}
+
+/// Local bounds from the old and upwind values of each cell and its face neighbours.
+fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64]) -> (Vec<f64>, Vec<f64>) {
+    let n = alpha.len();
+    let s = [1, g.n[0], g.n[0] * g.n[1]];
+    let bound = |c: usize, pick: fn(f64, f64) -> f64| {
+        let x = g.coords(c);
+        let mut v = pick(alpha[c], td[c]);
+        for a in 0..3 {
+            if x[a] > 0 {
+                v = pick(v, pick(alpha[c - s[a]], td[c - s[a]]));
+            }
+            if x[a] + 1 < g.n[a] {
+                v = pick(v, pick(alpha[c + s[a]], td[c + s[a]]));
+            }
+        }
+        v
+    };
+    (
+        par::collect(n, |c| bound(c, f64::max)),
+        par::collect(n, |c| bound(c, f64::min)),
+    )
 }
 
 /// Zalesak's limiter: the net limited antidiffusive flux out of each cell (m^3/s).
@@ -155,26 +198,6 @@ fn limited_antidiffusion(
     dt: f64,
 ) -> Vec<f64> {
     let n = td.len();
-    // Sums of antidiffusive fluxes into (p) and out of (m) each cell.
-    let mut p_in = vec![0.0; n];
-    let mut p_out = vec![0.0; n];
-    for a in 0..3 {
-        for (f, &x) in anti[a].iter().enumerate() {
-            if x == 0.0 {
-                continue;
-            }
-            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
-                // x > 0 moves water from l to r.
-                if x > 0.0 {
-                    p_out[l] += x;
-                    p_in[r] += x;
-                } else {
-                    p_out[r] -= x;
-                    p_in[l] -= x;
-                }
-            }
-        }
-    }
     let ratio = |q: f64, p: f64| {
         if p > 0.0 {
             (q / p).clamp(0.0, 1.0)
@@ -182,28 +205,54 @@ fn limited_antidiffusion(
             1.0
         }
     };
-    let r_in: Vec<f64> = (0..n)
-        .map(|c| ratio((amax[c].min(1.0) - td[c]) * eps1[c] * vol / dt, p_in[c]))
-        .collect();
-    let r_out: Vec<f64> = (0..n)
-        .map(|c| ratio((td[c] - amin[c].max(0.0)) * eps1[c] * vol / dt, p_out[c]))
-        .collect();
-    let mut net = vec![0.0; n];
-    for a in 0..3 {
-        for (f, &x) in anti[a].iter().enumerate() {
-            if x == 0.0 {
-                continue;
+    // The limiting ratios of the fluxes into and out of each cell, from the sums of the
+    // antidiffusive fluxes into (p_in) and out of (p_out) it. x > 0 moves water towards +a.
+    let ratios: Vec<(f64, f64)> = par::collect(n, |c| {
+        let x = g.coords(c);
+        let (mut p_in, mut p_out) = (0.0, 0.0);
+        for a in 0..3 {
+            let ((lo, lo_in), (hi, hi_in)) = faces_of(g, x, a);
+            let xl = if lo_in { anti[a][lo] } else { 0.0 };
+            if xl > 0.0 {
+                p_in += xl;
+            } else if xl < 0.0 {
+                p_out -= xl;
             }
-            if let (Some(l), Some(r)) = face_cells(g, a, face_coords(g, a, f)) {
-                let c = if x > 0.0 {
-                    r_in[r].min(r_out[l])
-                } else {
-                    r_in[l].min(r_out[r])
-                };
-                net[l] += c * x;
-                net[r] -= c * x;
+            let xh = if hi_in { anti[a][hi] } else { 0.0 };
+            if xh > 0.0 {
+                p_out += xh;
+            } else if xh < 0.0 {
+                p_in -= xh;
             }
         }
-    }
-    net
+        (
+            ratio((amax[c].min(1.0) - td[c]) * eps1[c] * vol / dt, p_in),
+            ratio((td[c] - amin[c].max(0.0)) * eps1[c] * vol / dt, p_out),
+        )
+    });
+    // The limited flux of a face between cells l and r.
+    let limited = |a: usize, f: usize, l: usize, r: usize| {
+        let x = anti[a][f];
+        let c = if x > 0.0 {
+            ratios[r].0.min(ratios[l].1)
+        } else {
+            ratios[l].0.min(ratios[r].1)
+        };
+        c * x
+    };
+    let s = [1, g.n[0], g.n[0] * g.n[1]];
+    par::collect(n, |c| {
+        let x = g.coords(c);
+        let mut v = 0.0;
+        for a in 0..3 {
+            let ((lo, lo_in), (hi, hi_in)) = faces_of(g, x, a);
+            if lo_in {
+                v -= limited(a, lo, c - s[a], c);
+            }
+            if hi_in {
+                v += limited(a, hi, c, c + s[a]);
+            }
+        }
+        v
+    })
 }

@@ -9,10 +9,12 @@
 //!   memory per particle ([`growth`]);
 //! - `dem` (the default): all four.
 //!
-//! `fluid` and `coupled`: see `bench_fluid`.
+//! `fluid`: seconds per fluid step against bridgeInterFoam ([`fluid`]); `coupled`: see
+//! `bench_fluid`.
 
 mod bed;
 mod cases;
+mod fluid;
 mod growth;
 mod liggghts;
 mod native;
@@ -44,12 +46,12 @@ pub struct DemOptions {
 
 #[derive(Subcommand, Debug)]
 pub enum Which {
-    /// Fluid cell-steps per second, native against interFoam on the same meshes.
+    /// Seconds per fluid step, native against bridgeInterFoam on the same meshes.
     Fluid {
-        /// Fluid steps on the settling mesh.
+        /// Timed fluid steps on the settling mesh (a quarter of them on 40 x 20 x 100).
         #[arg(long, default_value_t = 200)]
         steps: usize,
-        /// Fluid steps on the 100^3 box.
+        /// Timed fluid steps on the 100^3 box.
         #[arg(long, default_value_t = 5)]
         big_steps: usize,
     },
@@ -182,9 +184,7 @@ pub fn main(a: BenchArgs) -> i32 {
         no_liggghts: false,
     };
     let result = match a.which.unwrap_or(Which::Dem { opts: default }) {
-        Which::Fluid { steps, big_steps } => {
-            return super::bench_fluid::fluid(steps, big_steps.max(2))
-        }
+        Which::Fluid { steps, big_steps } => fluid::run(steps.max(1), big_steps.max(1)),
         Which::Coupled { scenes } => return super::bench_fluid::coupled(&scenes),
         Which::Pile { steps, opts } => pile(steps, &opts),
         Which::Collapse {

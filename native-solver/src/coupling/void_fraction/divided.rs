@@ -9,6 +9,34 @@ use super::Pieces;
 use crate::cfd::grid::Grid;
 use crate::math::Vec3;
 
+/// The volume of the sphere inside one cell: the entry of [`pieces`] for that cell (0 when
+/// it has none), computed alone, for callers that need one cell only.
+pub(crate) fn volume_in(grid: &Grid, x: &Vec3, r: f64, cell: [usize; 3]) -> f64 {
+    let lo = grid.cell_of(&(x - Vec3::repeat(r)));
+    let hi = grid.cell_of(&(x + Vec3::repeat(r)));
+    let inside = (0..3).all(|a| {
+        lo[a] == hi[a] && x[a] - r >= grid.line(a, lo[a]) && x[a] + r <= grid.line(a, lo[a] + 1)
+    });
+    if inside {
+        return if cell == lo {
+            4.0 / 3.0 * std::f64::consts::PI * r * r * r
+        } else {
+            0.0
+        };
+    }
+    if (0..3).any(|a| cell[a] < lo[a] || cell[a] > hi[a]) {
+        return 0.0;
+    }
+    let (i, j, k) = (cell[0], cell[1], cell[2]);
+    let bl = [grid.line(0, i), grid.line(1, j), grid.line(2, k)];
+    let bh = [
+        grid.line(0, i + 1),
+        grid.line(1, j + 1),
+        grid.line(2, k + 1),
+    ];
+    sphere_box_volume([x.x, x.y, x.z], r, bl, bh).max(0.0)
+}
+
 pub(crate) fn pieces(grid: &Grid, x: &Vec3, r: f64) -> Pieces {
     let lo = grid.cell_of(&(x - Vec3::repeat(r)));
     let hi = grid.cell_of(&(x + Vec3::repeat(r)));
@@ -39,4 +67,36 @@ pub(crate) fn pieces(grid: &Grid, x: &Vec3, r: f64) -> Pieces {
         }
     }
     out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::math::Aabb;
+
+    #[test]
+    fn one_cell_volume_is_that_cells_entry_of_pieces() {
+        // Cells of half the diameter (the sphere spans three along each axis), and a sphere
+        // wholly inside a cell: every cell's volume, alone, is its entry in `pieces`.
+        let g = Grid::new(
+            &Aabb::new(Vec3::zeros(), Vec3::new(0.01, 0.01, 0.02)),
+            [20, 10, 40],
+        );
+        for (x, r) in [
+            (Vec3::new(0.0051, 0.0047, 0.0123), 5e-4),
+            (Vec3::new(0.00525, 0.00275, 0.01025), 1e-4),
+            (Vec3::new(0.0003, 0.0098, 0.0002), 5e-4),
+        ] {
+            let list = pieces(&g, &x, r);
+            for k in 0..g.n[2] {
+                for j in 0..g.n[1] {
+                    for i in 0..g.n[0] {
+                        let c = g.idx([i, j, k]) as u32;
+                        let want = list.iter().find(|p| p.0 == c).map_or(0.0, |p| p.1);
+                        assert_eq!(volume_in(&g, &x, r, [i, j, k]), want);
+                    }
+                }
+            }
+        }
+    }
 }

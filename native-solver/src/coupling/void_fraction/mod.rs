@@ -167,11 +167,12 @@ pub fn lone_particle_eps(
     r: f64,
     floor: f64,
 ) -> f64 {
-    let centre = grid.idx(grid.cell_of(x)) as u32;
-    let list = match method {
-        VoidFractionMethod::Centre => centre::pieces(grid, x, r),
-        VoidFractionMethod::Divided => divided::pieces(grid, x, r),
+    // Only the centre cell's volume: the same number as its entry in `pieces`, without
+    // the other cells' overlaps (the settling reference asks this at every step of its
+    // trajectory).
+    let s = match method {
+        VoidFractionMethod::Centre => centre::pieces(grid, x, r)[0].1,
+        VoidFractionMethod::Divided => divided::volume_in(grid, x, r, grid.cell_of(x)),
     };
-    let s: f64 = list.iter().filter(|p| p.0 == centre).map(|p| p.1).sum();
     (1.0 - s / grid.cell_volume()).max(floor)
 }

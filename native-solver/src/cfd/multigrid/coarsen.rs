@@ -1,0 +1,127 @@
+//! From one level to the next coarser: cells aggregated by two along every axis with more
+//! than one cell (the last aggregate of an odd axis holds one cell), the residual summed
+//! over each aggregate (restriction R), the coarse correction copied to every cell of its
+//! aggregate (prolongation P = R^T).
+//!
+//! The coarse operator is half the Galerkin product R A P. R A P sums the couplings of the
+//! fine faces that make up a coarse face (and the fixed-pressure parts of the diagonals of
+//! the aggregated cells); a coarse face has four times the area and twice the distance of a
+//! fine one, so the operator discretised on the coarse grid with the face coefficients
+//! averaged over the fine faces (eps b A / h) is half of it. Coefficients are averaged, so
+//! the 1000:1 density jump of water and air and the void fraction carry over to the coarse
+//! levels where they are; the doubled coarse correction that the factor gives is the usual
+//! over-correction that makes piecewise-constant aggregation converge like a geometric
+//! multigrid.
+
+use super::stencil::{inverse, Owned, Stencil};
+use crate::cfd::par;
+
+/// Rediscretisation factor of the coarse operator against R A P.
+const COARSE_SCALE: f64 = 0.5;
+
+/// Cells along each axis of the next coarser level.
+pub fn coarse_dims(n: [usize; 3]) -> [usize; 3] {
+    n.map(|m| if m > 1 { m.div_ceil(2) } else { 1 })
+}
+
+#[inline]
+fn strides(n: [usize; 3]) -> [usize; 3] {
+    [1, n[0], n[0] * n[1]]
+}
+
+/// Fine index range along axis a of coarse index ic.
+#[inline]
+fn children(nf: usize, nc: usize, ic: usize) -> std::ops::Range<usize> {
+    if nf == nc {
+        ic..ic + 1
+    } else {
+        2 * ic..(2 * ic + 2).min(nf)
+    }
+}
+
+/// The coarse operator of `fine`.
+pub fn operator(fine: &Stencil) -> Owned {
+    let (nf, nc) = (fine.n, coarse_dims(fine.n));
+    let (sf, sc) = (strides(nf), strides(nc));
+    let cells = nc[0] * nc[1] * nc[2];
+    // Fixed-pressure part of a fine diagonal: diag less its couplings.
+    let excess = |c: usize, x: [usize; 3]| {
+        let mut e = fine.diag[c];
+        for a in 0..3 {
+            e -= fine.up[a][c];
+            if x[a] > 0 {
+                e -= fine.up[a][c - sf[a]];
+            }
+        }
+        e.max(0.0)
+    };
+    let coords = |c: usize| [c % nc[0], (c / nc[0]) % nc[1], c / (nc[0] * nc[1])];
+    // Per coarse cell: the couplings to +x, +y, +z and the summed excess.
+    let per_cell: Vec<[f64; 4]> = par::collect(cells, |cc| {
+        let x = coords(cc);
+        let ranges = [0, 1, 2].map(|a| children(nf[a], nc[a], x[a]));
+        let mut out = [0.0; 4];
+        for k in ranges[2].clone() {
+            for j in ranges[1].clone() {
+                for i in ranges[0].clone() {
+                    let f = [i, j, k];
+                    let c = i + nf[0] * (j + nf[1] * k);
+                    out[3] += excess(c, f);
+                    for a in 0..3 {
+                        if f[a] + 1 == ranges[a].end {
+                            out[a] += fine.up[a][c];
+                        }
+                    }
+                }
+            }
+        }
+        out.map(|v| COARSE_SCALE * v)
+    });
+    let up: [Vec<f64>; 3] = [0, 1, 2].map(|a| per_cell.iter().map(|v| v[a]).collect());
+    let diag = par::collect(cells, |cc| {
+        let x = coords(cc);
+        let mut d = per_cell[cc][3];
+        for a in 0..3 {
+            d += up[a][cc];
+            if x[a] > 0 {
+                d += up[a][cc - sc[a]];
+            }
+        }
+        d
+    });
+    Owned {
+        n: nc,
+        inv_diag: inverse(&diag),
+        diag,
+        up,
+    }
+}
+
+/// coarse[J] = sum of fine[j] over the aggregate J.
+pub fn restrict(nf: [usize; 3], fine: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
+    par::rows(nc, coarse, |_, y, z, out| {
+        let (ry, rz) = (children(nf[1], nc[1], y), children(nf[2], nc[2], z));
+        for (i, o) in out.iter_mut().enumerate() {
+            let rx = children(nf[0], nc[0], i);
+            let mut s = 0.0;
+            for k in rz.clone() {
+                for j in ry.clone() {
+                    let row = nf[0] * (j + nf[1] * k);
+                    s += fine[row + rx.start..row + rx.end].iter().sum::<f64>();
+                }
+            }
+            *o = s;
+        }
+    });
+}
+
+/// fine[j] += coarse[aggregate of j].
+pub fn prolong_add(nf: [usize; 3], fine: &mut [f64], nc: [usize; 3], coarse: &[f64]) {
+    let half = |a: usize, v: usize| if nf[a] == nc[a] { v } else { v / 2 };
+    par::rows(nf, fine, |_, y, z, out| {
+        let base = nc[0] * (half(1, y) + nc[1] * half(2, z));
+        for (i, o) in out.iter_mut().enumerate() {
+            *o += coarse[base + half(0, i)];
+        }
+    });
+}

@@ -1,0 +1,132 @@
+//! The V-cycle against what conjugate gradients needs of a preconditioner, and MGPCG
+//! against PCG/DIC on the same systems.
+
+use super::*;
+use crate::cfd::grid::Grid;
+use crate::cfd::par;
+use crate::cfd::pressure::{solve, PressureSolver};
+use crate::math::Aabb;
+use crate::Vec3;
+
+/// A two-phase operator like the projection's: coefficient 1/rho per face, water
+/// (1000) below z = 0.4, air (1) above, a void fraction dip in the middle, an open top.
+fn two_phase(n: [usize; 3]) -> (Grid, Operator) {
+    let g = Grid::new(&Aabb::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0)), n);
+    let cells = g.cells();
+    let mut op = Operator::zeros(cells);
+    let rho = |c: usize| {
+        if g.centre(g.coords(c)).z < 0.4 {
+            1000.0
+        } else {
+            1.0
+        }
+    };
+    let eps = |c: usize| {
+        let x = g.centre(g.coords(c));
+        if (x - Vec3::new(0.5, 0.5, 0.3)).norm() < 0.2 {
+            0.4
+        } else {
+            1.0
+        }
+    };
+    let s = [1, n[0], n[0] * n[1]];
+    for c in 0..cells {
+        let x = g.coords(c);
+        for a in 0..3 {
+            if x[a] + 1 < n[a] {
+                let nb = c + s[a];
+                let k = 0.5 * (eps(c) + eps(nb)) * 2.0 / (rho(c) + rho(nb));
+                op.up[a][c] = k;
+                op.diag[c] += k;
+                op.diag[nb] += k;
+            }
+        }
+        if x[2] + 1 == n[2] {
+            op.diag[c] += 2.0 * eps(c) / rho(c);
+        }
+    }
+    (g, op)
+}
+
+fn rhs(cells: usize) -> Vec<f64> {
+    (0..cells)
+        .map(|c| ((c * 7919) % 101) as f64 - 50.0)
+        .collect()
+}
+
+#[test]
+fn v_cycle_is_symmetric_and_positive() {
+    // x.M^-1 y = y.M^-1 x and x.M^-1 x > 0, to round-off: what CG's convergence relies on.
+    let n = [13, 6, 21];
+    let (_, op) = two_phase(n);
+    let cells = n.iter().product();
+    let mut mg = Multigrid::new(n, &op);
+    assert!(mg.depth() >= 2);
+    let x = rhs(cells);
+    let y: Vec<f64> = (0..cells).map(|c| ((c * 31) % 17) as f64 - 8.0).collect();
+    let (mut mx, mut my) = (vec![0.0; cells], vec![0.0; cells]);
+    mg.apply(&op, &x, &mut mx);
+    mg.apply(&op, &y, &mut my);
+    let (a, b) = (par::dot(&y, &mx), par::dot(&x, &my));
+    assert!((a - b).abs() <= 1e-10 * a.abs().max(b.abs()), "{a} {b}");
+    assert!(par::dot(&x, &mx) > 0.0);
+}
+
+#[test]
+fn mgpcg_solves_what_pcg_dic_solves_in_fewer_iterations() {
+    let n = [24, 16, 40];
+    let (g, op) = two_phase(n);
+    let cells = g.cells();
+    let mut run = |solver| {
+        let (mut o, mut b, mut p) = (op.clone(), rhs(cells), vec![0.0; cells]);
+        let st = solve(&g, &mut o, &mut b, &mut p, false, 1e-10, 4000, solver);
+        assert!(st.converged && st.relative_residual <= 1e-10, "{st:?}");
+        (p, st.iterations)
+    };
+    let (p_mg, it_mg) = run(PressureSolver::Multigrid);
+    let (p_dic, it_dic) = run(PressureSolver::PcgDic);
+    // Both residuals are below 1e-10 |b|; the solutions differ by at most cond(A) times
+    // that, relative. cond(A) is about 1e3 (density) x 1e3 (grid) here: 1e-4 of the
+    // largest |p| bounds it.
+    let pmax = p_dic.iter().fold(0.0f64, |m, x| m.max(x.abs()));
+    let dmax = p_mg
+        .iter()
+        .zip(&p_dic)
+        .fold(0.0f64, |m, (a, b)| m.max((a - b).abs()));
+    assert!(dmax <= 1e-4 * pmax, "{dmax} vs {pmax}");
+    assert!(it_mg * 3 < it_dic, "multigrid {it_mg}, DIC {it_dic}");
+}
+
+#[test]
+fn singular_system_is_solved_with_the_pin() {
+    // All walls (no open face): the mean-free right-hand side with cell 0 pinned.
+    let n = [10, 9, 17];
+    let g = Grid::new(&Aabb::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0)), n);
+    let cells = g.cells();
+    let mut op = Operator::zeros(cells);
+    let s = [1, n[0], n[0] * n[1]];
+    for c in 0..cells {
+        let x = g.coords(c);
+        for a in 0..3 {
+            if x[a] + 1 < n[a] {
+                op.up[a][c] = 1.0;
+                op.diag[c] += 1.0;
+                op.diag[c + s[a]] += 1.0;
+            }
+        }
+    }
+    let (mut b, mut p) = (rhs(cells), vec![0.0; cells]);
+    let st = solve(
+        &g,
+        &mut op,
+        &mut b,
+        &mut p,
+        true,
+        1e-10,
+        4000,
+        PressureSolver::Multigrid,
+    );
+    assert!(st.converged, "{st:?}");
+    // The pin makes p_0 = 0 the exact solution's value; CG reaches it to the tolerance.
+    assert!(p[0].abs() < 1e-6, "{}", p[0]);
+}

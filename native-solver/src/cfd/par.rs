@@ -1,0 +1,126 @@
+//! Loops over the fluid's cells and faces split into chunks for the threads.
+//!
+//! Every chunk has a fixed size ([`CHUNK`] elements, or whole grid rows), never one that
+//! depends on the thread count, and each element is computed the same way whatever the
+//! chunk: results are the same on any number of threads. Sums are taken chunk by chunk and
+//! the chunk sums added in order ([`sum`]), so they too do not depend on the thread count
+//! (they differ from a plain left-to-right sum in the last bits). Without the `parallel`
+//! feature, or on one thread, the same chunks run in a plain loop.
+
+#[cfg(feature = "parallel")]
+use rayon::prelude::*;
+
+/// Elements per chunk: large enough that handing a chunk to another thread costs little
+/// against its work (a few microseconds of arithmetic), small enough that 10^4-cell grids
+/// still split.
+pub const CHUNK: usize = 4096;
+
+/// out[j] = f(j) for every j.
+pub fn fill<F: Fn(usize) -> f64 + Sync>(out: &mut [f64], f: F) {
+    chunks(out, CHUNK, |start, ch| {
+        for (k, o) in ch.iter_mut().enumerate() {
+            *o = f(start + k);
+        }
+    });
+}
+
+/// (a[j], b[j]) = f(j) for every j (a and b of the same length).
+pub fn fill2<F: Fn(usize) -> (f64, f64) + Sync>(a: &mut [f64], b: &mut [f64], f: F) {
+    let work = |start: usize, ca: &mut [f64], cb: &mut [f64]| {
+        for (k, (x, y)) in ca.iter_mut().zip(cb.iter_mut()).enumerate() {
+            (*x, *y) = f(start + k);
+        }
+    };
+    #[cfg(feature = "parallel")]
+    if rayon::current_num_threads() > 1 && a.len() > CHUNK {
+        a.par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
+            .enumerate()
+            .for_each(|(c, (ca, cb))| work(c * CHUNK, ca, cb));
+        return;
+    }
+    for (c, (ca, cb)) in a.chunks_mut(CHUNK).zip(b.chunks_mut(CHUNK)).enumerate() {
+        work(c * CHUNK, ca, cb);
+    }
+}
+
+/// f(start, chunk) on consecutive pieces of `out` of `len` elements (the last shorter).
+pub fn chunks<T: Send, F: Fn(usize, &mut [T]) + Sync>(out: &mut [T], len: usize, f: F) {
+    let len = len.max(1);
+    #[cfg(feature = "parallel")]
+    if rayon::current_num_threads() > 1 && out.len() > len {
+        out.par_chunks_mut(len)
+            .enumerate()
+            .for_each(|(c, ch)| f(c * len, ch));
+        return;
+    }
+    for (c, ch) in out.chunks_mut(len).enumerate() {
+        f(c * len, ch);
+    }
+}
+
+/// f(row, y, z, values of the row) on every x-row of an `n` grid: `out` holds one value
+/// per cell, x fastest. Rows are grouped into chunks of about [`CHUNK`] cells.
+pub fn rows<F: Fn(usize, usize, usize, &mut [f64]) + Sync>(n: [usize; 3], out: &mut [f64], f: F) {
+    let nx = n[0].max(1);
+    let per = (CHUNK / nx).max(1) * nx;
+    chunks(out, per, |start, ch| {
+        for (r, row) in ch.chunks_mut(nx).enumerate() {
+            let row_index = start / nx + r;
+            f(row_index, row_index % n[1], row_index / n[1], row);
+        }
+    });
+}
+
+/// sum over j < n of f(j): chunk sums added in chunk order.
+pub fn sum<F: Fn(usize) -> f64 + Sync>(n: usize, f: F) -> f64 {
+    let part = |c: usize| {
+        let end = ((c + 1) * CHUNK).min(n);
+        (c * CHUNK..end).map(&f).sum::<f64>()
+    };
+    let parts = n.div_ceil(CHUNK);
+    #[cfg(feature = "parallel")]
+    if rayon::current_num_threads() > 1 && parts > 1 {
+        let v: Vec<f64> = (0..parts).into_par_iter().map(part).collect();
+        return v.iter().sum();
+    }
+    (0..parts).map(part).sum()
+}
+
+/// x . y by [`sum`].
+pub fn dot(x: &[f64], y: &[f64]) -> f64 {
+    sum(x.len(), |j| x[j] * y[j])
+}
+
+/// (0..n).map(f).collect(), in parallel chunks.
+pub fn collect<T: Send + Default + Clone, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+    let mut v = vec![T::default(); n];
+    chunks(&mut v, CHUNK, |start, ch| {
+        for (k, o) in ch.iter_mut().enumerate() {
+            *o = f(start + k);
+        }
+    });
+    v
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn sums_and_rows_cover_every_element_once() {
+        let n = 3 * CHUNK + 17;
+        let x: Vec<f64> = (0..n).map(|j| j as f64).collect();
+        // Integers below 2^53 add exactly in any order.
+        assert_eq!(sum(n, |j| x[j]), (n * (n - 1) / 2) as f64);
+        let g = [7, 5, 300];
+        let mut out = vec![0.0; g[0] * g[1] * g[2]];
+        rows(g, &mut out, |row, y, z, r| {
+            assert_eq!(row, y + g[1] * z);
+            for (i, v) in r.iter_mut().enumerate() {
+                *v = (i + g[0] * row) as f64;
+            }
+        });
+        assert!(out.iter().enumerate().all(|(j, &v)| v == j as f64));
+    }
+}
