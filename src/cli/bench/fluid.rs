@@ -6,7 +6,7 @@
 //! - `dam break`: a 100 x 100 x 100 box of 0.1 m with a water column (x < 0.4 L, z < 0.6 H)
 //!   collapsing under air, dt_f = 2e-4 s.
 //!
-//! The fluid alone (no particle): void fraction 1, no exchange terms. Native runs the scene's
+//! `--no-foam` times the native solver only. The fluid alone (no particle): void fraction 1, no exchange terms. Native runs the scene's
 //! model (pressure tolerance 1e-10, relative residual) with the multigrid preconditioner on
 //! 1 and 2 threads and with DIC on 2; bridgeInterFoam gets the case external mode writes
 //! (its own tolerance 1e-9, GAMG) and is stepped through its FIFOs exactly as in a coupled
@@ -25,8 +25,18 @@ struct Case {
     name: String,
     scene: Scene,
     fc: FluidCoupling,
-    dam_break: bool,
+    start: Start,
     steps: usize,
+}
+
+/// The water at the start.
+#[derive(Clone, Copy, PartialEq)]
+enum Start {
+    /// The settling scene's water surface tilted by 20% of the depth across x, so that the
+    /// water sloshes (level water at rest needs no pressure iteration in either code).
+    Tilted,
+    /// A column x < 0.4 L, z < 0.6 H.
+    Column,
 }
 
 fn settling(cells: Option<[usize; 3]>, steps: usize) -> Result<Case, String> {
@@ -38,10 +48,10 @@ fn settling(cells: Option<[usize; 3]>, steps: usize) -> Result<Case, String> {
     let fc = crate::scene::solver::build_fluid(&scene).ok_or("settling has no fluid")?;
     let n = fc.fluid.grid.n;
     Ok(Case {
-        name: format!("settling {}x{}x{}", n[0], n[1], n[2]),
+        name: format!("settling {}x{}x{}, tilted water surface", n[0], n[1], n[2]),
         scene,
         fc,
-        dam_break: false,
+        start: Start::Tilted,
         steps,
     })
 }
@@ -63,31 +73,60 @@ fn dam_break(steps: usize) -> Result<Case, String> {
         name: "dam break 100x100x100".into(),
         scene,
         fc,
-        dam_break: true,
+        start: Start::Column,
         steps,
     })
 }
 
 fn initial(c: &Case) -> FluidState {
     let m = &c.fc.fluid;
-    // The dam break starts from the hydrostatic pressure of air (as the column were not
-    // there) in both codes' first pressure solve's guess.
+    let g = &m.grid;
+    let (lo, hi) = (c.scene.domain.min, c.scene.domain.max);
+    // Both codes start from the hydrostatic pressure of the untilted level (of air for the
+    // column): only the first pressure solve's guess.
     let mut s = FluidState::new(m, c.fc.water_level);
-    if c.dam_break {
-        let g = &m.grid;
-        let size = c.scene.domain.max;
-        let a = s.alpha.as_mut().expect("two phases");
-        for (k, x) in a.iter_mut().enumerate() {
-            let ctr = g.centre(g.coords(k));
-            let wet = ctr.x < 0.4 * size[0] && ctr.z < 0.6 * size[2];
-            *x = if wet { 1.0 } else { 0.0 };
-        }
+    let level = c.fc.water_level.unwrap_or(hi[2]);
+    let depth = level - lo[2];
+    let a = s.alpha.as_mut().expect("two phases");
+    for (k, x) in a.iter_mut().enumerate() {
+        let ctr = g.centre(g.coords(k));
+        let z0 = ctr.z - 0.5 * g.h[2];
+        *x = match c.start {
+            Start::Column => {
+                let wet = ctr.x < 0.4 * hi[0] && ctr.z < 0.6 * hi[2];
+                if wet {
+                    1.0
+                } else {
+                    0.0
+                }
+            }
+            Start::Tilted => {
+                let xi = (ctr.x - lo[0]) / (hi[0] - lo[0]) - 0.5;
+                let h = level + 0.2 * depth * xi;
+                ((h - z0) / g.h[2]).clamp(0.0, 1.0)
+            }
+        };
     }
     s
 }
 
-/// Native: seconds per step and mean pressure iterations per step.
-fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64), String> {
+/// CPU seconds of this process so far (user + system, all threads; None where /proc does
+/// not say). Clock ticks of 10 ms: read over whole runs.
+fn process_cpu() -> Option<f64> {
+    cpu_of("self")
+}
+
+/// CPU seconds of process `pid` ("self" or a number) so far, from /proc/PID/stat.
+fn cpu_of(pid: &str) -> Option<f64> {
+    let s = std::fs::read_to_string(format!("/proc/{pid}/stat")).ok()?;
+    let rest = &s[s.rfind(')')? + 2..];
+    let f: Vec<&str> = rest.split_whitespace().collect();
+    let ticks: f64 = f.get(11)?.parse::<f64>().ok()? + f.get(12)?.parse::<f64>().ok()?;
+    Some(ticks / 100.0)
+}
+
+/// Native: wall seconds per step, CPU seconds per step, mean pressure iterations per step.
+fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64, f64), String> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
@@ -99,36 +138,43 @@ fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64)
         let mut s = initial(c);
         let eps = vec![1.0; m.grid.cells()];
         let mut iterations = 0;
+        let cpu = process_cpu();
         let t = Instant::now();
         for _ in 0..c.steps {
             cfd::advance(&m, &mut s, &eps, &Sources::default(), dt);
             iterations += s.last.pressure_iterations_total;
         }
-        let per = t.elapsed().as_secs_f64() / c.steps as f64;
-        (per, iterations as f64 / c.steps as f64)
+        let n = c.steps as f64;
+        let per = t.elapsed().as_secs_f64() / n;
+        let cpu = process_cpu()
+            .zip(cpu)
+            .map_or(f64::NAN, |(b, a)| (b - a) / n);
+        (per, cpu, iterations as f64 / n)
     }))
 }
 
-/// bridgeInterFoam: seconds per step after the first.
-fn foam(setup: &FoamSetup, c: &Case) -> Result<f64, String> {
+/// bridgeInterFoam: wall and CPU seconds per step after the first.
+fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let case = dir.path().join("case");
     std::fs::create_dir_all(&case).map_err(|e| e.to_string())?;
     openfoam::make_case(setup, &c.scene, &c.fc, &case)?;
-    if c.dam_break {
-        write_alpha(&case, initial(c).alpha.as_ref().expect("alpha"))?;
-    }
+    write_alpha(&case, initial(c).alpha.as_ref().expect("alpha"))?;
     let n = c.fc.fluid.grid.cells();
     let (eps, zero, zv) = (vec![1.0; n], vec![0.0; n], vec![Vec3::zeros(); n]);
     let mut d = FoamDriver::start(setup, &case, &dir.path().join("foam.log"), &eps)?;
     d.step(1, &eps, &zero, &zv, &zv)?;
+    let pid = d.pid().to_string();
+    let cpu = cpu_of(&pid);
     let t = Instant::now();
     for k in 0..c.steps {
         d.step(k as u64 + 2, &eps, &zero, &zv, &zv)?;
     }
-    let per = t.elapsed().as_secs_f64() / c.steps as f64;
+    let n = c.steps as f64;
+    let per = t.elapsed().as_secs_f64() / n;
+    let cpu = cpu_of(&pid).zip(cpu).map_or(f64::NAN, |(b, a)| (b - a) / n);
     d.finish();
-    Ok(per)
+    Ok((per, cpu))
 }
 
 /// The dam-break column written cell by cell into 0/alpha.water.
@@ -163,25 +209,32 @@ fn one(c: &Case, setup: Option<&FoamSetup>) -> Result<(), String> {
     ];
     let mut times = Vec::new();
     for (label, solver, threads) in runs {
-        let (per, it) = native(c, solver, threads)?;
-        println!("  {label}  {per:>9.4} s/step  {it:>7.1} pressure iterations/step");
-        times.push((label, per));
+        let (per, cpu, it) = native(c, solver, threads)?;
+        println!(
+            "  {label}  {per:>9.4} s/step  ({cpu:.4} CPU s/step)  {it:>6.1} pressure iterations/step"
+        );
+        times.push((label, per, cpu));
     }
     let Some(setup) = setup else {
         return Ok(());
     };
-    let of = foam(setup, c)?;
-    println!("  bridgeInterFoam (serial)     {of:>9.4} s/step");
-    for (label, per) in times {
-        println!("  bridgeInterFoam / {} = {:.2}", label.trim_end(), of / per);
+    let (of, of_cpu) = foam(setup, c)?;
+    println!("  bridgeInterFoam (serial)     {of:>9.4} s/step  ({of_cpu:.4} CPU s/step)");
+    for (label, per, cpu) in times {
+        println!(
+            "  bridgeInterFoam / {}: {:.2} (wall), {:.2} (CPU)",
+            label.trim_end(),
+            of / per,
+            of_cpu / cpu
+        );
     }
     Ok(())
 }
 
 /// `bridge bench fluid`.
-pub fn run(steps: usize, big_steps: usize) -> Result<(), String> {
-    let setup = openfoam::find_setup();
-    if setup.is_none() {
+pub fn run(steps: usize, big_steps: usize, no_foam: bool) -> Result<(), String> {
+    let setup = openfoam::find_setup().filter(|_| !no_foam);
+    if setup.is_none() && !no_foam {
         println!("OpenFOAM is not set up (bridge setup external): timing the native solver only");
     }
     let cases = [

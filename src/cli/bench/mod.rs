@@ -54,6 +54,9 @@ pub enum Which {
         /// Timed fluid steps on the 100^3 box.
         #[arg(long, default_value_t = 5)]
         big_steps: usize,
+        /// Time the native solver only.
+        #[arg(long)]
+        no_foam: bool,
     },
     /// Wall time of coupled scenes, native against external.
     Coupled {
@@ -184,7 +187,11 @@ pub fn main(a: BenchArgs) -> i32 {
         no_liggghts: false,
     };
     let result = match a.which.unwrap_or(Which::Dem { opts: default }) {
-        Which::Fluid { steps, big_steps } => fluid::run(steps.max(1), big_steps.max(1)),
+        Which::Fluid {
+            steps,
+            big_steps,
+            no_foam,
+        } => fluid::run(steps.max(1), big_steps.max(1), no_foam),
         Which::Coupled { scenes } => return super::bench_fluid::coupled(&scenes),
         Which::Pile { steps, opts } => pile(steps, &opts),
         Which::Collapse {
