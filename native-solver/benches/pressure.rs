@@ -1,5 +1,5 @@
-//! `cargo bench -p native-solver --bench pressure`: one pressure solve (relative residual
-//! 1e-10 from a zero guess) of a two-phase operator like the projection's, face
+//! `cargo bench -p native-solver --features parallel --bench pressure`: one pressure solve
+//! (relative residual 1e-10 from a zero guess) of a two-phase operator like the projection's, face
 //! coefficient eps_f / rho_f, a water column (rho 1000) in a quarter of the box under air
 //! (rho 1.2), a sphere of void fraction 0.4 inside the water, an open top:
 //! - on the settling mesh with half-diameter cells (40 x 20 x 100) and on 100^3;
