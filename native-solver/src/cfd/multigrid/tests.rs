@@ -77,7 +77,7 @@ fn mgpcg_solves_what_pcg_dic_solves_in_fewer_iterations() {
     let n = [24, 16, 40];
     let (g, op) = two_phase(n);
     let cells = g.cells();
-    let mut run = |solver| {
+    let run = |solver| {
         let (mut o, mut b, mut p) = (op.clone(), rhs(cells), vec![0.0; cells]);
         let st = solve(&g, &mut o, &mut b, &mut p, false, 1e-10, 4000, solver);
         assert!(st.converged && st.relative_residual <= 1e-10, "{st:?}");
