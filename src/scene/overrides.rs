@@ -35,6 +35,9 @@ pub fn apply(root: &mut Value, assignment: &str) -> Result<(), SceneError> {
                 })?
             }
             Value::Object(map) => {
+                if !map.contains_key(*seg) && !last && k == 1 && segments[0] == "materials" {
+                    return Err(no_such_material(&here, seg, map));
+                }
                 if !map.contains_key(*seg) {
                     map.insert(
                         seg.to_string(),
@@ -64,6 +67,20 @@ pub fn apply(root: &mut Value, assignment: &str) -> Result<(), SceneError> {
     }
     *cur = value;
     Ok(())
+}
+
+/// `--set materials.NAME.FIELD=...` with no material NAME: setting one field would make a
+/// material with that field only, which then fails with "missing field"; say which exist.
+fn no_such_material(here: &str, name: &str, map: &serde_json::Map<String, Value>) -> SceneError {
+    let known: Vec<String> = map.keys().map(|k| super::names::quoted(k)).collect();
+    SceneError::new(
+        here,
+        format!(
+            "no material {} in the scene (materials: {}); set a field of one of those, or add a whole material with --set '{here}={{\"density\": ..., \"youngs_modulus\": ..., ...}}'",
+            super::names::quoted(name),
+            known.join(", ")
+        ),
+    )
 }
 
 #[cfg(test)]
