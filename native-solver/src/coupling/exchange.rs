@@ -58,7 +58,8 @@ impl CellFluid for CellFields {
 pub struct ParticleForces {
     /// Drag coefficient (N s/m).
     pub beta: Vec<f64>,
-    /// Fluid velocity at the particle (the centre cell's).
+    /// Fluid velocity at the particle: the mean of its cells' velocities, weighted as its
+    /// volume is spread ([`read_velocity`]).
     pub u_fluid: Vec<Vec3>,
     /// Drag at the exchange, beta (u_f - u_p) (N).
     pub drag: Vec<Vec3>,
@@ -95,7 +96,7 @@ pub fn particle_forces(
             viscosity: mu,
             eps: vf.eps[c],
         };
-        let uf = state.velocity(c);
+        let uf = read_velocity(state, vf, k);
         let rel = uf - p.vel[k];
         let d = 2.0 * p.radius[k];
         let beta = coupling.drag.beta(&at, d, rel.norm());
@@ -110,6 +111,25 @@ pub fn particle_forces(
         });
     }
     out
+}
+
+/// The fluid velocity particle `k` reads: sum_j w_j U_j / sum_j w_j over the cells its
+/// volume is spread over (the centre cell alone with the `centre` method). Reading the
+/// cells it is spread over is what balances semi-implicit drag: the cells take
+/// sum_j w_j beta (U_j - u_p), the particle beta (U_read - u_p), equal for this U_read.
+/// With the centre cell's velocity alone a particle spread over cells moving differently
+/// left up to 45% of the exchange unbalanced (cells of half a diameter, docs/extremes.md).
+pub fn read_velocity(state: &dyn CellFluid, vf: &VoidFraction, k: usize) -> Vec3 {
+    let (mut sum, mut weight) = (Vec3::zeros(), 0.0);
+    for (c, w) in vf.weights.of(k) {
+        sum += w * state.velocity(c);
+        weight += w;
+    }
+    if weight > 0.0 {
+        sum / weight
+    } else {
+        state.velocity(vf.weights.centre_cell[k] as usize)
+    }
 }
 
 /// Cell sources for the fluid (empty for one-way coupling).
@@ -174,8 +194,8 @@ impl Balance {
 
 /// The balance of an exchange: what the particles are given against what the cell
 /// sources amount to, sum_j V_j (f_j + K_j U_j - (K U_p)_j) with U_j the cell velocity.
-/// Equal to round-off for explicit drag; for semi-implicit drag equal when every particle
-/// reads the velocity of the cells it is spread over (centre method, or uniform flow).
+/// Equal to round-off for both treatments: with semi-implicit drag because every particle
+/// reads the velocity of the cells it is spread over ([`read_velocity`]).
 pub fn balance(
     fluid: &FluidModel,
     state: &dyn CellFluid,
