@@ -72,7 +72,10 @@ pub fn main(a: CheckArgs) -> i32 {
             100.0 * ratio
         );
     }
-    println!("largest safe dt: {:.3e} s", report.dt_safe());
+    println!(
+        "largest safe dt: {:.3e} s",
+        crate::scene::stability::shown_safe(report.dt_safe())
+    );
     for w in &report.warnings {
         println!("warning: {w}");
     }

@@ -60,12 +60,30 @@ impl Report {
                 "time.dt",
                 format!(
                     "{:.3e} s is above the safe limit set by the {worst}; the largest safe value is {:.3e} s",
-                    self.dt, safe
+                    self.dt,
+                    shown_safe(safe)
                 ),
             ))
         } else {
             None
         }
+    }
+}
+
+/// A safe limit as shown (4 significant digits, `{:.3e}`), rounded down so that the value
+/// printed is itself accepted (rounded to nearest, 2.9706e-5 showed as 2.971e-5, which
+/// is refused).
+pub fn shown_safe(x: f64) -> f64 {
+    if !(x.is_finite() && x > 0.0) {
+        return x;
+    }
+    let unit = 10f64.powi(x.log10().floor() as i32 - 3);
+    let down = (x / unit).floor() * unit;
+    // `unit` is inexact: step down once more if the product still rounds above x.
+    if down > x {
+        ((x / unit).floor() - 1.0) * unit
+    } else {
+        down
     }
 }
 
