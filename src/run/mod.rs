@@ -6,6 +6,7 @@
 pub mod engine;
 pub mod error;
 pub mod external;
+pub mod finite;
 pub mod native;
 pub mod observers;
 pub mod sandpile_end;

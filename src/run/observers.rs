@@ -85,24 +85,30 @@ impl Files {
         })
     }
 
-    /// Appends one frame to every file.
+    /// Appends one frame to every file; an error names the file (a full disk shows where).
     pub fn write(&mut self, f: &Frame) -> std::io::Result<()> {
-        self.trace.append(f, self.trace_ids.as_deref())?;
+        let named = |file: &'static str| {
+            move |e: std::io::Error| std::io::Error::new(e.kind(), format!("{file}: {e}"))
+        };
+        self.trace
+            .append(f, self.trace_ids.as_deref())
+            .map_err(named("trace.csv"))?;
         if let Some(e) = &f.energy {
-            self.energy.append(f.time, e)?;
+            self.energy.append(f.time, e).map_err(named("energy.csv"))?;
         }
         if let Some(v) = &mut self.vtk {
-            v.write_frame(f.time, &f.particles)?;
+            v.write_frame(f.time, &f.particles)
+                .map_err(named("vtk/ (particles)"))?;
         }
         if let Some(fl) = &f.fluid {
             if let Some(p) = &mut self.probes {
-                p.append(f.time, fl)?;
+                p.append(f.time, fl).map_err(named("probes.csv"))?;
             }
             if let Some(t) = &mut self.totals {
-                t.append(f.time, &fl.totals)?;
+                t.append(f.time, &fl.totals).map_err(named("fluid.csv"))?;
             }
             if let Some(v) = &mut self.fluid_vtk {
-                v.write_frame(f.time, fl)?;
+                v.write_frame(f.time, fl).map_err(named("vtk/ (fluid)"))?;
             }
         }
         Ok(())
@@ -185,40 +191,6 @@ impl Observer for Analysis {
             dir: out.to_path_buf(),
             source: std::io::Error::other(e),
         })
-    }
-}
-
-/// Stops a run at the first non-finite particle position or velocity or fluid value, naming
-/// the particle or cell and the time; outputs written before stay.
-pub struct Finite {
-    /// What to change, for the message ("reduce time.dt ...").
-    pub hint: &'static str,
-}
-
-impl Observer for Finite {
-    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
-        if let Some((c, _)) = f.fluid.and_then(|fl| fl.cells) {
-            let fl = f.fluid.expect("a fluid");
-            let bad = (0..c.p.len())
-                .find(|&k| !(c.p[k].is_finite() && c.u[k].iter().all(|x| x.is_finite())));
-            if let Some(k) = bad {
-                return Err(RunError::Unstable(format!(
-                    "the fluid became non-finite at t = {:.6e} s in cell {:?}: the run became unstable (`bridge check` gives the safe coupling interval and time step)",
-                    f.time,
-                    fl.grid.coords(k)
-                )));
-            }
-        }
-        let p = &f.particles;
-        for k in 0..p.len() {
-            if !(p.pos[k].iter().all(|x| x.is_finite()) && p.vel[k].iter().all(|x| x.is_finite())) {
-                return Err(RunError::Unstable(format!(
-                    "particle {} has a non-finite position or velocity at t = {:.6e} s: the run became unstable ({})",
-                    p.id[k], f.time, self.hint
-                )));
-            }
-        }
-        Ok(Control::Continue)
     }
 }
 

@@ -9,7 +9,8 @@ use serde_json::json;
 
 use super::engine::{Advance, Control, Engine, Observer, Observers};
 use super::error::RunError;
-use super::observers::{Analysis, Files, Finite, Progress, Recording};
+use super::finite::Finite;
+use super::observers::{Analysis, Files, Progress, Recording};
 use super::{interrupted, RunOptions};
 use crate::analysis;
 use crate::output::record::{self, RecordOptions, Recorder};
@@ -91,12 +92,13 @@ fn begin(
     summary.write(out).map_err(&io)?;
     let scene = spec.scene;
     let o = &mut observers.0;
-    o.push(Box::new(Finite {
-        hint: match engine.mode() {
+    o.push(Box::new(Finite::new(
+        scene,
+        match engine.mode() {
             super::Mode::Native => "reduce time.dt; `bridge check` gives the safe value",
             super::Mode::External => "LIGGGHTS; reduce time.dt",
         },
-    }));
+    )));
     o.push(Box::new(Files::create(scene, engine.grid(), out)?));
     if let Some(r) = spec.record {
         let info = record::run_info(
