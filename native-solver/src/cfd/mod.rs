@@ -297,29 +297,35 @@ pub fn advance(
     dt: f64,
 ) {
     let g = &model.grid;
-    let mut co = 0.0;
-    for a in 0..3 {
-        let umax = state.u[a].iter().fold(0.0f64, |m, x| m.max(x.abs()));
-        co += umax * dt / g.h[a];
-    }
     // Viscosity is explicit: a sub-step needs nu h (1/hx^2 + 1/hy^2 + 1/hz^2) <= 1/2 too,
-    // with nu the largest kinematic viscosity of the phases. Where that already holds for the whole step this gives one sub-step, so
-    // only steps that the explicit term would blow up are split.
+    // with nu the largest kinematic viscosity of the phases. Where that already holds for
+    // the whole step this gives one sub-step, so only steps that the explicit term would
+    // blow up are split.
     let inv_h2: f64 = g.h.iter().map(|x| 1.0 / (x * x)).sum();
     let nu_max = max_kinematic_viscosity(model);
-    let visc = nu_max * dt * inv_h2;
-    let n =
-        ((co / model.max_courant).max(visc / VISCOUS_LIMIT).ceil() as usize).clamp(1, MAX_SUBSTEPS);
     let eps_old = state.eps.clone();
     let vol_old = state.eps_volume.clone();
-    let mut stats = StepStats {
-        substeps: n,
-        courant: co / n as f64,
-        ..Default::default()
-    };
-    let h = dt / n as f64;
-    for s in 0..n {
-        let t1 = (s + 1) as f64 / n as f64;
+    let mut stats = StepStats::default();
+    // The sub-steps left are chosen again after every sub-step, from the velocity the
+    // fluid has then: a fluid that starts the step at rest and speeds up within it is
+    // split further (a step that started with 4 viscous sub-steps of 0.04 s reached 4 m/s
+    // in the first and lost 10% of its water, docs/extremes.md). With a steady velocity
+    // this gives the same sub-steps as choosing them once at the start.
+    let (mut t, mut done) = (0.0, 0usize);
+    while done == 0 || (dt - t > 1e-12 * dt && done < MAX_SUBSTEPS) {
+        let left = dt - t;
+        let mut co = 0.0;
+        for a in 0..3 {
+            let umax = state.u[a].iter().fold(0.0f64, |m, x| m.max(x.abs()));
+            co += umax * left / g.h[a];
+        }
+        let visc = nu_max * left * inv_h2;
+        let n = ((co / model.max_courant).max(visc / VISCOUS_LIMIT).ceil() as usize)
+            .clamp(1, MAX_SUBSTEPS - done);
+        let h = left / n as f64;
+        stats.courant = stats.courant.max(co / n as f64);
+        t = if n == 1 { dt } else { t + h };
+        let t1 = t / dt;
         let eps1: Vec<f64> = eps_old
             .iter()
             .zip(eps_new)
@@ -331,7 +337,9 @@ pub fn advance(
             .map(|(a, b)| a + (b - a) * t1)
             .collect();
         substep(model, state, &eps1, &ev1, src, h, &mut stats);
+        done += 1;
     }
+    stats.substeps = done;
     state.time += dt;
     state.steps += 1;
     state.water_outflow += stats.water_outflow;
