@@ -31,6 +31,17 @@ impl Table {
     pub fn read(path: &Path) -> Result<Table, ReportError> {
         let text = std::fs::read(path)
             .map_err(|e| ReportError::io(format!("cannot read {}", path.display()), e))?;
+        // bridge ends every row with a newline: a file that does not end so is cut off (a
+        // run still writing, or killed, or a disk that filled), its last row partial.
+        if !text.is_empty() && !text.ends_with(b"\n") {
+            let line = text.iter().filter(|&&b| b == b'\n').count() + 1;
+            return Err(ReportError::io(
+                format!("{}", path.display()),
+                std::io::Error::other(format!(
+                    "cut off inside line {line} (no newline at the end): a run still writing, killed, or a full disk; give the folder of a run that ended"
+                )),
+            ));
+        }
         let csv_err = |source| ReportError::Csv {
             path: path.to_path_buf(),
             source,
@@ -90,8 +101,17 @@ impl RunDir {
         };
         let summary = json("summary.json")?;
         let scene = json("scene.json")?;
+        // trace.csv and probes.csv may be absent; one that is there must read whole.
+        let optional = |name: &str| -> Result<Option<Table>, ReportError> {
+            let p = dir.join(name);
+            if p.exists() {
+                Table::read(&p).map(Some)
+            } else {
+                Ok(None)
+            }
+        };
         let mut trace: BTreeMap<u64, BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
-        if let Ok(t) = Table::read(&dir.join("trace.csv")) {
+        if let Some(t) = optional("trace.csv")? {
             let (Some(ct), Some(ci)) = (t.col("time"), t.col("id")) else {
                 return Err(ReportError::Missing(format!(
                     "{}: trace.csv has no time/id",
@@ -114,7 +134,7 @@ impl RunDir {
             }
         }
         let mut probes: BTreeMap<String, BTreeMap<String, Vec<(f64, f64)>>> = BTreeMap::new();
-        if let Ok(t) = Table::read(&dir.join("probes.csv")) {
+        if let Some(t) = optional("probes.csv")? {
             if let (Some(ct), Some(cp)) = (t.col("time"), t.col("probe")) {
                 let cols: Vec<(usize, &str)> = PROBE_FIELDS
                     .iter()

@@ -34,6 +34,11 @@ pub struct Files {
     fluid_vtk: Option<FluidVtk>,
 }
 
+/// An I/O error that names the file it happened in (a full disk shows where).
+fn named(file: &'static str) -> impl Fn(std::io::Error) -> std::io::Error {
+    move |e| std::io::Error::new(e.kind(), format!("{file}: {e}"))
+}
+
 /// Which files a [`Files`] writes.
 pub struct FilesSpec {
     /// trace.csv's ids (None: every particle).
@@ -69,27 +74,26 @@ impl Files {
     pub fn new(s: FilesSpec, out: &Path) -> std::io::Result<Self> {
         Ok(Self {
             dir: out.to_path_buf(),
-            trace: TraceWriter::create(&out.join("trace.csv"))?,
+            trace: TraceWriter::create(&out.join("trace.csv")).map_err(named("trace.csv"))?,
             trace_ids: s.trace_ids,
-            energy: EnergyWriter::create(&out.join("energy.csv"))?,
+            energy: EnergyWriter::create(&out.join("energy.csv")).map_err(named("energy.csv"))?,
             vtk: s.vtk.then(|| VtkSeries::create(out)).transpose()?,
             probes: s
                 .probes
                 .map(|p| ProbeWriter::create(&out.join("probes.csv"), p))
-                .transpose()?,
+                .transpose()
+                .map_err(named("probes.csv"))?,
             totals: s
                 .fluid
                 .then(|| FluidWriter::create(&out.join("fluid.csv")))
-                .transpose()?,
+                .transpose()
+                .map_err(named("fluid.csv"))?,
             fluid_vtk: s.fluid_vtk.then(|| FluidVtk::create(out)).transpose()?,
         })
     }
 
     /// Appends one frame to every file; an error names the file (a full disk shows where).
     pub fn write(&mut self, f: &Frame) -> std::io::Result<()> {
-        let named = |file: &'static str| {
-            move |e: std::io::Error| std::io::Error::new(e.kind(), format!("{file}: {e}"))
-        };
         self.trace
             .append(f, self.trace_ids.as_deref())
             .map_err(named("trace.csv"))?;
