@@ -65,7 +65,9 @@ impl Measured {
             v.push(format!("water volume drift {:.3e}", self.water_drift));
         }
         let balanced = self.balance <= BALANCE_TOL;
-        if !balanced {
+        if self.balance.is_nan() {
+            v.push("exchange balance not reported (external mode does not measure it)".into());
+        } else if !balanced {
             v.push(format!("exchange balance error {:.3e}", self.balance));
         }
         v
@@ -81,7 +83,9 @@ fn numbers_finite(path: &Path, skip: &[&str], bad: &mut Vec<String>) {
     for (row, line) in lines.enumerate() {
         for (col, x) in line.split(',').enumerate() {
             let name = header.get(col).copied().unwrap_or("?");
-            if skip.contains(&name) {
+            // An empty field is one the engine does not report (external mode's elastic
+            // energy, say), not a non-finite value.
+            if skip.contains(&name) || x.is_empty() {
                 continue;
             }
             if !x.parse::<f64>().is_ok_and(f64::is_finite) {
@@ -150,10 +154,12 @@ pub fn measure(dir: &Path) -> Measured {
     }
     let energy = Csv::read(&dir.join("energy.csv"));
     let fluid = Csv::read(&dir.join("fluid.csv"));
+    // Columns an engine leaves empty count as zero (not reported).
+    let num = |t: &Csv, r: usize, c: &str| t.rows[r][t.col(c)].parse::<f64>().unwrap_or(0.0);
     for r in 0..energy.rows.len() {
-        let kp = energy.f(r, "translational") + energy.f(r, "rotational");
+        let kp = num(&energy, r, "translational") + num(&energy, r, "rotational");
         let kf = if r < fluid.rows.len() {
-            fluid.f(r, "kinetic_energy")
+            num(&fluid, r, "kinetic_energy")
         } else {
             0.0
         };
@@ -162,13 +168,13 @@ pub fn measure(dir: &Path) -> Measured {
     m.kinetic_bound = kinetic_bound(&scene);
     let v0 = fluid.f(0, "water_volume");
     for r in 0..fluid.rows.len() {
-        let d = fluid.f(r, "water_volume") - v0 + fluid.f(r, "water_outflow");
+        let d = fluid.f(r, "water_volume") - v0 + num(&fluid, r, "water_outflow");
         m.water_drift = m.water_drift.max(if v0 > 0.0 { d.abs() / v0 } else { 0.0 });
-        m.substeps_max = m.substeps_max.max(fluid.f(r, "substeps"));
+        m.substeps_max = m.substeps_max.max(num(&fluid, r, "substeps"));
     }
     let probes = Csv::read(&dir.join("probes.csv"));
     m.bed_void_fraction = (0..probes.rows.len())
-        .map(|r| probes.f(r, "voidfraction"))
+        .map(|r| num(&probes, r, "voidfraction"))
         .fold(f64::INFINITY, f64::min);
     m
 }

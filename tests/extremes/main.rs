@@ -33,20 +33,34 @@ pub enum Outcome {
 }
 
 /// The largest safe dt `bridge check` prints for the corner (it prints it also when it
-/// refuses the scene for another reason).
+/// refuses the fluid settings). A corner refused before that (the centre method on cells
+/// smaller than a particle) takes the step of the same corner with the divided method: the
+/// DEM step does not depend on it.
 pub fn safe_dt(dir: &Path, c: &Corner) -> f64 {
-    let path = dir.join(format!("{}-probe.json", c.name));
-    std::fs::write(&path, c.scene(1e-9).to_string()).unwrap();
-    let out = bridge().arg("check").arg(&path).output().unwrap();
-    let text = String::from_utf8_lossy(&out.stdout);
-    let line = text
-        .lines()
-        .find_map(|l| l.strip_prefix("largest safe dt: "))
-        .unwrap_or_else(|| {
-            let err = String::from_utf8_lossy(&out.stderr);
-            panic!("{}: no safe dt in {text} {err}", c.name)
-        });
-    line.trim_end_matches(" s").parse().unwrap()
+    let probe = |c: &Corner| {
+        let path = dir.join(format!("{}-probe.json", c.name));
+        std::fs::write(&path, c.scene(1e-9).to_string()).unwrap();
+        let out = bridge().arg("check").arg(&path).output().unwrap();
+        let text = String::from_utf8_lossy(&out.stdout).into_owned();
+        let found = text
+            .lines()
+            .find_map(|l| l.strip_prefix("largest safe dt: "))
+            .map(|l| l.trim_end_matches(" s").parse::<f64>().unwrap());
+        (found, text + &String::from_utf8_lossy(&out.stderr))
+    };
+    match probe(c) {
+        (Some(dt), _) => dt,
+        (None, text) if c.void_fraction == "centre" => {
+            let divided = Corner {
+                void_fraction: "divided",
+                ..c.clone()
+            };
+            probe(&divided)
+                .0
+                .unwrap_or_else(|| panic!("{}: no safe dt in {text}", c.name))
+        }
+        (None, text) => panic!("{}: no safe dt in {text}", c.name),
+    }
 }
 
 /// Checks, then runs the corner at `dt` in `mode` ("--native" or "--external").

@@ -43,133 +43,121 @@ fn at(scene: &Value, path: &str) -> Value {
     v.clone()
 }
 
+fn sweep(
+    name: &'static str,
+    what: &'static str,
+    mode: &'static str,
+    paths: &'static str,
+    points: Vec<(Corner, f64)>,
+) -> Sweep {
+    Sweep {
+        name,
+        what,
+        mode,
+        paths,
+        points,
+    }
+}
+
+/// At the largest safe step.
+fn safe(c: Corner) -> (Corner, f64) {
+    (c, 1.0)
+}
+
 fn sweeps() -> Vec<Sweep> {
+    let mut out = contacts_and_densities();
+    out.extend(fluids_and_cells());
+    out.extend(coupling_and_flow());
+    out
+}
+
+fn contacts_and_densities() -> Vec<Sweep> {
     let b = Corner::base;
-    let mut out = Vec::new();
     let mut e = Vec::new();
     for x in [1e4, 1e6, 1e8, 1e10, 1e12] {
         for frac in [1.0, 0.25] {
-            e.push((
-                Corner {
-                    youngs_modulus: x,
-                    ..b("e")
-                },
-                frac,
-            ));
+            let c = Corner {
+                youngs_modulus: x,
+                ..b("e")
+            };
+            e.push((c, frac));
         }
     }
-    e.push((
-        Corner {
-            youngs_modulus: 1e8,
-            ..b("e")
-        },
-        2.0,
-    ));
-    out.push(Sweep { name: "stiffness", what: "Young's modulus 1e4..1e12 Pa at the safe dt and a quarter of it (and twice it: refused)", mode: "native", paths: "materials.m.youngs_modulus+time", points: e });
+    let over = Corner {
+        youngs_modulus: 1e8,
+        ..b("e")
+    };
+    e.push((over, 2.0));
     let rho = [1.05 * 998.2, 2650.0, 8000.0].map(|d| {
-        (
-            Corner {
-                density: d,
-                ..b("rho")
-            },
-            1.0,
-        )
-    });
-    out.push(Sweep {
-        name: "density-water",
-        what: "particle/water density ratio 1.05, 2.65, 8",
-        mode: "native",
-        paths: "materials.m.density+time",
-        points: rho.to_vec(),
+        safe(Corner {
+            density: d,
+            ..b("rho")
+        })
     });
     let air = [300.0, 3000.0].map(|d| {
-        (
-            Corner {
-                density: d,
-                air_only: true,
-                ..b("rho")
-            },
-            1.0,
-        )
+        safe(Corner {
+            density: d,
+            air_only: true,
+            ..b("rho")
+        })
     });
-    out.push(Sweep {
-        name: "density-air",
-        what: "particle/air density ratio 250 and 2500",
-        mode: "native",
-        paths: "materials.m.density+time",
-        points: air.to_vec(),
-    });
+    vec![
+        sweep("stiffness", "Young's modulus 1e4..1e12 Pa at the safe dt and a quarter of it (and twice it: refused)", "native", "materials.m.youngs_modulus+time", e),
+        sweep("density-water", "particle/water density ratio 1.05, 2.65, 8", "native", "materials.m.density+time", rho.to_vec()),
+        sweep("density-air", "particle/air density ratio 250 and 2500", "native", "materials.m.density+time", air.to_vec()),
+    ]
+}
+
+fn fluids_and_cells() -> Vec<Sweep> {
+    let b = Corner::base;
     let mu = [1e-5, 1e-3, 0.1, 10.0].map(|m| {
-        (
-            Corner {
-                viscosity: m,
-                interval: 200,
-                ..b("mu")
-            },
-            1.0,
-        )
-    });
-    out.push(Sweep {
-        name: "viscosity",
-        what: "water viscosity 1e-5..10 Pa s, 200 DEM steps a fluid step",
-        mode: "native",
-        paths: "fluid.phases.water.viscosity+time",
-        points: mu.to_vec(),
+        safe(Corner {
+            viscosity: m,
+            interval: 200,
+            ..b("mu")
+        })
     });
     let mut cells = Vec::new();
     for n in [12, 6, 3, 2, 1] {
         for m in ["centre", "divided"] {
-            cells.push((
-                Corner {
-                    cells: n,
-                    void_fraction: m,
-                    layers: 2,
-                    steps: 1000,
-                    ..b("cells")
-                },
-                1.0,
-            ));
+            cells.push(safe(Corner {
+                cells: n,
+                void_fraction: m,
+                layers: 2,
+                steps: 1000,
+                ..b("cells")
+            }));
         }
     }
-    out.push(Sweep { name: "cells", what: "cells of 0.5, 1, 2, 3 and 6 diameters over a dense bed (FCC, 2 cubes high), both void fraction methods", mode: "native", paths: "fluid.cells+coupling.void_fraction+time", points: cells });
     let wide = ["centre", "divided"].map(|m| {
-        (
-            Corner {
-                wide: true,
-                void_fraction: m,
-                ..b("wide")
-            },
-            1.0,
-        )
+        safe(Corner {
+            wide: true,
+            void_fraction: m,
+            ..b("wide")
+        })
     });
-    out.push(Sweep {
-        name: "cells-20d",
-        what: "one cell of 20 diameters across a 20 mm box, both methods",
-        mode: "native",
-        paths: "coupling.void_fraction+time",
-        points: wide.to_vec(),
-    });
+    vec![
+        sweep("viscosity", "water viscosity 1e-5..10 Pa s, 200 DEM steps a fluid step", "native", "fluid.phases.water.viscosity+time", mu.to_vec()),
+        sweep("cells", "cells of 0.5, 1, 2, 3 and 6 diameters over a dense bed (FCC, 2 cubes high), both void fraction methods", "native", "fluid.cells+coupling.void_fraction+time", cells),
+        sweep("cells-20d", "one cell of 20 diameters across a 20 mm box, both methods", "native", "coupling.void_fraction+time", wide.to_vec()),
+    ]
+}
+
+fn coupling_and_flow() -> Vec<Sweep> {
+    let b = Corner::base;
     let mut iv = Vec::new();
     for n in [1u64, 10, 100, 1000, 10_000] {
         for t in ["explicit", "semi_implicit"] {
-            let steps = (3 * n).max(2000);
-            iv.push((
-                Corner {
-                    interval: n,
-                    treatment: t,
-                    steps,
-                    end_max: 1.0,
-                    ..b("interval")
-                },
-                1.0,
-            ));
+            iv.push(safe(Corner {
+                interval: n,
+                treatment: t,
+                steps: (3 * n).max(2000),
+                end_max: 1.0,
+                ..b("interval")
+            }));
         }
     }
-    out.push(Sweep { name: "interval", what: "coupling interval 1..10,000 DEM steps, explicit and semi-implicit drag (three fluid steps at least)", mode: "native", paths: "coupling.interval+coupling.drag_treatment+time", points: iv });
-    let shot = super::scenes::Corner::base("re").scene(1e-6)["trace"][0]
-        .as_u64()
-        .unwrap()
-        - 1;
+    let shot = b("re").scene(1e-6)["trace"][0].as_u64().unwrap() - 1;
     let re = [
         (1e-3, 1.0),
         (0.01, 0.01),
@@ -178,48 +166,31 @@ fn sweeps() -> Vec<Sweep> {
         (10.0, 1e-3),
     ]
     .map(|(v, m)| {
-        (
-            Corner {
-                shot: v,
-                viscosity: m,
-                steps: 2000,
-                ..b("re")
-            },
-            1.0,
-        )
+        safe(Corner {
+            shot: v,
+            viscosity: m,
+            steps: 2000,
+            ..b("re")
+        })
     });
     let re_paths: &'static str = Box::leak(
         format!("particles.{shot}.velocity+fluid.phases.water.viscosity+time").into_boxed_str(),
     );
-    out.push(Sweep {
-        name: "reynolds",
-        what:
-            "particle Reynolds number rho_w v d / mu of the shot sphere 1e-3, 1, 100, 1e4 (twice)",
-        mode: "native",
-        paths: re_paths,
-        points: re.to_vec(),
-    });
     let ext = [(1e5, 1e-3), (5e6, 10.0)].map(|(e, m)| {
-        (
-            Corner {
-                youngs_modulus: e,
-                viscosity: m,
-                layers: 0,
-                steps: 1000,
-                interval: 100,
-                ..b("ext")
-            },
-            1.0,
-        )
+        safe(Corner {
+            youngs_modulus: e,
+            viscosity: m,
+            layers: 0,
+            steps: 1000,
+            interval: 40,
+            ..b("ext")
+        })
     });
-    out.push(Sweep {
-        name: "both-modes",
-        what: "soft particles (1e5 Pa) and a 10 Pa s fluid in both modes (two spheres)",
-        mode: "both",
-        paths: "materials.m.youngs_modulus+fluid.phases.water.viscosity+time",
-        points: ext.to_vec(),
-    });
-    out
+    vec![
+        sweep("interval", "coupling interval 1..10,000 DEM steps, explicit and semi-implicit drag (three fluid steps at least)", "native", "coupling.interval+coupling.drag_treatment+time", iv),
+        sweep("reynolds", "particle Reynolds number rho_w v d / mu of the shot sphere 1e-3, 1, 100, 1e4 (twice)", "native", re_paths, re.to_vec()),
+        sweep("both-modes", "soft particles (1e5 Pa) and a 10 Pa s fluid in both modes (two spheres)", "both", "materials.m.youngs_modulus+fluid.phases.water.viscosity+time", ext.to_vec()),
+    ]
 }
 
 /// Runs one sweep into `dir`, returns its corners.md rows.
@@ -263,20 +234,29 @@ fn run_sweep(s: &Sweep, dir: &Path, tmp: &Path) -> String {
         .arg(&out)
         .output()
         .unwrap();
-    let stdout = String::from_utf8_lossy(&r.stdout);
     let stderr = String::from_utf8_lossy(&r.stderr);
     assert!(!stderr.contains("panicked"), "{stderr}");
-    let sweep: Value = serde_json::from_str(
-        &std::fs::read_to_string(out.join("sweep.json"))
-            .unwrap_or_else(|e| panic!("{}: {e}: {stdout} {stderr}", s.name)),
-    )
-    .unwrap();
+    let head = format!("\n## {} ({})\n\n{}\n\n", s.name, s.mode, s.what);
+    let Ok(text) = std::fs::read_to_string(out.join("sweep.json")) else {
+        // The whole sweep refused before any run: that is the corner's outcome.
+        let why = stderr.trim().replace('\n', " ");
+        return format!("{head}**refused** by `bridge sweep` before any run: {why}\n");
+    };
+    let sweep: Value = serde_json::from_str(&text).unwrap();
     let mut rows = format!(
-        "\n## {} ({})\n\n{}\n\n| corner | mode | outcome | max K / bound | water drift | balance | substeps | bed void fraction | wall s |\n|---|---|---|---|---|---|---|---|---|\n",
-        s.name, s.mode, s.what
+        "{head}| corner | mode | outcome | max K / bound | water drift | balance | substeps | bed void fraction | wall s |\n|---|---|---|---|---|---|---|---|---|\n"
     );
-    for p in sweep["points"].as_array().unwrap() {
-        let label = p["label"].as_str().unwrap_or("?").replace('|', "/");
+    for p in sweep["runs"].as_array().unwrap() {
+        let dt = p["settings"]
+            .as_array()
+            .and_then(|s| s.iter().find(|x| x[0] == json!("time")))
+            .and_then(|x| serde_json::from_str::<Value>(x[1].as_str()?).ok())
+            .and_then(|t| t["dt"].as_f64())
+            .unwrap_or(f64::NAN);
+        let label = format!(
+            "{}, dt {dt:.3e}",
+            p["label"].as_str().unwrap_or("?").replace('|', "/")
+        );
         let mode = p["mode"].as_str().unwrap_or("?");
         if p["status"] == json!("invalid") {
             let why = p["error_message"].as_str().unwrap_or("").replace('|', "/");
