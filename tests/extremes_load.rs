@@ -106,7 +106,7 @@ fn ten_runs_at_once_each_complete_in_its_own_folder() {
     assert!(r.status.success(), "{stderr}");
     let sweep: Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("sweep.json")).unwrap()).unwrap();
-    let points = sweep["points"].as_array().unwrap();
+    let points = sweep["runs"].as_array().unwrap();
     assert_eq!(points.len(), if external { 10 } else { 5 });
     let mut files_of_mode: Vec<(String, BTreeSet<String>)> = Vec::new();
     for p in points {
