@@ -1,6 +1,8 @@
 //! Files that are cut off or not bridge's: scenes that do not parse (line and column), and
 //! truncated or foreign files given to `replay`, `compare`, `analyze` and `sweep --resume`.
 //! [`real_runs_cut_off`] cuts the files of a run that really ran.
+//!
+//! [`cases`] is one table of cases, long because it is data: one entry per bad file.
 
 use std::path::Path;
 

@@ -1,6 +1,9 @@
 //! Geometric impossibilities: particles inside or across walls, larger than the domain,
 //! hoppers narrower than the particles, pour regions outside the domain or too small, pours
 //! that cannot fit.
+//!
+//! [`cases`] is one table of cases (a scene, the field the error must name, a word of the
+//! valid alternative), long because it is data: one entry per bad input.
 
 use serde_json::json;
 

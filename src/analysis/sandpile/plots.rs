@@ -206,9 +206,9 @@ pub fn base_pressure(p: &Profile, panel_r: f64) -> Result<String, PlotError> {
     Ok(s)
 }
 
-/// Fig. 8: the histogram (as a probability density) of the counted local void ratios with
-/// the fitted Gamma density.
-pub fn void_histogram(e: &[f64], fit: Option<&GammaFit>) -> Result<String, PlotError> {
+/// The histogram of Fig. 8 as a probability density: (axis from, axis to, bin width, density
+/// per bin); sqrt(n) bins, 8 to 40.
+fn histogram(e: &[f64]) -> (f64, f64, f64, Vec<f64>) {
     let (lo, hi) = e
         .iter()
         .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), &x| {
@@ -226,7 +226,18 @@ pub fn void_histogram(e: &[f64], fit: Option<&GammaFit>) -> Result<String, PlotE
         count[(((x - lo) / w) as usize).min(bins - 1)] += 1;
     }
     let n = e.len().max(1) as f64;
-    let dens: Vec<f64> = count.iter().map(|&c| c as f64 / (n * w)).collect();
+    (
+        lo,
+        hi,
+        w,
+        count.iter().map(|&c| c as f64 / (n * w)).collect(),
+    )
+}
+
+/// Fig. 8: the histogram (as a probability density) of the counted local void ratios with
+/// the fitted Gamma density.
+pub fn void_histogram(e: &[f64], fit: Option<&GammaFit>) -> Result<String, PlotError> {
+    let (lo, hi, w, dens) = histogram(e);
     let curve: Vec<(f64, f64)> = match fit {
         Some(f) => (0..=200)
             .map(|k| lo + (hi - lo) * k as f64 / 200.0)

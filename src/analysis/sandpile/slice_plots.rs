@@ -93,35 +93,45 @@ pub fn void_map(slice: &[SliceCell], panel_r: f64, top: f64) -> Result<String, P
                 )))
                 .map_err(err)?;
         }
-        let mut cb = ChartBuilder::on(&bar)
-            .margin_top(40)
-            .margin_bottom(52)
-            .margin_right(25)
-            .y_label_area_size(60)
-            .build_cartesian_2d(0.0..1.0, lo..hi)
-            .map_err(err)?;
-        cb.configure_mesh()
-            .disable_x_mesh()
-            .disable_x_axis()
-            .y_labels(6)
-            .y_label_style(("sans-serif", 13))
-            .y_label_formatter(&|v| format!("{v:.3}"))
-            .y_desc("e")
-            .light_line_style(WHITE.mix(0.0))
-            .draw()
-            .map_err(err)?;
-        let steps = 60;
-        cb.draw_series((0..steps).map(|k| {
-            let (a, b) = (
-                lo + (hi - lo) * k as f64 / steps as f64,
-                lo + (hi - lo) * (k + 1) as f64 / steps as f64,
-            );
-            Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b), lo, hi).filled())
-        }))
-        .map_err(err)?;
+        colour_bar(&bar, lo, hi)?;
         root.present().map_err(err)?;
     }
     Ok(s)
+}
+
+/// The colour bar of Fig. 9 from `lo` to `hi`.
+fn colour_bar(
+    bar: &DrawingArea<SVGBackend, plotters::coord::Shift>,
+    lo: f64,
+    hi: f64,
+) -> Result<(), PlotError> {
+    let mut cb = ChartBuilder::on(bar)
+        .margin_top(40)
+        .margin_bottom(52)
+        .margin_right(25)
+        .y_label_area_size(60)
+        .build_cartesian_2d(0.0..1.0, lo..hi)
+        .map_err(err)?;
+    cb.configure_mesh()
+        .disable_x_mesh()
+        .disable_x_axis()
+        .y_labels(6)
+        .y_label_style(("sans-serif", 13))
+        .y_label_formatter(&|v| format!("{v:.3}"))
+        .y_desc("e")
+        .light_line_style(WHITE.mix(0.0))
+        .draw()
+        .map_err(err)?;
+    let steps = 60;
+    cb.draw_series((0..steps).map(|k| {
+        let (a, b) = (
+            lo + (hi - lo) * k as f64 / steps as f64,
+            lo + (hi - lo) * (k + 1) as f64 / steps as f64,
+        );
+        Rectangle::new([(0.0, a), (1.0, b)], colour(0.5 * (a + b), lo, hi).filled())
+    }))
+    .map_err(err)?;
+    Ok(())
 }
 
 /// Fig. 10: the contact force network of the slice |y| < one mean diameter: a line between
