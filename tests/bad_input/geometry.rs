@@ -2,8 +2,9 @@
 //! hoppers narrower than the particles, pour regions outside the domain or too small, pours
 //! that cannot fit.
 //!
-//! [`cases`] is one table of cases (a scene, the field the error must name, a word of the
-//! valid alternative), long because it is data: one entry per bad input.
+//! [`cases`] is one table of cases (what is wrong, the scene, the words the error must
+//! contain: the field and what would be valid), long because it is data: one entry per bad
+//! input.
 
 use serde_json::json;
 
