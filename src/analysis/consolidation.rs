@@ -108,6 +108,22 @@ impl Analyser for Consolidation {
         }
     }
 
+    fn save(&self) -> Vec<u8> {
+        let s = (self.n, self.d, &self.samples, &self.hydrostatic, self.at_load);
+        crate::run::checkpoint::to_bytes(&s)
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), String> {
+        (
+            self.n,
+            self.d,
+            self.samples,
+            self.hydrostatic,
+            self.at_load,
+        ) = crate::run::checkpoint::from_bytes(state)?;
+        Ok(())
+    }
+
     fn metrics(&self) -> Vec<(String, Value)> {
         let mut m = Vec::new();
         let f = &self.fluid;

@@ -74,6 +74,15 @@ impl Analyser for Impact {
         }
     }
 
+    fn save(&self) -> Vec<u8> {
+        crate::run::checkpoint::to_bytes(&self.samples)
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), String> {
+        self.samples = crate::run::checkpoint::from_bytes(state)?;
+        Ok(())
+    }
+
     fn metrics(&self) -> Vec<(String, Value)> {
         let v_ref = (self.w0 * self.w0 + 2.0 * self.g * (self.z0 - self.z_contact)).sqrt();
         let e = self.restitution;

@@ -46,6 +46,10 @@ pub trait Analyser {
     fn files(&self) -> Vec<(String, String)> {
         Vec::new()
     }
+    /// What the analysis has gathered so far, for a checkpoint (CBOR).
+    fn save(&self) -> Vec<u8>;
+    /// Takes what [`Analyser::save`] gave, in a resumed run.
+    fn restore(&mut self, state: &[u8]) -> Result<(), String>;
 }
 
 /// Adds the analysis' metrics to `metrics` and writes its files into `out`; the error

@@ -147,6 +147,15 @@ impl Analyser for Settling {
         }
     }
 
+    fn save(&self) -> Vec<u8> {
+        crate::run::checkpoint::to_bytes(&self.samples)
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), String> {
+        self.samples = crate::run::checkpoint::from_bytes(state)?;
+        Ok(())
+    }
+
     fn metrics(&self) -> Vec<(String, Value)> {
         let zs: Vec<(f64, f64)> = self.samples.iter().map(|s| (s.0, s.1)).collect();
         let zr: Vec<(f64, f64)> = self.reference.iter().map(|s| (s.t, s.z)).collect();

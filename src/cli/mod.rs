@@ -8,6 +8,7 @@ pub mod check;
 pub mod check_estimate;
 pub mod compare;
 pub mod replay;
+pub mod resume;
 pub mod run;
 pub mod run_summary;
 pub mod scenes;
@@ -35,6 +36,8 @@ pub struct Cli {
 pub enum Command {
     /// Run a scene (a file or a built-in name; the default scene when none is given).
     Run(run::RunArgs),
+    /// Continue an interrupted or killed native run from its last checkpoint.
+    Resume(resume::ResumeArgs),
     /// Validate a scene and print what governs its stability.
     Check(check::CheckArgs),
     /// List the built-in scenes, or print one as JSON (`bridge scenes show NAME`).
@@ -79,6 +82,7 @@ pub fn main() -> i32 {
     }
     match cli.command {
         Command::Run(a) => run::main(a),
+        Command::Resume(a) => resume::main(a, cli.threads),
         Command::Check(a) => check::main(a),
         Command::Scenes(a) => scenes::main(a),
         Command::Bench(a) => bench::main(a),

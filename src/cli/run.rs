@@ -41,6 +41,10 @@ pub struct RunArgs {
     /// Progress on stderr: a bar on a terminal, a line every few seconds otherwise (auto).
     #[arg(long, value_enum, default_value = "auto", value_name = "HOW")]
     pub progress: Progress,
+    /// Write a checkpoint every N DEM steps (`1000`) or seconds of wall time (`30s`), for
+    /// `bridge resume` (the scene's `checkpoint`; one is always written at Ctrl-C).
+    #[arg(long, value_name = "N|Ss")]
+    pub checkpoint_every: Option<String>,
 }
 
 /// `--progress`.
@@ -57,7 +61,7 @@ pub enum Progress {
 }
 
 impl Progress {
-    fn mode(self) -> ProgressMode {
+    pub fn mode(self) -> ProgressMode {
         match self {
             Progress::Auto if std::io::stderr().is_terminal() => ProgressMode::Bar,
             Progress::Auto | Progress::Lines => ProgressMode::Lines,
@@ -95,13 +99,21 @@ pub fn main(a: RunArgs) -> i32 {
         Mode::Native
     };
     let arg = a.scene.unwrap_or_else(|| builtin::DEFAULT.to_string());
-    let (scene, source) = match scene::prepare(&arg, &a.sets) {
+    let (mut scene, source) = match scene::prepare(&arg, &a.sets) {
         Ok(s) => s,
         Err(e) => {
             eprint!("error: {e}");
             return 1;
         }
     };
+    let checkpoints = match &a.checkpoint_every {
+        Some(f) => run::checkpoint::apply_flag(&mut scene, f),
+        None => run::checkpoint::validate(&scene),
+    };
+    if let Err(e) = checkpoints {
+        eprintln!("error: {e}");
+        return 1;
+    }
     if mode == Mode::External {
         if let Err(e) = external::accepts::check(&scene) {
             eprint!("error: {e}");
@@ -148,9 +160,18 @@ pub fn main(a: RunArgs) -> i32 {
         openfoam: foam,
     });
     let summary = run::run(&scene, &source, &opts, engines.as_ref(), record);
+    exit(&summary, &scene, &out)
+}
+
+/// Prints how a run ended; its exit status.
+pub fn exit(
+    summary: &crate::output::summary::Summary,
+    scene: &scene::Scene,
+    out: &std::path::Path,
+) -> i32 {
     match summary.status {
         Status::Completed => {
-            print!("{}", super::run_summary::text(&summary, &scene, &out));
+            print!("{}", super::run_summary::text(summary, scene, out));
             0
         }
         Status::Interrupted => {

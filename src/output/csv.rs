@@ -28,6 +28,18 @@ impl TraceWriter {
         Ok(Self { out })
     }
 
+    /// Continues `path` at `len` bytes (a resumed run).
+    pub fn resume(path: &Path, len: u64) -> std::io::Result<Self> {
+        Ok(Self {
+            out: BufWriter::new(super::reopen_at(path, len)?),
+        })
+    }
+
+    /// The file's synced length (a checkpoint).
+    pub fn len(&mut self) -> std::io::Result<u64> {
+        super::synced_len(&mut self.out)
+    }
+
     /// Appends the traced particles of `f` ([`traced`]) and flushes them to disk.
     pub fn append(&mut self, f: &Frame, ids: Option<&[u64]>) -> std::io::Result<()> {
         let p = &f.particles;
@@ -111,6 +123,18 @@ impl EnergyWriter {
         writeln!(out, "{ENERGY_HEADER}")?;
         out.flush()?;
         Ok(Self { out })
+    }
+
+    /// Continues `path` at `len` bytes (a resumed run).
+    pub fn resume(path: &Path, len: u64) -> std::io::Result<Self> {
+        Ok(Self {
+            out: BufWriter::new(super::reopen_at(path, len)?),
+        })
+    }
+
+    /// The file's synced length (a checkpoint).
+    pub fn len(&mut self) -> std::io::Result<u64> {
+        super::synced_len(&mut self.out)
     }
 
     pub fn append(&mut self, time: f64, e: &EnergyRow) -> std::io::Result<()> {

@@ -52,6 +52,17 @@ impl ProbeWriter {
         Ok(Self { out, probes })
     }
 
+    /// Continues `path` at `len` bytes (a resumed run).
+    pub fn resume(path: &Path, probes: Vec<ProbeCell>, len: u64) -> std::io::Result<Self> {
+        let out = BufWriter::new(super::reopen_at(path, len)?);
+        Ok(Self { out, probes })
+    }
+
+    /// The file's synced length (a checkpoint).
+    pub fn len(&mut self) -> std::io::Result<u64> {
+        super::synced_len(&mut self.out)
+    }
+
     pub fn append(&mut self, time: f64, fl: &FluidFrame) -> std::io::Result<()> {
         let Some((f, eps)) = fl.cells else {
             return Ok(());
@@ -88,6 +99,18 @@ impl FluidWriter {
         Ok(Self { out })
     }
 
+    /// Continues `path` at `len` bytes (a resumed run).
+    pub fn resume(path: &Path, len: u64) -> std::io::Result<Self> {
+        Ok(Self {
+            out: BufWriter::new(super::reopen_at(path, len)?),
+        })
+    }
+
+    /// The file's synced length (a checkpoint).
+    pub fn len(&mut self) -> std::io::Result<u64> {
+        super::synced_len(&mut self.out)
+    }
+
     /// One row; the solver figures an engine does not report are empty.
     pub fn append(&mut self, time: f64, t: &FluidTotals) -> std::io::Result<()> {
         writeln!(
@@ -112,7 +135,8 @@ impl FluidWriter {
 
 pub struct FluidVtk {
     dir: PathBuf,
-    frames: Vec<(f64, String)>,
+    /// The frames written (time, file): a checkpoint keeps them, a resumed run goes on.
+    pub frames: Vec<(f64, String)>,
 }
 
 impl FluidVtk {

@@ -14,7 +14,8 @@ use super::frame::ParticlesView;
 
 pub struct VtkSeries {
     dir: PathBuf,
-    frames: Vec<(f64, String)>,
+    /// The frames written (time, file): a checkpoint keeps them, a resumed run goes on.
+    pub frames: Vec<(f64, String)>,
 }
 
 impl VtkSeries {
@@ -73,7 +74,7 @@ impl VtkSeries {
         self.write_index()
     }
 
-    fn write_index(&self) -> std::io::Result<()> {
+    pub fn write_index(&self) -> std::io::Result<()> {
         write_pvd(&self.dir.join("particles.pvd"), &self.frames)
     }
 }

@@ -78,6 +78,18 @@ pub trait Engine {
     fn metrics(&mut self, m: &mut Map<String, Value>);
     /// Stops the engine's processes (a no-op natively); called once, whatever happened.
     fn close(&mut self);
+    /// The whole state, for a checkpoint ([`super::checkpoint`]); None when this engine
+    /// does not checkpoint. Reads only: the run goes on exactly as without it.
+    fn save(&self) -> Option<Vec<u8>> {
+        None
+    }
+    /// Takes the state of a checkpoint before [`Engine::start`], which then continues it.
+    fn restore(&mut self, _state: &[u8]) -> Result<(), RunError> {
+        Err(RunError::Unsupported(format!(
+            "{} mode cannot resume from a checkpoint",
+            self.mode().name()
+        )))
+    }
 }
 
 /// Whether the run goes on after an output.
@@ -100,6 +112,15 @@ pub trait Observer {
     }
     /// At the end, whatever happened: flush, close, add metrics and files.
     fn finish(&mut self, _summary: &mut Summary, _out: &Path) -> Result<(), RunError> {
+        Ok(())
+    }
+    /// What this observer must remember across a resume (None: nothing), for a
+    /// checkpoint; files are flushed and synced first.
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        Ok(None)
+    }
+    /// Takes what [`Observer::save`] gave, in a resumed run, before its first frame.
+    fn restore(&mut self, _state: &[u8]) -> Result<(), RunError> {
         Ok(())
     }
 }
@@ -146,6 +167,29 @@ impl Observers {
         for o in &mut self.0 {
             let _ = o.output(f);
         }
+    }
+
+    /// Every observer's [`Observer::save`], in order.
+    pub fn save(&mut self) -> Result<Vec<Option<Vec<u8>>>, RunError> {
+        self.0.iter_mut().map(|o| o.save()).collect()
+    }
+
+    /// Every observer's [`Observer::restore`] from a checkpoint's states (the same scene
+    /// gives the same observers in the same order).
+    pub fn restore(&mut self, states: &[Option<Vec<u8>>]) -> Result<(), RunError> {
+        if states.len() != self.0.len() {
+            return Err(RunError::Unsupported(format!(
+                "the checkpoint has {} observers and this run {}: resume with the same recording setting",
+                states.len(),
+                self.0.len()
+            )));
+        }
+        for (o, s) in self.0.iter_mut().zip(states) {
+            if let Some(s) = s {
+                o.restore(s)?;
+            }
+        }
+        Ok(())
     }
 
     /// Every observer finishes; the first error is kept.

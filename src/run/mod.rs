@@ -3,6 +3,7 @@
 //! (outputs, recording, analysis, watchdog, progress) see its frames. Both modes leave the
 //! same outputs in the run folder.
 
+pub mod checkpoint;
 pub mod engine;
 pub mod error;
 pub mod external;
@@ -125,6 +126,29 @@ pub fn run(
     engines: Option<&Engines>,
     record: Option<crate::output::record::RecordOptions>,
 ) -> crate::output::summary::Summary {
+    run_from(scene, source, opts, engines, record, None)
+}
+
+/// Continues a native run from a checkpoint of its folder `opts.out` (`bridge resume`):
+/// the outputs go on from the checkpoint's rows as if the run had never stopped.
+pub fn resume(
+    scene: &crate::scene::Scene,
+    opts: &RunOptions,
+    from: checkpoint::Checkpoint,
+) -> crate::output::summary::Summary {
+    let record = checkpoint::record_of(from.record.as_deref());
+    let source = from.source.clone();
+    run_from(scene, &source, opts, None, record, Some(from))
+}
+
+fn run_from(
+    scene: &crate::scene::Scene,
+    source: &str,
+    opts: &RunOptions,
+    engines: Option<&Engines>,
+    record: Option<crate::output::record::RecordOptions>,
+    resume: Option<checkpoint::Checkpoint>,
+) -> crate::output::summary::Summary {
     use engine::Engine;
     let spec = |analysis, materials: &[String]| skeleton::RunSpec {
         scene,
@@ -133,6 +157,7 @@ pub fn run(
         record,
         extra: scene_observers(scene, materials, &opts.out),
         analysis,
+        resume: resume.clone(),
     };
     match engines {
         Some(e) => {

@@ -31,6 +31,8 @@ pub struct NativeEngine {
     cells: Option<CellFields>,
     /// The fluid watchdog ([`super::watchdog`]), judging at every exchange.
     watch: Option<NativeWatch>,
+    /// The state came from a checkpoint ([`Engine::restore`]).
+    restored: bool,
 }
 
 impl NativeEngine {
@@ -45,6 +47,7 @@ impl NativeEngine {
             names,
             cells: None,
             watch: None,
+            restored: false,
         }
     }
 
@@ -140,6 +143,16 @@ impl Engine for NativeEngine {
     }
 
     fn start(&mut self, _out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        if self.restored {
+            // A checkpoint between an exchange's step and the exchange: it takes place now,
+            // as it would have at the start of the next step.
+            let before = self.state.exchanges;
+            coupled::initialise(&self.model, &mut self.state);
+            return match self.state.exchanges == before {
+                true => Ok(()),
+                false => self.exchanged(sink),
+            };
+        }
         coupled::initialise(&self.model, &mut self.state);
         self.watch = NativeWatch::new(&self.model, &self.state);
         self.exchanged(sink)
@@ -208,6 +221,26 @@ impl Engine for NativeEngine {
     }
 
     fn close(&mut self) {}
+
+    fn save(&self) -> Option<Vec<u8>> {
+        Some(crate::run::checkpoint::to_bytes(&(&self.state, &self.watch)))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        let (s, w): (CoupledState, Option<NativeWatch>) =
+            crate::run::checkpoint::from_bytes(state).map_err(|e| {
+                RunError::Unsupported(format!("the checkpoint's solver state does not read: {e}"))
+            })?;
+        if s.fluid.is_some() != self.state.fluid.is_some() {
+            return Err(RunError::Unsupported(
+                "the checkpoint's solver state does not fit the scene in scene.json".into(),
+            ));
+        }
+        self.state = s;
+        self.watch = w;
+        self.restored = true;
+        Ok(())
+    }
 }
 
 fn dem_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, Value>) {

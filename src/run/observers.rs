@@ -9,6 +9,7 @@ use indicatif::{HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
 use native_solver::cfd::grid::Grid;
 
+use super::checkpoint;
 use super::engine::{Control, ExchangeNeeds, Observer};
 use super::error::RunError;
 use super::ProgressMode;
@@ -49,8 +50,14 @@ pub struct FilesSpec {
 }
 
 impl Files {
-    /// The files of a run of `scene` (`grid`: its fluid's).
-    pub fn create(scene: &Scene, grid: Option<&Grid>, out: &Path) -> Result<Self, RunError> {
+    /// The files of a run of `scene` (`grid`: its fluid's); `resume`: a checkpoint's
+    /// [`Observer::save`] of them, which they continue from.
+    pub fn create(
+        scene: &Scene,
+        grid: Option<&Grid>,
+        out: &Path,
+        resume: Option<&[u8]>,
+    ) -> Result<Self, RunError> {
         let probes: Vec<(String, native_solver::Vec3)> = scene
             .fluid
             .iter()
@@ -63,7 +70,54 @@ impl Files {
             fluid: grid.is_some(),
             fluid_vtk: scene.output.vtk && grid.is_some(),
         };
-        Self::new(spec, out).map_err(RunError::output(out))
+        match resume {
+            None => Self::new(spec, out).map_err(RunError::output(out)),
+            Some(b) => {
+                let at: FilesState = checkpoint::from_bytes(b).map_err(|e| {
+                    RunError::Unsupported(format!("the checkpoint's output lengths: {e}"))
+                })?;
+                Self::resume(spec, out, at).map_err(RunError::output(out))
+            }
+        }
+    }
+
+    /// Continues the files at the lengths and frames of a checkpoint.
+    fn resume(s: FilesSpec, out: &Path, at: FilesState) -> std::io::Result<Self> {
+        let need = |v: Option<u64>, name: &str| {
+            v.ok_or_else(|| std::io::Error::other(format!("the checkpoint has no {name}")))
+        };
+        let mut vtk = s.vtk.then(|| VtkSeries::create(out)).transpose()?;
+        if let Some(v) = &mut vtk {
+            v.frames = at.vtk.clone().unwrap_or_default();
+            v.write_index()?;
+        }
+        let mut fluid_vtk = s.fluid_vtk.then(|| FluidVtk::create(out)).transpose()?;
+        if let Some(v) = &mut fluid_vtk {
+            v.frames = at.fluid_vtk.clone().unwrap_or_default();
+        }
+        Ok(Self {
+            dir: out.to_path_buf(),
+            trace: TraceWriter::resume(&out.join("trace.csv"), at.trace)?,
+            trace_ids: s.trace_ids,
+            energy: EnergyWriter::resume(&out.join("energy.csv"), at.energy)?,
+            vtk,
+            probes: match s.probes {
+                Some(p) => Some(ProbeWriter::resume(
+                    &out.join("probes.csv"),
+                    p,
+                    need(at.probes, "probes.csv")?,
+                )?),
+                None => None,
+            },
+            totals: match s.fluid {
+                true => Some(FluidWriter::resume(
+                    &out.join("fluid.csv"),
+                    need(at.fluid, "fluid.csv")?,
+                )?),
+                false => None,
+            },
+            fluid_vtk,
+        })
     }
 
     pub fn new(s: FilesSpec, out: &Path) -> std::io::Result<Self> {
@@ -114,6 +168,32 @@ impl Observer for Files {
         self.write(f).map_err(RunError::output(&self.dir))?;
         Ok(Control::Continue)
     }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        let io = RunError::output(&self.dir);
+        let at = FilesState {
+            trace: self.trace.len().map_err(&io)?,
+            energy: self.energy.len().map_err(&io)?,
+            probes: self.probes.as_mut().map(|p| p.len()).transpose().map_err(&io)?,
+            fluid: self.totals.as_mut().map(|p| p.len()).transpose().map_err(&io)?,
+            vtk: self.vtk.as_ref().map(|v| v.frames.clone()),
+            fluid_vtk: self.fluid_vtk.as_ref().map(|v| v.frames.clone()),
+        };
+        Ok(Some(checkpoint::to_bytes(&at)))
+    }
+
+    // Restored when created ([`Files::create`]): the files must not be recreated first.
+}
+
+/// Where a checkpoint found the files: the CSV lengths (bytes) and the VTK frames.
+#[derive(serde::Serialize, serde::Deserialize)]
+struct FilesState {
+    trace: u64,
+    energy: u64,
+    probes: Option<u64>,
+    fluid: Option<u64>,
+    vtk: Option<Vec<(f64, String)>>,
+    fluid_vtk: Option<Vec<(f64, String)>>,
 }
 
 /// run.mcap.
@@ -178,6 +258,16 @@ impl Observer for Analysis {
             eps: f.void_fraction,
         });
         Ok(Control::Continue)
+    }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        Ok(Some(self.0.save()))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        self.0
+            .restore(state)
+            .map_err(|e| RunError::Unsupported(format!("the checkpoint's analysis: {e}")))
     }
 
     fn finish(&mut self, s: &mut Summary, out: &Path) -> Result<(), RunError> {

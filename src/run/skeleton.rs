@@ -3,10 +3,10 @@
 //! whatever happened. An [`Engine`] only steps and shows its state.
 
 use std::path::Path;
-use std::time::Instant;
 
 use serde_json::json;
 
+use super::checkpoint::{self, Checkpoint};
 use super::engine::{Advance, Control, Engine, Observer, Observers};
 use super::error::RunError;
 use super::observers::{Analysis, Files, Finite, Progress, Recording};
@@ -26,12 +26,13 @@ pub struct RunSpec<'a> {
     pub extra: Vec<Box<dyn Observer>>,
     /// The analysis context the engine's models give (fluid, gravity, stiffness).
     pub analysis: Option<Box<dyn analysis::Analyser>>,
+    /// The checkpoint a resumed run continues from (`bridge resume`).
+    pub resume: Option<Checkpoint>,
 }
 
 /// Runs `engine` through the scene; returns the final summary (also on failure: its status
 /// says what happened, and the outputs so far are on disk).
 pub fn run(engine: &mut dyn Engine, mut spec: RunSpec) -> Summary {
-    let t0 = Instant::now();
     let out = spec.opts.out.clone();
     let mut summary = Summary {
         scene: spec.scene.name.clone(),
@@ -53,8 +54,10 @@ pub fn run(engine: &mut dyn Engine, mut spec: RunSpec) -> Summary {
         bridge_version: env!("CARGO_PKG_VERSION").into(),
     };
     let mut observers = Observers::default();
-    let result = begin(engine, &mut spec, &summary, &mut observers)
-        .and_then(|()| drive(engine, &spec, &mut observers));
+    let setup = (spec.source, engine.mode().name(), engine.threads(), spec.record);
+    let mut ckpt = checkpoint::Writer::new(spec.scene, &out, setup, spec.resume.as_ref());
+    let result = begin(engine, &mut spec, &summary, &mut observers, ckpt.segment())
+        .and_then(|()| drive(engine, &spec, &mut observers, &mut ckpt));
     match result {
         Ok((status, ended_by)) => {
             summary.status = status;
@@ -67,7 +70,7 @@ pub fn run(engine: &mut dyn Engine, mut spec: RunSpec) -> Summary {
         }
     }
     conclude(engine, &mut summary, &mut observers, &out);
-    summary.wall_seconds = t0.elapsed().as_secs_f64();
+    summary.wall_seconds = ckpt.wall_seconds();
     if let Err(e) = summary.write(&out) {
         summary.status = Status::Failed;
         summary
@@ -83,6 +86,7 @@ fn begin(
     spec: &mut RunSpec,
     summary: &Summary,
     observers: &mut Observers,
+    segment: u32,
 ) -> Result<(), RunError> {
     let out = spec.opts.out.as_path();
     let io = RunError::output(out);
@@ -97,7 +101,10 @@ fn begin(
             super::Mode::External => "LIGGGHTS; reduce time.dt",
         },
     }));
-    o.push(Box::new(Files::create(scene, engine.grid(), out)?));
+    let resume = spec.resume.take();
+    // A resumed run's files continue at the checkpoint's lengths (observer 1: Files).
+    let files = resume.as_ref().and_then(|c| c.observers.get(1).cloned().flatten());
+    o.push(Box::new(Files::create(scene, engine.grid(), out, files.as_deref())?));
     if let Some(r) = spec.record {
         let info = record::run_info(
             scene,
@@ -107,7 +114,8 @@ fn begin(
             engine.materials(),
             r.fields,
         );
-        let rec = Recorder::create(&out.join("run.mcap"), &info, &scene_json, r).map_err(&io)?;
+        let name = record::segment_name(segment);
+        let rec = Recorder::create(&out.join(name), &info, &scene_json, r).map_err(&io)?;
         o.push(Box::new(Recording::new(rec, out)));
     }
     if let Some(a) = spec.analysis.take() {
@@ -120,8 +128,17 @@ fn begin(
         scene.time.end,
         spec.opts.progress,
     )));
-    engine.start(out, observers)?;
-    observers.output(&engine.frame())?;
+    match &resume {
+        Some(c) => {
+            engine.restore(&c.engine)?;
+            observers.restore(&c.observers)?;
+            engine.start(out, observers)?;
+        }
+        None => {
+            engine.start(out, observers)?;
+            observers.output(&engine.frame())?;
+        }
+    }
     Ok(())
 }
 
@@ -129,12 +146,17 @@ fn total_steps(scene: &Scene) -> u64 {
     (scene.time.end / scene.time.dt).round() as u64
 }
 
-/// Steps from output to output until the end time, a stop criterion or an interruption;
-/// returns the status and what ended the run.
+/// Steps from output to output until the end time, a stop criterion or an interruption,
+/// writing checkpoints on the way; returns the status and what ended the run.
+///
+/// A checkpoint follows the output of its step, if it has one; at an interruption between
+/// outputs it comes before the output of the interrupted state, which a resumed run
+/// truncates, so the resumed files hold exactly the rows of a run that never stopped.
 fn drive(
     engine: &mut dyn Engine,
     spec: &RunSpec,
     observers: &mut Observers,
+    ckpt: &mut checkpoint::Writer,
 ) -> Result<(Status, String), RunError> {
     let scene = spec.scene;
     let steps = total_steps(scene);
@@ -144,7 +166,11 @@ fn drive(
         if now >= steps {
             return Ok((Status::Completed, "time.end".into()));
         }
-        let target = ((now / every + 1) * every).min(steps);
+        let output_at = ((now / every + 1) * every).min(steps);
+        let target = ckpt
+            .schedule
+            .next_stop(now)
+            .map_or(output_at, |c| c.min(output_at));
         let reached = match engine.advance(target, observers) {
             Ok(r) => r,
             Err(e @ RunError::Unstable(_)) => {
@@ -154,12 +180,23 @@ fn drive(
             }
             Err(e) => return Err(e),
         };
-        let control = observers.output(&engine.frame())?;
-        if let Control::Stop(why) = control {
-            return Ok((Status::Completed, why));
-        }
-        if reached == Advance::Interrupted || interrupted() {
+        let at_output = reached == Advance::Reached && target == output_at;
+        if !at_output && (reached == Advance::Interrupted || interrupted()) {
+            ckpt.write(engine, observers)?;
+            observers.output(&engine.frame())?;
             return Ok((Status::Interrupted, "interrupt".into()));
+        }
+        if at_output {
+            if let Control::Stop(why) = observers.output(&engine.frame())? {
+                return Ok((Status::Completed, why));
+            }
+        }
+        if interrupted() {
+            ckpt.write(engine, observers)?;
+            return Ok((Status::Interrupted, "interrupt".into()));
+        }
+        if ckpt.schedule.due(engine.counts().steps) {
+            ckpt.write(engine, observers)?;
         }
     }
 }

@@ -15,6 +15,7 @@ use std::path::{Path, PathBuf};
 use native_solver::Vec3;
 use serde_json::json;
 
+use super::checkpoint;
 use super::engine::{Control, Observer};
 use super::error::RunError;
 use crate::output::frame::Frame;
@@ -199,6 +200,26 @@ impl Observer for KineticStop {
         } else {
             Control::Continue
         })
+    }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        let len = match &mut self.csv {
+            Some(w) => Some(crate::output::synced_len(w).map_err(RunError::output(&self.dir))?),
+            None => None,
+        };
+        Ok(Some(checkpoint::to_bytes(&(self.last, len))))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        let (last, len): ((f64, usize), Option<u64>) = checkpoint::from_bytes(state)
+            .map_err(|e| RunError::Unsupported(format!("the checkpoint's stop state: {e}")))?;
+        self.last = last;
+        if let Some(len) = len {
+            let path = self.dir.join("stop.csv");
+            let f = crate::output::reopen_at(&path, len).map_err(RunError::output(&self.dir))?;
+            self.csv = Some(std::io::BufWriter::new(f));
+        }
+        Ok(())
     }
 
     fn finish(&mut self, s: &mut Summary, _out: &Path) -> Result<(), RunError> {

@@ -34,6 +34,7 @@ use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
 
 /// The bounds of one run.
 #[derive(Clone, Copy, Debug, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Limits {
     /// sqrt(2 g H) (m/s), H the domain's extent along gravity.
     pub free_fall_speed: f64,
@@ -73,6 +74,7 @@ impl Limits {
 
 /// The run at one exchange.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub time: f64,
     /// Fluid kinetic energy (J).
@@ -100,6 +102,7 @@ pub struct Alarm {
 }
 
 #[derive(Clone, Debug)]
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct Watchdog {
     pub limits: Limits,
     history: VecDeque<Sample>,
@@ -183,6 +186,7 @@ impl Watchdog {
 }
 
 /// The watchdog of a native coupled run: samples at every exchange.
+#[derive(serde::Serialize, serde::Deserialize)]
 pub struct NativeWatch {
     dog: Watchdog,
     exchanges: u64,

@@ -52,6 +52,20 @@ pub struct Scene {
     /// A criterion that ends the run before `time.end` (the pile at rest).
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub stop: Option<Stop>,
+    /// When a native run writes checkpoints that `bridge resume` continues from.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub checkpoint: Option<Checkpoint>,
+}
+
+/// Checkpoints of a run (docs/howto/resume.md): every `every_steps` DEM steps and/or every
+/// `every_wall_s` seconds of wall time; one is always written at an interruption.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+#[serde(deny_unknown_fields)]
+pub struct Checkpoint {
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub every_steps: Option<u64>,
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub every_wall_s: Option<f64>,
 }
 
 impl Scene {

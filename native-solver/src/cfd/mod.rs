@@ -117,6 +117,7 @@ pub struct Sources {
 
 /// Diagnostics of the last fluid step.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct StepStats {
     pub substeps: usize,
     pub courant: f64,
@@ -133,6 +134,7 @@ pub struct StepStats {
 
 /// Everything about the fluid that evolves.
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct FluidState {
     /// Face velocities, component a on the faces normal to a.
     pub u: [Vec<f64>; 3],

@@ -49,6 +49,7 @@ impl Operator {
 
 /// Outcome of a solve.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct SolveStats {
     pub iterations: usize,
     /// Final residual 2-norm over the right-hand side 2-norm.

@@ -55,6 +55,7 @@ impl CellFluid for CellFields {
 
 /// Per particle (in the current particle order): what the fluid does to it.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ParticleForces {
     /// Drag coefficient (N s/m).
     pub beta: Vec<f64>,
@@ -155,6 +156,7 @@ pub fn cell_sources(
 /// Totals of one exchange, for the conservation check: the force the particles are given
 /// and the force the cells are given (both as forces on the particles, N).
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Balance {
     pub on_particles: Vec3,
     pub from_cells: Vec3,

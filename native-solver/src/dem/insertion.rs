@@ -150,6 +150,7 @@ pub struct PourSpec {
 
 /// Progress of a pour; part of the solver state (and so of a checkpoint).
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PourState {
     rng: Pcg64,
     pub inserted: usize,

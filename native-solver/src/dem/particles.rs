@@ -17,6 +17,7 @@ pub struct ParticleInit {
 
 /// All particles, struct of arrays. Index `k` is the same particle in every array.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Particles {
     pub id: Vec<u64>,
     pub pos: Vec<Vec3>,

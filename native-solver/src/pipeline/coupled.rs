@@ -65,6 +65,7 @@ impl CoupledModel {
 
 /// Timings (s) of the parts of a coupled run.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Timings {
     pub dem: f64,
     pub fluid: f64,
@@ -72,6 +73,7 @@ pub struct Timings {
 }
 
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct CoupledState {
     pub dem: DemState,
     pub fluid: Option<FluidState>,

@@ -111,6 +111,7 @@ impl DemModel {
 
 /// Everything that evolves during a run.
 #[derive(Clone, Debug)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct DemState {
     pub particles: Particles,
     pub neighbours: NeighbourList,

@@ -141,6 +141,16 @@ pub fn fields_msg(time: f64, f: &FluidFrame) -> Option<FluidFieldsMsg> {
 
 type Mcap = mcap::Writer<BufWriter<File>>;
 
+/// The file of recording segment `k`: run.mcap, then run.1.mcap, run.2.mcap, ... for each
+/// `bridge resume` of the run (an mcap file cannot be continued once closed or cut off;
+/// docs/howto/resume.md).
+pub fn segment_name(k: u32) -> String {
+    match k {
+        0 => "run.mcap".into(),
+        k => format!("run.{k}.mcap"),
+    }
+}
+
 pub struct Recorder {
     out: Mcap,
     channels: BTreeMap<&'static str, u16>,

@@ -31,6 +31,7 @@ impl VoidFractionMethod {
 
 /// The cells a particle is spread over, with its weights (compressed rows).
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Weights {
     /// Particle k owns entries offsets[k]..offsets[k + 1].
     pub offsets: Vec<usize>,
@@ -52,6 +53,7 @@ impl Weights {
 
 /// Void fraction field and weights for one particle configuration.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct VoidFraction {
     /// Void fraction per cell, floored at `void_fraction_min`.
     pub eps: Vec<f64>,

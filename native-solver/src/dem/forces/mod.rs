@@ -33,6 +33,7 @@ use crate::math::Vec3;
 /// The force on the first particle of a touching pair, the torque on the second, and the
 /// overlap (m, <= 0 at a touch without overlap). Valid where the pair is touching.
 #[derive(Clone, Copy, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct PairSlot {
     pub force: Vec3,
     pub torque_j: Vec3,
@@ -41,6 +42,7 @@ pub struct PairSlot {
 
 /// The force of a touching wall contact on its particle and the overlap (m).
 #[derive(Clone, Copy, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct WallSlot {
     pub force: Vec3,
     pub overlap: f64,
@@ -48,6 +50,7 @@ pub struct WallSlot {
 
 /// Per-pair results of the last force evaluation (kept for outputs and energy).
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ForceBuffers {
     /// By pair index of the neighbour list; valid where `lists.touching` is set.
     pub pairs: Vec<PairSlot>,

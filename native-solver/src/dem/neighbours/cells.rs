@@ -66,6 +66,7 @@ impl CellGrid {
 /// sort, so deterministic), `start[c]..start[c + 1]` the places of cell c, and `cell[k]`
 /// the cell of place k.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub(super) struct CellOrder {
     pub order: Vec<u32>,
     pub start: Vec<u32>,

@@ -27,6 +27,7 @@ pub const NONE: u32 = u32::MAX;
 
 /// The lists of one build, with the state each pair carries between steps.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct Lists {
     /// Pairs with first particle i: `row[i]..row[i + 1]`; their second particles
     /// `partner[k] > i`, ascending.
@@ -90,6 +91,7 @@ impl Lists {
 
 /// Buffers a build works in.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 struct Scratch {
     cells: cells::CellOrder,
     /// Index at the previous build of each particle (NONE: inserted since).
@@ -102,6 +104,7 @@ struct Scratch {
 
 /// Verlet lists of particle pairs and particle-wall pairs, with their histories.
 #[derive(Clone, Debug, Default)]
+#[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct NeighbourList {
     pub skin: f64,
     pub lists: Lists,
