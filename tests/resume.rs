@@ -74,6 +74,11 @@ fn wet_scene() -> Value {
 /// none: checkpoints must not change the results).
 const EVERY: u64 = 1000;
 
+/// Stop after this step's checkpoint: the dry pour has landed and piles up by then
+/// (t = 0.24 s of 0.5 s); the wet particles are in the water (t = 0.07 s of 0.15 s).
+const DRY_AFTER: u64 = 12_000;
+const WET_AFTER: u64 = 7_000;
+
 fn with_checkpoints(scene: &Value) -> Value {
     let mut s = scene.clone();
     s["checkpoint"] = json!({"every_steps": EVERY});
@@ -101,9 +106,24 @@ fn straight(dir: &Path, scene: &Value) -> PathBuf {
     out
 }
 
-/// Starts a checkpointed run and stops it with `signal` ("KILL" or "INT") once its first
-/// checkpoint is on disk and before it ends; the run folder.
-fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool) -> PathBuf {
+/// The highest step of the checkpoints in a run folder (0: none yet).
+fn newest_checkpoint(out: &Path) -> u64 {
+    let Ok(d) = std::fs::read_dir(out.join("checkpoint")) else {
+        return 0;
+    };
+    d.filter_map(|e| e.ok())
+        .filter_map(|e| {
+            let n = e.file_name().to_string_lossy().to_string();
+            n.strip_suffix(".ckpt")?.parse().ok()
+        })
+        .max()
+        .unwrap_or(0)
+}
+
+/// Starts a checkpointed run and stops it with `signal` ("KILL" or "INT") once it has
+/// written the checkpoint of step `after` (past the first contacts, so contact histories
+/// are live) and before it ends; the run folder.
+fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool, after: u64) -> PathBuf {
     let file = write_scene(dir, "stopped.json", &with_checkpoints(scene));
     let out = dir.join(format!("stopped-{signal}"));
     let mut child = bridge()
@@ -118,12 +138,7 @@ fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool) -> PathBuf {
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while !out.join("checkpoint").is_dir()
-        || std::fs::read_dir(out.join("checkpoint"))
-            .unwrap()
-            .filter_map(|e| e.ok())
-            .all(|e| !e.file_name().to_string_lossy().ends_with(".ckpt"))
-    {
+    while newest_checkpoint(&out) < after {
         assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint");
         std::thread::sleep(Duration::from_millis(5));
     }
@@ -177,7 +192,13 @@ fn same_outputs(a: &Path, b: &Path) {
             }
             let q = b.join(sub).join(&name);
             let (x, y) = (std::fs::read(&p).unwrap(), std::fs::read(&q).unwrap());
-            assert!(x == y, "{sub}/{name} differs ({} vs {} bytes)", x.len(), y.len());
+            assert!(
+                x == y,
+                "{}/{name} differs ({} vs {} bytes)",
+                a.join(sub).display(),
+                x.len(),
+                y.len()
+            );
             compared += 1;
         }
     }
@@ -187,7 +208,13 @@ fn same_outputs(a: &Path, b: &Path) {
     };
     let (sa, sb) = (read(a), read(b));
     assert_eq!(sb["status"], "completed", "{sb}");
-    for k in ["dem_steps", "cfd_steps", "exchanges", "particles", "removed"] {
+    for k in [
+        "dem_steps",
+        "cfd_steps",
+        "exchanges",
+        "particles",
+        "removed",
+    ] {
         assert_eq!(sa[k], sb[k], "{k}");
     }
     assert_eq!(
@@ -205,7 +232,7 @@ fn same_outputs(a: &Path, b: &Path) {
 fn a_dry_pour_killed_and_resumed_ends_bit_identical() {
     let d = tempfile::tempdir().unwrap();
     let reference = straight(d.path(), &dry_scene());
-    let out = stopped(d.path(), &dry_scene(), "KILL", false);
+    let out = stopped(d.path(), &dry_scene(), "KILL", false, DRY_AFTER);
     resume(&out);
     same_outputs(&reference, &out);
 }
@@ -214,17 +241,20 @@ fn a_dry_pour_killed_and_resumed_ends_bit_identical() {
 fn a_wet_run_killed_and_resumed_ends_bit_identical_and_records_a_second_segment() {
     let d = tempfile::tempdir().unwrap();
     let reference = straight(d.path(), &wet_scene());
-    let out = stopped(d.path(), &wet_scene(), "KILL", true);
+    let out = stopped(d.path(), &wet_scene(), "KILL", true, WET_AFTER);
     resume(&out);
     same_outputs(&reference, &out);
-    assert!(out.join("run.1.mcap").is_file(), "no second recording segment");
+    assert!(
+        out.join("run.1.mcap").is_file(),
+        "no second recording segment"
+    );
 }
 
 #[test]
 fn a_wet_run_interrupted_and_resumed_ends_bit_identical() {
     let d = tempfile::tempdir().unwrap();
     let reference = straight(d.path(), &wet_scene());
-    let out = stopped(d.path(), &wet_scene(), "INT", false);
+    let out = stopped(d.path(), &wet_scene(), "INT", false, WET_AFTER);
     resume(&out);
     same_outputs(&reference, &out);
 }
@@ -233,7 +263,7 @@ fn a_wet_run_interrupted_and_resumed_ends_bit_identical() {
 fn a_checkpoint_cut_half_way_is_skipped_and_the_previous_one_used() {
     let d = tempfile::tempdir().unwrap();
     let reference = straight(d.path(), &dry_scene());
-    let out = stopped(d.path(), &dry_scene(), "INT", false);
+    let out = stopped(d.path(), &dry_scene(), "INT", false, DRY_AFTER);
     // The interruption wrote the newest checkpoint; wait for the one before it if needed.
     let mut files: Vec<PathBuf> = std::fs::read_dir(out.join("checkpoint"))
         .unwrap()
@@ -253,12 +283,58 @@ fn a_checkpoint_cut_half_way_is_skipped_and_the_previous_one_used() {
 #[test]
 fn resume_without_a_checkpoint_says_why() {
     let d = tempfile::tempdir().unwrap();
-    let o = bridge()
-        .arg("resume")
-        .arg(d.path())
-        .output()
-        .unwrap();
+    let o = bridge().arg("resume").arg(d.path()).output().unwrap();
     assert_eq!(o.status.code(), Some(1));
     let e = String::from_utf8_lossy(&o.stderr);
     assert!(e.contains("no whole checkpoint"), "{e}");
+}
+
+/// The engine itself, stopped at chosen steps (an exchange step before its exchange, the
+/// step after, steps between exchanges, an output step), saved, restored into a fresh
+/// engine and advanced: the particles, the neighbour lists with their histories, the pour
+/// and the fluid are the same bytes as the engine's that never stopped.
+fn engine_resumes_at(scene: &Value, stops: &[u64], end: u64) {
+    use bridge::run::checkpoint::to_bytes;
+    use bridge::run::engine::{Engine, Observers};
+    use bridge::run::native::NativeEngine;
+    let d = tempfile::tempdir().unwrap();
+    let file = write_scene(d.path(), "scene.json", scene);
+    let (s, _) = bridge::scene::prepare(&file.to_string_lossy(), &[]).unwrap();
+    let mut sink = Observers::default();
+    let mut straight = NativeEngine::new(&s);
+    straight.start(d.path(), &mut sink).unwrap();
+    straight.advance(end, &mut sink).unwrap();
+    let key = |e: &NativeEngine| {
+        let st = e.state();
+        let d = &st.dem;
+        (
+            to_bytes(&(&d.particles, &d.neighbours, &d.pour, d.steps, d.time)),
+            to_bytes(&(&st.fluid, &st.void_fraction, &st.forces, st.exchanges)),
+        )
+    };
+    let want = key(&straight);
+    for &stop in stops {
+        let mut a = NativeEngine::new(&s);
+        a.start(d.path(), &mut sink).unwrap();
+        a.advance(stop, &mut sink).unwrap();
+        let saved = a.save().unwrap();
+        let mut b = NativeEngine::new(&s);
+        b.restore(&saved).unwrap();
+        b.start(d.path(), &mut sink).unwrap();
+        b.advance(end, &mut sink).unwrap();
+        let got = key(&b);
+        assert!(got.0 == want.0, "stopped at {stop}: the particles differ");
+        assert!(got.1 == want.1, "stopped at {stop}: the fluid differs");
+    }
+}
+
+#[test]
+fn the_wet_engine_resumed_at_any_step_goes_on_bit_identical() {
+    // Exchanges every 10 steps: 6140 stops before the exchange of step 6140.
+    engine_resumes_at(&wet_scene(), &[6140, 6141, 6144, 6500], 7000);
+}
+
+#[test]
+fn the_dry_engine_resumed_at_any_step_goes_on_bit_identical() {
+    engine_resumes_at(&dry_scene(), &[12_001, 12_345], 13_000);
 }

@@ -109,18 +109,19 @@ impl Analyser for Consolidation {
     }
 
     fn save(&self) -> Vec<u8> {
-        let s = (self.n, self.d, &self.samples, &self.hydrostatic, self.at_load);
+        let s = (
+            self.n,
+            self.d,
+            &self.samples,
+            &self.hydrostatic,
+            self.at_load,
+        );
         crate::run::checkpoint::to_bytes(&s)
     }
 
     fn restore(&mut self, state: &[u8]) -> Result<(), String> {
-        (
-            self.n,
-            self.d,
-            self.samples,
-            self.hydrostatic,
-            self.at_load,
-        ) = crate::run::checkpoint::from_bytes(state)?;
+        (self.n, self.d, self.samples, self.hydrostatic, self.at_load) =
+            crate::run::checkpoint::from_bytes(state)?;
         Ok(())
     }
 

@@ -144,14 +144,9 @@ impl Engine for NativeEngine {
 
     fn start(&mut self, _out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
         if self.restored {
-            // A checkpoint between an exchange's step and the exchange: it takes place now,
-            // as it would have at the start of the next step.
-            let before = self.state.exchanges;
-            coupled::initialise(&self.model, &mut self.state);
-            return match self.state.exchanges == before {
-                true => Ok(()),
-                false => self.exchanged(sink),
-            };
+            // Nothing to initialise: the state goes on from the step it stopped at (an
+            // exchange due at that step, not yet made, comes with the next advance).
+            return Ok(());
         }
         coupled::initialise(&self.model, &mut self.state);
         self.watch = NativeWatch::new(&self.model, &self.state);
@@ -223,12 +218,15 @@ impl Engine for NativeEngine {
     fn close(&mut self) {}
 
     fn save(&self) -> Option<Vec<u8>> {
-        Some(crate::run::checkpoint::to_bytes(&(&self.state, &self.watch)))
+        Some(crate::run::checkpoint::to_bytes(&(
+            &self.state,
+            &self.watch,
+        )))
     }
 
     fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
-        let (s, w): (CoupledState, Option<NativeWatch>) =
-            crate::run::checkpoint::from_bytes(state).map_err(|e| {
+        let (s, w): (CoupledState, Option<NativeWatch>) = crate::run::checkpoint::from_bytes(state)
+            .map_err(|e| {
                 RunError::Unsupported(format!("the checkpoint's solver state does not read: {e}"))
             })?;
         if s.fluid.is_some() != self.state.fluid.is_some() {

@@ -174,8 +174,18 @@ impl Observer for Files {
         let at = FilesState {
             trace: self.trace.len().map_err(&io)?,
             energy: self.energy.len().map_err(&io)?,
-            probes: self.probes.as_mut().map(|p| p.len()).transpose().map_err(&io)?,
-            fluid: self.totals.as_mut().map(|p| p.len()).transpose().map_err(&io)?,
+            probes: self
+                .probes
+                .as_mut()
+                .map(|p| p.len())
+                .transpose()
+                .map_err(&io)?,
+            fluid: self
+                .totals
+                .as_mut()
+                .map(|p| p.len())
+                .transpose()
+                .map_err(&io)?,
             vtk: self.vtk.as_ref().map(|v| v.frames.clone()),
             fluid_vtk: self.fluid_vtk.as_ref().map(|v| v.frames.clone()),
         };

@@ -54,7 +54,12 @@ pub fn run(engine: &mut dyn Engine, mut spec: RunSpec) -> Summary {
         bridge_version: env!("CARGO_PKG_VERSION").into(),
     };
     let mut observers = Observers::default();
-    let setup = (spec.source, engine.mode().name(), engine.threads(), spec.record);
+    let setup = (
+        spec.source,
+        engine.mode().name(),
+        engine.threads(),
+        spec.record,
+    );
     let mut ckpt = checkpoint::Writer::new(spec.scene, &out, setup, spec.resume.as_ref());
     let result = begin(engine, &mut spec, &summary, &mut observers, ckpt.segment())
         .and_then(|()| drive(engine, &spec, &mut observers, &mut ckpt));
@@ -103,8 +108,15 @@ fn begin(
     }));
     let resume = spec.resume.take();
     // A resumed run's files continue at the checkpoint's lengths (observer 1: Files).
-    let files = resume.as_ref().and_then(|c| c.observers.get(1).cloned().flatten());
-    o.push(Box::new(Files::create(scene, engine.grid(), out, files.as_deref())?));
+    let files = resume
+        .as_ref()
+        .and_then(|c| c.observers.get(1).cloned().flatten());
+    o.push(Box::new(Files::create(
+        scene,
+        engine.grid(),
+        out,
+        files.as_deref(),
+    )?));
     if let Some(r) = spec.record {
         let info = record::run_info(
             scene,

@@ -33,8 +33,7 @@ use std::collections::VecDeque;
 use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
 
 /// The bounds of one run.
-#[derive(Clone, Copy, Debug, PartialEq)]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Limits {
     /// sqrt(2 g H) (m/s), H the domain's extent along gravity.
     pub free_fall_speed: f64,
@@ -73,8 +72,7 @@ impl Limits {
 }
 
 /// The run at one exchange.
-#[derive(Clone, Copy, Debug, Default, PartialEq)]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Copy, Debug, Default, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Sample {
     pub time: f64,
     /// Fluid kinetic energy (J).
@@ -101,8 +99,7 @@ pub struct Alarm {
     pub message: String,
 }
 
-#[derive(Clone, Debug)]
-#[derive(serde::Serialize, serde::Deserialize)]
+#[derive(Clone, Debug, serde::Serialize, serde::Deserialize)]
 pub struct Watchdog {
     pub limits: Limits,
     history: VecDeque<Sample>,

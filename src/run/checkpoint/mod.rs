@@ -146,9 +146,7 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
 /// scene's `checkpoint`.
 pub fn apply_flag(scene: &mut Scene, flag: &str) -> Result<(), String> {
     let bad = || {
-        format!(
-            "--checkpoint-every {flag}: give DEM steps (e.g. 1000) or wall seconds (e.g. 30s)"
-        )
+        format!("--checkpoint-every {flag}: give DEM steps (e.g. 1000) or wall seconds (e.g. 30s)")
     };
     let c = scene
         .checkpoint
@@ -181,7 +179,11 @@ pub fn load(run: &Path) -> Result<Checkpoint, String> {
     };
     // Newer files are damaged ones: the resumed run writes its own from here.
     for (_, p) in file::list(run).map_err(|e| e.to_string())? {
-        if p != path && skipped.iter().any(|s| s.starts_with(&p.display().to_string())) {
+        if p != path
+            && skipped
+                .iter()
+                .any(|s| s.starts_with(&p.display().to_string()))
+        {
             let _ = std::fs::remove_file(&p);
         }
     }
