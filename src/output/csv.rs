@@ -36,7 +36,7 @@ impl TraceWriter {
     }
 
     /// The file's synced length (a checkpoint).
-    pub fn len(&mut self) -> std::io::Result<u64> {
+    pub fn synced_len(&mut self) -> std::io::Result<u64> {
         super::synced_len(&mut self.out)
     }
 
@@ -133,7 +133,7 @@ impl EnergyWriter {
     }
 
     /// The file's synced length (a checkpoint).
-    pub fn len(&mut self) -> std::io::Result<u64> {
+    pub fn synced_len(&mut self) -> std::io::Result<u64> {
         super::synced_len(&mut self.out)
     }
 

@@ -59,7 +59,7 @@ impl ProbeWriter {
     }
 
     /// The file's synced length (a checkpoint).
-    pub fn len(&mut self) -> std::io::Result<u64> {
+    pub fn synced_len(&mut self) -> std::io::Result<u64> {
         super::synced_len(&mut self.out)
     }
 
@@ -107,7 +107,7 @@ impl FluidWriter {
     }
 
     /// The file's synced length (a checkpoint).
-    pub fn len(&mut self) -> std::io::Result<u64> {
+    pub fn synced_len(&mut self) -> std::io::Result<u64> {
         super::synced_len(&mut self.out)
     }
 

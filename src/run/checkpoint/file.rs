@@ -76,7 +76,7 @@ pub fn list(run: &Path) -> std::io::Result<Vec<(u64, PathBuf)>> {
             Some((step, p))
         })
         .collect();
-    v.sort_by(|a, b| b.0.cmp(&a.0));
+    v.sort_by_key(|x| std::cmp::Reverse(x.0));
     Ok(v)
 }
 

@@ -267,3 +267,34 @@ impl Writer {
         Ok(())
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn step_checkpoints_fall_on_multiples_and_the_flag_reads_steps_or_seconds() {
+        let mut s = Schedule {
+            steps: Some(1000),
+            wall: None,
+            last: Instant::now(),
+        };
+        assert_eq!(s.next_stop(0), Some(1000));
+        assert_eq!(s.next_stop(1000), Some(2000));
+        assert_eq!(s.next_stop(1999), Some(2000));
+        assert!(s.due(3000) && !s.due(3001));
+        // Timed: the loop looks at the clock every WALL_CHECK_EVERY steps.
+        s.wall = Some(Duration::from_secs(3600));
+        assert_eq!(s.next_stop(1000), Some(1000 + WALL_CHECK_EVERY));
+        assert!(!s.due(1001));
+        s.wall = Some(Duration::ZERO);
+        assert!(s.due(1001));
+        let (mut scene, _) = crate::scene::prepare("settling", &[]).unwrap();
+        apply_flag(&mut scene, "500").unwrap();
+        apply_flag(&mut scene, "2.5s").unwrap();
+        let c = scene.checkpoint.clone().unwrap();
+        assert_eq!((c.every_steps, c.every_wall_s), (Some(500), Some(2.5)));
+        assert!(apply_flag(&mut scene, "0").unwrap_err().contains("every_steps"));
+        assert!(apply_flag(&mut scene, "soon").unwrap_err().contains("--checkpoint-every"));
+    }
+}
