@@ -285,7 +285,8 @@ mod tests {
         assert!(s.due(3000) && !s.due(3001));
         // Timed: the loop looks at the clock every WALL_CHECK_EVERY steps.
         s.wall = Some(Duration::from_secs(3600));
-        assert_eq!(s.next_stop(1000), Some(1000 + WALL_CHECK_EVERY));
+        // The next multiple of WALL_CHECK_EVERY (1024) comes before step 2000.
+        assert_eq!(s.next_stop(1000), Some(1024));
         assert!(!s.due(1001));
         s.wall = Some(Duration::ZERO);
         assert!(s.due(1001));
@@ -294,7 +295,11 @@ mod tests {
         apply_flag(&mut scene, "2.5s").unwrap();
         let c = scene.checkpoint.clone().unwrap();
         assert_eq!((c.every_steps, c.every_wall_s), (Some(500), Some(2.5)));
-        assert!(apply_flag(&mut scene, "0").unwrap_err().contains("every_steps"));
-        assert!(apply_flag(&mut scene, "soon").unwrap_err().contains("--checkpoint-every"));
+        assert!(apply_flag(&mut scene, "0")
+            .unwrap_err()
+            .contains("every_steps"));
+        assert!(apply_flag(&mut scene, "soon")
+            .unwrap_err()
+            .contains("--checkpoint-every"));
     }
 }
