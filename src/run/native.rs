@@ -31,6 +31,8 @@ pub struct NativeEngine {
     cells: Option<CellFields>,
     /// The fluid watchdog ([`super::watchdog`]), judging at every exchange.
     watch: Option<NativeWatch>,
+    /// The state came from a checkpoint ([`Engine::restore`]).
+    restored: bool,
 }
 
 impl NativeEngine {
@@ -45,6 +47,7 @@ impl NativeEngine {
             names,
             cells: None,
             watch: None,
+            restored: false,
         }
     }
 
@@ -140,6 +143,11 @@ impl Engine for NativeEngine {
     }
 
     fn start(&mut self, _out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        if self.restored {
+            // Nothing to initialise: the state goes on from the step it stopped at (an
+            // exchange due at that step, not yet made, comes with the next advance).
+            return Ok(());
+        }
         coupled::initialise(&self.model, &mut self.state);
         self.watch = NativeWatch::new(&self.model, &self.state);
         self.exchanged(sink)
@@ -208,6 +216,29 @@ impl Engine for NativeEngine {
     }
 
     fn close(&mut self) {}
+
+    fn save(&self) -> Option<Vec<u8>> {
+        Some(crate::run::checkpoint::to_bytes(&(
+            &self.state,
+            &self.watch,
+        )))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        let (s, w): (CoupledState, Option<NativeWatch>) = crate::run::checkpoint::from_bytes(state)
+            .map_err(|e| {
+                RunError::Unsupported(format!("the checkpoint's solver state does not read: {e}"))
+            })?;
+        if s.fluid.is_some() != self.state.fluid.is_some() {
+            return Err(RunError::Unsupported(
+                "the checkpoint's solver state does not fit the scene in scene.json".into(),
+            ));
+        }
+        self.state = s;
+        self.watch = w;
+        self.restored = true;
+        Ok(())
+    }
 }
 
 fn dem_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, Value>) {

@@ -7,124 +7,16 @@ use std::time::{Duration, Instant};
 
 use indicatif::{HumanDuration, ProgressBar, ProgressDrawTarget, ProgressStyle};
 
-use native_solver::cfd::grid::Grid;
-
 use super::engine::{Control, ExchangeNeeds, Observer};
 use super::error::RunError;
 use super::ProgressMode;
 use crate::analysis::{self, Analyser, Snapshot};
-use crate::output::csv::{EnergyWriter, TraceWriter};
-use crate::output::fluid::{probe_cells, FluidVtk, FluidWriter, ProbeCell, ProbeWriter};
 use crate::output::frame::{ExchangeFrame, Frame};
 use crate::output::record::Recorder;
 use crate::output::summary::Summary;
-use crate::output::vtk::VtkSeries;
-use crate::scene::{v3, Scene};
 
-/// trace.csv, energy.csv, the particle VTK series and, with a fluid, probes.csv, fluid.csv
-/// and the fluid VTK series.
-pub struct Files {
-    dir: PathBuf,
-    trace: TraceWriter,
-    trace_ids: Option<Vec<u64>>,
-    energy: EnergyWriter,
-    vtk: Option<VtkSeries>,
-    probes: Option<ProbeWriter>,
-    totals: Option<FluidWriter>,
-    fluid_vtk: Option<FluidVtk>,
-}
-
-/// An I/O error that names the file it happened in (a full disk shows where).
-fn named(file: &'static str) -> impl Fn(std::io::Error) -> std::io::Error {
-    move |e| std::io::Error::new(e.kind(), format!("{file}: {e}"))
-}
-
-/// Which files a [`Files`] writes.
-pub struct FilesSpec {
-    /// trace.csv's ids (None: every particle).
-    pub trace_ids: Option<Vec<u64>>,
-    /// The particle VTK series.
-    pub vtk: bool,
-    /// probes.csv, with these probes.
-    pub probes: Option<Vec<ProbeCell>>,
-    /// fluid.csv.
-    pub fluid: bool,
-    /// The fluid VTK series.
-    pub fluid_vtk: bool,
-}
-
-impl Files {
-    /// The files of a run of `scene` (`grid`: its fluid's).
-    pub fn create(scene: &Scene, grid: Option<&Grid>, out: &Path) -> Result<Self, RunError> {
-        let probes: Vec<(String, native_solver::Vec3)> = scene
-            .fluid
-            .iter()
-            .flat_map(|f| f.probes.iter().map(|p| (p.name.clone(), v3(&p.position))))
-            .collect();
-        let spec = FilesSpec {
-            trace_ids: scene.traced_ids(),
-            vtk: scene.output.vtk,
-            probes: grid.map(|g| probe_cells(g, &probes)),
-            fluid: grid.is_some(),
-            fluid_vtk: scene.output.vtk && grid.is_some(),
-        };
-        Self::new(spec, out).map_err(RunError::output(out))
-    }
-
-    pub fn new(s: FilesSpec, out: &Path) -> std::io::Result<Self> {
-        Ok(Self {
-            dir: out.to_path_buf(),
-            trace: TraceWriter::create(&out.join("trace.csv")).map_err(named("trace.csv"))?,
-            trace_ids: s.trace_ids,
-            energy: EnergyWriter::create(&out.join("energy.csv")).map_err(named("energy.csv"))?,
-            vtk: s.vtk.then(|| VtkSeries::create(out)).transpose()?,
-            probes: s
-                .probes
-                .map(|p| ProbeWriter::create(&out.join("probes.csv"), p))
-                .transpose()
-                .map_err(named("probes.csv"))?,
-            totals: s
-                .fluid
-                .then(|| FluidWriter::create(&out.join("fluid.csv")))
-                .transpose()
-                .map_err(named("fluid.csv"))?,
-            fluid_vtk: s.fluid_vtk.then(|| FluidVtk::create(out)).transpose()?,
-        })
-    }
-
-    /// Appends one frame to every file; an error names the file (a full disk shows where).
-    pub fn write(&mut self, f: &Frame) -> std::io::Result<()> {
-        self.trace
-            .append(f, self.trace_ids.as_deref())
-            .map_err(named("trace.csv"))?;
-        if let Some(e) = &f.energy {
-            self.energy.append(f.time, e).map_err(named("energy.csv"))?;
-        }
-        if let Some(v) = &mut self.vtk {
-            v.write_frame(f.time, &f.particles)
-                .map_err(named("vtk/ (particles)"))?;
-        }
-        if let Some(fl) = &f.fluid {
-            if let Some(p) = &mut self.probes {
-                p.append(f.time, fl).map_err(named("probes.csv"))?;
-            }
-            if let Some(t) = &mut self.totals {
-                t.append(f.time, &fl.totals).map_err(named("fluid.csv"))?;
-            }
-            if let Some(v) = &mut self.fluid_vtk {
-                v.write_frame(f.time, fl).map_err(named("vtk/ (fluid)"))?;
-            }
-        }
-        Ok(())
-    }
-}
-
-impl Observer for Files {
-    fn output(&mut self, f: &Frame) -> Result<Control, RunError> {
-        self.write(f).map_err(RunError::output(&self.dir))?;
-        Ok(Control::Continue)
-    }
-}
+mod files;
+pub use files::{Files, FilesSpec};
 
 /// run.mcap.
 pub struct Recording {
@@ -188,6 +80,16 @@ impl Observer for Analysis {
             eps: f.void_fraction,
         });
         Ok(Control::Continue)
+    }
+
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        Ok(Some(self.0.save()))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        self.0
+            .restore(state)
+            .map_err(|e| RunError::Unsupported(format!("the checkpoint's analysis: {e}")))
     }
 
     fn finish(&mut self, s: &mut Summary, out: &Path) -> Result<(), RunError> {
