@@ -275,6 +275,7 @@ pub fn coupled(scenes: &[String]) -> i32 {
         let engines = crate::run::Engines {
             liggghts: exe.clone(),
             openfoam: scene.fluid.is_some().then(|| setup.clone()),
+            ranks: Default::default(),
         };
         let e = crate::run::run(&scene, &source, &opts("e"), Some(&engines), None);
         if let Some(err) = n.error.as_ref().or(e.error.as_ref()) {

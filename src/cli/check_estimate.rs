@@ -57,7 +57,11 @@ pub fn external_engines(scene: &Scene) -> Result<Engines, String> {
         ),
         None => None,
     };
-    Ok(Engines { liggghts, openfoam })
+    Ok(Engines {
+        liggghts,
+        openfoam,
+        ranks: Default::default(),
+    })
 }
 
 /// Probes `scene` (`engines`: external mode) and predicts the wall time of its run to

@@ -38,6 +38,20 @@ pub struct RunArgs {
     /// When run.mcap holds the fluid fields.
     #[arg(long, value_enum, default_value = "output", value_name = "WHEN")]
     pub record_fields: Fields,
+    /// External mode on MPI: LIGGGHTS and bridgeInterFoam on N ranks each (mpirun,
+    /// decomposePar); `bridge setup --check` says the largest N of this machine.
+    #[arg(long, value_name = "N", requires = "external", value_parser = clap::value_parser!(u32).range(1..))]
+    pub np: Option<u32>,
+    /// LIGGGHTS' ranks (overrides --np for the particles).
+    #[arg(long, value_name = "N", requires = "external", value_parser = clap::value_parser!(u32).range(1..))]
+    pub np_dem: Option<u32>,
+    /// bridgeInterFoam's ranks (overrides --np for the fluid).
+    #[arg(long, value_name = "M", requires = "external", value_parser = clap::value_parser!(u32).range(1..))]
+    pub np_cfd: Option<u32>,
+    /// Hosts for mpirun (Open MPI host file); the run folder must be on a file system that
+    /// every host shares (docs/cluster.md).
+    #[arg(long, value_name = "FILE", requires = "external")]
+    pub hostfile: Option<PathBuf>,
     /// Progress on stderr: a bar on a terminal, a line every few seconds otherwise (auto).
     #[arg(long, value_enum, default_value = "auto", value_name = "HOW")]
     pub progress: Progress,
@@ -86,6 +100,35 @@ impl From<Fields> for FieldsEvery {
             Fields::None => FieldsEvery::None,
         }
     }
+}
+
+/// The ranks of `--np`, `--np-dem`, `--np-cfd` and `--hostfile`; Err when MPI is asked
+/// for and `mpirun` or the host file is missing.
+fn ranks(
+    np: &Option<u32>,
+    dem: &Option<u32>,
+    cfd: &Option<u32>,
+    hostfile: &Option<PathBuf>,
+) -> Result<external::mpi::Ranks, String> {
+    let n = np.unwrap_or(1) as usize;
+    let r = external::mpi::Ranks {
+        dem: dem.map_or(n, |d| d as usize),
+        cfd: cfd.map_or(n, |c| c as usize),
+        hostfile: match hostfile {
+            Some(h) => Some(
+                std::fs::canonicalize(h).map_err(|e| format!("--hostfile {}: {e}", h.display()))?,
+            ),
+            None => None,
+        },
+    };
+    if (r.dem > 1 || r.cfd > 1) && external::mpi::find_mpirun().is_none() {
+        return Err(
+            "--np above 1 needs mpirun (Open MPI: apt-get install openmpi-bin); \
+                    `bridge setup --check` reports it"
+                .into(),
+        );
+    }
+    Ok(r)
 }
 
 pub fn main(a: RunArgs) -> i32 {
@@ -143,9 +186,17 @@ pub fn main(a: RunArgs) -> i32 {
     let record = (!a.no_record).then_some(RecordOptions {
         fields: a.record_fields.into(),
     });
+    let ranks = match ranks(&a.np, &a.np_dem, &a.np_cfd, &a.hostfile) {
+        Ok(r) => r,
+        Err(e) => {
+            eprintln!("error: {e}");
+            return 1;
+        }
+    };
     let engines = exe.map(|liggghts| run::Engines {
         liggghts,
         openfoam: foam,
+        ranks,
     });
     let summary = run::run(&scene, &source, &opts, engines.as_ref(), record);
     match summary.status {

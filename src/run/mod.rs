@@ -97,6 +97,8 @@ pub struct Engines {
     pub liggghts: PathBuf,
     /// The OpenFOAM set-up, for a scene with a fluid.
     pub openfoam: Option<external::openfoam::FoamSetup>,
+    /// MPI ranks per engine (`--np`).
+    pub ranks: external::mpi::Ranks,
 }
 
 /// The observers a scene asks for beyond the standard ones: its `stop` criterion, and the
@@ -136,7 +138,8 @@ pub fn run(
     };
     match engines {
         Some(e) => {
-            let mut engine = external::ExternalEngine::new(scene, &e.liggghts, e.openfoam.clone());
+            let mut engine = external::ExternalEngine::new(scene, &e.liggghts, e.openfoam.clone())
+                .with_ranks(e.ranks.clone());
             let analysis = crate::analysis::for_run(scene, engine.fluid());
             let s = spec(analysis, engine.materials());
             skeleton::run(&mut engine, s)

@@ -20,6 +20,8 @@ License
 
 #include "bridgeExchange.H"
 #include "IOstreams.H"
+#include "Pstream.H"
+#include "OSspecific.H"
 
 #include <cerrno>
 #include <cstdio>
@@ -35,8 +37,19 @@ License
 Foam::bridgeExchange::bridgeExchange(const fileName& dir, const label nCells)
 :
     dir_(dir),
+    fileDir_
+    (
+        Pstream::parRun()
+      ? dir/("processor" + Foam::name(Pstream::myProcNo()))
+      : dir
+    ),
     nCells_(nCells)
-{}
+{
+    if (Pstream::parRun())
+    {
+        mkDir(fileDir_);
+    }
+}
 
 
 // * * * * * * * * * * * * * * * Member Functions  * * * * * * * * * * * * * //
@@ -44,7 +57,7 @@ Foam::bridgeExchange::bridgeExchange(const fileName& dir, const label nCells)
 bool Foam::bridgeExchange::has(const word& name) const
 {
     struct stat st;
-    return ::stat((dir_/name).c_str(), &st) == 0;
+    return ::stat((fileDir_/name).c_str(), &st) == 0;
 }
 
 
@@ -64,6 +77,10 @@ void Foam::bridgeExchange::fail(const std::string& msg, int status)
 
 void Foam::bridgeExchange::open()
 {
+    if (!Pstream::master())
+    {
+        return;
+    }
     const char* names[2] = {"to_foam", "from_foam"};
     for (const char* n : names)
     {
@@ -97,6 +114,24 @@ void Foam::bridgeExchange::open()
 
 
 Foam::bridgeExchange::command Foam::bridgeExchange::next(label& k)
+{
+    // The master reads the command; -1 stands for stop on the other ranks
+    label code = -1;
+    if (Pstream::master())
+    {
+        code = (readCommand(k) == STOP) ? -1 : k;
+    }
+    Pstream::scatter(code);
+    if (code < 0)
+    {
+        return STOP;
+    }
+    k = code;
+    return STEP;
+}
+
+
+Foam::bridgeExchange::command Foam::bridgeExchange::readCommand(label& k)
 {
     std::string line;
     while (true)
@@ -141,7 +176,7 @@ void Foam::bridgeExchange::readRaw
     std::size_t n
 ) const
 {
-    const fileName p(dir_/name);
+    const fileName p(fileDir_/name);
     std::ifstream is(p.c_str(), std::ios::binary);
     if (!is.is_open())
     {
@@ -173,7 +208,7 @@ void Foam::bridgeExchange::writeRaw
     std::size_t n
 ) const
 {
-    const fileName p(dir_/name);
+    const fileName p(fileDir_/name);
     const fileName tmp(p + ".tmp");
     {
         std::ofstream os(tmp.c_str(), std::ios::binary | std::ios::trunc);
@@ -228,6 +263,13 @@ void Foam::bridgeExchange::write(const word& name, const vectorField& f) const
 
 void Foam::bridgeExchange::done(const label k)
 {
+    // Every rank has written its outputs once this reduction returns
+    label ranks = 1;
+    reduce(ranks, sumOp<label>());
+    if (!Pstream::master())
+    {
+        return;
+    }
     out_ << "done " << k << '\n';
     out_.flush();
     if (!out_)

@@ -28,6 +28,11 @@ Description
 
     Any protocol or size error prints "ERROR ..." and exits non-zero.
 
+    In parallel (-parallel, a decomposed case) only the master rank opens the
+    FIFOs; it passes each command on to the other ranks and answers "done K"
+    once every rank has written its outputs. Every rank reads and writes its
+    own cells' .bin files (local cell order) in <dir>/processor<N>.
+
 SourceFiles
     bridgeExchange.C
 
@@ -48,8 +53,11 @@ namespace Foam
 
 class bridgeExchange
 {
-    //- Exchange directory
+    //- Exchange directory (the FIFOs)
     fileName dir_;
+
+    //- This rank's .bin files: dir_ in serial, dir_/processor<N> in parallel
+    fileName fileDir_;
 
     //- Number of cells (size of every scalar file, a third of every vector file)
     label nCells_;
@@ -68,17 +76,26 @@ public:
 
     enum command { STEP, STOP };
 
+private:
+
+    //- Master: block for the next line of to_foam
+    command readCommand(label& k);
+
+public:
+
     bridgeExchange(const fileName& dir, const label nCells);
 
-    const fileName& dir() const { return dir_; }
+    const fileName& dir() const { return fileDir_; }
 
     //- True if dir/name exists
     bool has(const word& name) const;
 
-    //- Open both pipes (blocks until the driver has opened its ends)
+    //- Open both pipes on the master rank (blocks until the driver has
+    //  opened its ends)
     void open();
 
-    //- Block for the next command; sets k for STEP
+    //- Block for the next command (the master reads it, every rank gets
+    //  it); sets k for STEP
     command next(label& k);
 
     void read(const word& name, scalarField& f) const;
@@ -86,7 +103,7 @@ public:
     void write(const word& name, const scalarField& f) const;
     void write(const word& name, const vectorField& f) const;
 
-    //- Answer "done k"
+    //- Wait for every rank, then answer "done k" (master)
     void done(const label k);
 
     //- Print "ERROR msg" (stdout and stderr), answer "error msg" if the

@@ -51,8 +51,12 @@ Description
         "stop":   write the OpenFOAM fields of the current time, exit 0
     See PROTOCOL.md.
 
+    In parallel (mpirun -np N bridgeInterFoam -parallel on a case decomposed
+    with decomposePar) the master rank alone uses the FIFOs, and every rank
+    reads and writes its own cells' .bin files in <dir>/processor<N>.
+
 Usage
-    bridgeInterFoam [-case dir] [-exchangeDir dir]
+    bridgeInterFoam [-case dir] [-exchangeDir dir] [-parallel]
 
 \*---------------------------------------------------------------------------*/
 
@@ -137,7 +141,6 @@ int main(int argc, char *argv[])
         "interFoam with the locally averaged CFD-DEM equations (void fraction,"
         " implicit drag, explicit force), stepped through FIFOs by bridge."
     );
-    argList::noParallel();
     argList::addOption
     (
         "exchangeDir",

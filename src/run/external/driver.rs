@@ -13,7 +13,7 @@
 use std::io::{BufRead, BufReader, Write};
 use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Command, Stdio};
+use std::process::{Child, ChildStdin, Stdio};
 use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
 use std::time::{Duration, Instant};
 
@@ -48,16 +48,23 @@ pub fn default_timeout() -> Duration {
 }
 
 impl Driver {
-    /// Starts `exe` in `dir` (under `stdbuf -oL` when available, so that an aborting
-    /// LIGGGHTS still shows its ERROR line), logging to `log`.
-    pub fn start(exe: &Path, dir: &Path, log: &Path) -> Result<Self, String> {
+    /// Starts `exe` in `dir` on `ranks` MPI ranks (under `mpirun` for more than one, hosts
+    /// from `hostfile`; rank 0 reads the commands), under `stdbuf -oL` when available so
+    /// that an aborting LIGGGHTS still shows its ERROR line, logging to `log`.
+    pub fn start(
+        exe: &Path,
+        dir: &Path,
+        log: &Path,
+        ranks: usize,
+        hostfile: Option<&Path>,
+    ) -> Result<Self, String> {
         let mut cmd = match super::liggghts::find_on_path("stdbuf") {
             Some(stdbuf) => {
-                let mut c = Command::new(stdbuf);
+                let mut c = super::mpi::command(&stdbuf, ranks, hostfile, &[]);
                 c.arg("-oL").arg("-eL").arg(exe);
                 c
             }
-            None => Command::new(exe),
+            None => super::mpi::command(exe, ranks, hostfile, &[]),
         };
         let mut child = cmd
             .arg("-echo")

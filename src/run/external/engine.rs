@@ -16,6 +16,7 @@ use super::driver::Driver;
 use super::dump::{self, Atoms};
 use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
+use super::mpi::Ranks;
 use super::openfoam::{self, FoamDriver, FoamSetup};
 use crate::output::fluid::totals_of_cells;
 use crate::output::frame::{EnergyRow, ExchangeFrame, ExchangeScalars, FluidFrame, Frame};
@@ -46,6 +47,8 @@ pub struct ExternalEngine {
     lig_inserted: Option<u64>,
     /// An engine failed: its state can no longer be asked for.
     failed: bool,
+    /// MPI ranks of each engine.
+    ranks: Ranks,
 }
 
 impl ExternalEngine {
@@ -70,7 +73,14 @@ impl ExternalEngine {
             seconds_liggghts: 0.0,
             lig_inserted: None,
             failed: false,
+            ranks: Ranks::default(),
         }
+    }
+
+    /// The engine on `ranks` MPI ranks (the default: one each, no mpirun).
+    pub fn with_ranks(mut self, ranks: Ranks) -> Self {
+        self.ranks = ranks;
+        self
     }
 
     /// The fluid coupling of a scene with a fluid.
@@ -115,6 +125,11 @@ impl ExternalEngine {
         self.work = std::fs::canonicalize(out).map_err(&io)?.join("liggghts");
         std::fs::create_dir_all(&self.work).map_err(&io)?;
         let mut script = inp.script.clone();
+        let (lo, hi) = (self.scene.domain.min, self.scene.domain.max);
+        if let Some(p) = super::mpi::liggghts_processors(self.ranks.dem, lo, hi) {
+            // Before the box exists (read_data creates it).
+            script = script.replacen("read_data ", &format!("{p}read_data "), 1);
+        }
         if let Some(f) = &self.fluid {
             // The atomfiles are appended to: start them afresh (an overwritten run folder).
             let _ = std::fs::remove_dir_all(self.work.join("coupling"));
@@ -144,12 +159,18 @@ impl ExternalEngine {
         let case = dir.join("openfoam");
         std::fs::create_dir_all(&case).map_err(&io)?;
         openfoam::make_case(setup, &self.scene, &f.fc, &case)?;
+        let cfd = self.ranks.cfd;
+        if cfd > 1 {
+            openfoam::decompose(setup, &case, f.fc.fluid.grid.n, cfd)?;
+        }
         let (_, eps0) = f.void_fractions(&self.atoms);
         f.foam = Some(FoamDriver::start(
             setup,
             &case,
             &dir.join("openfoam.log"),
             &eps0,
+            cfd,
+            self.ranks.hostfile.as_deref(),
         )?);
         Ok(())
     }
@@ -253,7 +274,14 @@ impl Engine for ExternalEngine {
         let log = std::fs::canonicalize(out)
             .map_err(RunError::output(out))?
             .join("liggghts.log");
-        self.lg = Some(Driver::start(&self.exe, &self.work, &log)?);
+        let hosts = self.ranks.hostfile.as_deref();
+        self.lg = Some(Driver::start(
+            &self.exe,
+            &self.work,
+            &log,
+            self.ranks.dem,
+            hosts,
+        )?);
         self.run_chunk("include in.liggghts\nrun 0")?;
         self.start_fluid(out)?;
         self.exchange(sink)
@@ -333,7 +361,11 @@ impl Engine for ExternalEngine {
 
     fn metrics(&mut self, m: &mut Map<String, Value>) {
         m.insert("seconds_liggghts".into(), json!(self.seconds_liggghts));
+        m.insert("ranks_liggghts".into(), json!(self.ranks.dem));
         let Some(f) = &self.fluid else { return };
+        m.insert("ranks_openfoam".into(), json!(self.ranks.cfd));
+        let files = f.foam.as_ref().map_or(0.0, |d| d.seconds_files);
+        m.insert("seconds_exchange_files".into(), json!(files));
         let floored = f.last_vf.as_ref().map_or(0, |v| v.floored);
         let t = totals_of_cells(&f.fc.fluid, &f.fields, &f.fluid_eps, floored);
         m.insert("water_volume".into(), json!(t.water_volume));
@@ -351,7 +383,9 @@ impl Engine for ExternalEngine {
             lg.finish();
         }
         if let Some(foam) = self.fluid.as_mut().and_then(|f| f.foam.take()) {
-            foam.finish();
+            if let Err(e) = foam.finish() {
+                eprintln!("warning: the decomposed OpenFOAM case was not reconstructed: {e}");
+            }
         }
     }
 }

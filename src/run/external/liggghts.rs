@@ -150,13 +150,18 @@ pub fn tail_lines(path: &Path, n: usize) -> String {
 /// (mpirun's ranks too), then reaps it.
 pub fn kill_group(child: &mut std::process::Child) {
     if let Ok(None) = child.try_wait() {
-        let _ = std::process::Command::new("kill")
-            .args(["-KILL", "--", &format!("-{}", child.id())])
-            .stderr(std::process::Stdio::null())
-            .status();
+        kill_group_of(child.id());
         let _ = child.kill();
     }
     let _ = child.wait();
+}
+
+/// SIGKILL to the process group led by `pid` (a child started with `process_group(0)`).
+pub fn kill_group_of(pid: u32) {
+    use nix::sys::signal::{killpg, Signal};
+    if let Ok(pid) = i32::try_from(pid) {
+        let _ = killpg(nix::unistd::Pid::from_raw(pid), Signal::SIGKILL);
+    }
 }
 
 /// Waits up to `secs` for a child asked to end, then kills its group.

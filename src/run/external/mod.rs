@@ -23,6 +23,7 @@ pub mod exchange;
 pub mod input;
 pub mod liggghts;
 pub mod mesh_deviation;
+pub mod mpi;
 pub mod openfoam;
 pub mod pour_sizes;
 pub mod wall_mesh;

@@ -20,6 +20,7 @@ use native_solver::pipeline::coupled::FluidCoupling;
 use native_solver::Vec3;
 
 use super::liggghts::tail_lines;
+use super::mpi::Decomposition;
 use crate::scene::format::Scene;
 
 /// The case templates, by path in the case folder.
@@ -240,27 +241,7 @@ pub fn make_case(
         std::fs::write(&p, filled).map_err(|e| format!("{}: {e}", p.display()))?;
     }
     for tool in ["blockMesh", "setAlphaField"] {
-        let log = dir.join(format!("log.{tool}"));
-        let status = Command::new(tool)
-            .arg("-case")
-            .arg(dir)
-            .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-            .stdout(File::create(&log).map_err(|e| e.to_string())?)
-            .stderr(Stdio::from(
-                File::options()
-                    .append(true)
-                    .open(&log)
-                    .map_err(|e| e.to_string())?,
-            ))
-            .status()
-            .map_err(|e| format!("cannot run OpenFOAM's {tool}: {e}"))?;
-        if !status.success() {
-            return Err(format!(
-                "OpenFOAM's {tool} failed ({status}); last lines of {}:\n{}",
-                log.display(),
-                tail_lines(&log, 8)
-            ));
-        }
+        run_tool(setup, dir, tool, &[])?;
     }
     Ok(())
 }
@@ -297,6 +278,54 @@ pub struct FoamDriver {
     log: PathBuf,
     cells: usize,
     pub timeout: Duration,
+    /// The ranks' cells of a decomposed case (None: serial).
+    decomposition: Option<Decomposition>,
+    case: PathBuf,
+    env: Vec<(String, String)>,
+    /// Seconds bridge spent writing and reading the exchange files (cutting the fields into
+    /// the ranks' parts and joining them included).
+    pub seconds_files: f64,
+}
+
+/// decomposePar on a meshed case for `ranks` subdomains (system/decomposeParDict from the
+/// grid, [`super::mpi::decompose_par_dict`]).
+pub fn decompose(
+    setup: &FoamSetup,
+    dir: &Path,
+    cells: [usize; 3],
+    ranks: usize,
+) -> Result<(), String> {
+    let dict = dir.join("system/decomposeParDict");
+    std::fs::write(&dict, super::mpi::decompose_par_dict(ranks, cells))
+        .map_err(|e| format!("{}: {e}", dict.display()))?;
+    run_tool(setup, dir, "decomposePar", &["-force"])
+}
+
+/// An OpenFOAM tool on the case `dir`, its output in `dir`/log.TOOL.
+fn run_tool(setup: &FoamSetup, dir: &Path, tool: &str, args: &[&str]) -> Result<(), String> {
+    let log = dir.join(format!("log.{tool}"));
+    let status = Command::new(tool)
+        .arg("-case")
+        .arg(dir)
+        .args(args)
+        .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+        .stdout(File::create(&log).map_err(|e| e.to_string())?)
+        .stderr(Stdio::from(
+            File::options()
+                .append(true)
+                .open(&log)
+                .map_err(|e| e.to_string())?,
+        ))
+        .status()
+        .map_err(|e| format!("cannot run OpenFOAM's {tool}: {e}"))?;
+    if !status.success() {
+        return Err(format!(
+            "OpenFOAM's {tool} failed ({status}); last lines of {}:\n{}",
+            log.display(),
+            tail_lines(&log, 8)
+        ));
+    }
+    Ok(())
 }
 
 fn write_f64(path: &Path, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
@@ -325,49 +354,90 @@ fn read_f64(path: &Path, n: usize) -> Result<Vec<f64>, String> {
         .collect())
 }
 
+/// Writes a global field of `width` values per cell into `exchange`: one file, or each rank's
+/// part into its processor folder.
+fn put(
+    exchange: &Path,
+    decomposition: Option<&Decomposition>,
+    name: &str,
+    global: &[f64],
+    width: usize,
+) -> std::io::Result<()> {
+    let Some(d) = decomposition else {
+        return write_f64(&exchange.join(name), global.iter().copied());
+    };
+    for (r, part) in d.scatter(global, width).into_iter().enumerate() {
+        let dir = exchange.join(format!("processor{r}"));
+        std::fs::create_dir_all(&dir)?;
+        write_f64(&dir.join(name), part.into_iter())?;
+    }
+    Ok(())
+}
+
 fn flat(v: &[Vec3]) -> impl Iterator<Item = f64> + '_ {
     v.iter().flat_map(|x| [x.x, x.y, x.z])
 }
 
 impl FoamDriver {
-    /// Starts the solver on `case` with the initial void fraction `eps0`.
-    pub fn start(setup: &FoamSetup, case: &Path, log: &Path, eps0: &[f64]) -> Result<Self, String> {
+    /// Starts the solver on `case` with the initial void fraction `eps0`, on `ranks` MPI
+    /// ranks (a case [`decompose`]d for as many) on the hosts of `hostfile`.
+    pub fn start(
+        setup: &FoamSetup,
+        case: &Path,
+        log: &Path,
+        eps0: &[f64],
+        ranks: usize,
+        hostfile: Option<&Path>,
+    ) -> Result<Self, String> {
         let exchange = case.join("exchange");
         std::fs::create_dir_all(&exchange).map_err(|e| e.to_string())?;
         for fifo in ["to_foam", "from_foam"] {
             let p = exchange.join(fifo);
             let _ = std::fs::remove_file(&p);
-            let ok = Command::new("mkfifo")
-                .arg(&p)
-                .status()
-                .map_err(|e| format!("cannot run mkfifo: {e}"))?;
-            if !ok.success() {
-                return Err(format!("mkfifo {} failed", p.display()));
-            }
+            nix::unistd::mkfifo(&p, nix::sys::stat::Mode::S_IRWXU)
+                .map_err(|e| format!("mkfifo {}: {e}", p.display()))?;
         }
-        write_f64(&exchange.join("voidfraction.bin"), eps0.iter().copied())
-            .map_err(|e| e.to_string())?;
+        let decomposition = match ranks {
+            0 | 1 => None,
+            n => Some(Decomposition::read(case, n, eps0.len())?),
+        };
+        put(
+            &exchange,
+            decomposition.as_ref(),
+            "voidfraction.bin",
+            eps0,
+            1,
+        )
+        .map_err(|e| format!("writing the exchange files: {e}"))?;
         let logf = File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
-        let child = Command::new(&setup.solver)
-            .arg("-case")
+        let names: Vec<&str> = setup.env.iter().map(|(k, _)| k.as_str()).collect();
+        let mut cmd = super::mpi::command(&setup.solver, ranks, hostfile, &names);
+        cmd.arg("-case")
             .arg(case)
             .arg("-exchangeDir")
-            .arg(&exchange)
-            .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-            .stdin(Stdio::null())
-            .stdout(Stdio::from(logf.try_clone().map_err(|e| e.to_string())?))
-            .stderr(Stdio::from(logf))
-            .process_group(0)
-            .spawn()
-            .map_err(|e| format!("cannot start OpenFOAM ({}): {e}", setup.solver.display()))?;
+            .arg(&exchange);
+        if decomposition.is_some() {
+            cmd.arg("-parallel");
+        }
         let mut d = Self {
-            child,
+            child: cmd
+                .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+                .stdin(Stdio::null())
+                .stdout(Stdio::from(logf.try_clone().map_err(|e| e.to_string())?))
+                .stderr(Stdio::from(logf))
+                .process_group(0)
+                .spawn()
+                .map_err(|e| format!("cannot start OpenFOAM ({}): {e}", setup.solver.display()))?,
             to_foam: None,
             lines: channel().1,
             exchange: exchange.clone(),
             log: log.to_path_buf(),
             cells: eps0.len(),
             timeout: super::driver::default_timeout(),
+            decomposition,
+            case: case.to_path_buf(),
+            env: setup.env.clone(),
+            seconds_files: 0.0,
         };
         // Opening a FIFO blocks until the other end opens: do it in threads, and watch the
         // child meanwhile.
@@ -433,10 +503,14 @@ impl FoamDriver {
         f_exp: &[Vec3],
     ) -> Result<CellFields, String> {
         let io = |e: std::io::Error| format!("writing the exchange files: {e}");
-        write_f64(&self.exchange.join("voidfraction.bin"), eps.iter().copied()).map_err(io)?;
-        write_f64(&self.exchange.join("Ksl.bin"), ksl.iter().copied()).map_err(io)?;
-        write_f64(&self.exchange.join("Us.bin"), flat(us)).map_err(io)?;
-        write_f64(&self.exchange.join("fExp.bin"), flat(f_exp)).map_err(io)?;
+        let t = Instant::now();
+        self.put("voidfraction.bin", eps, 1).map_err(io)?;
+        self.put("Ksl.bin", ksl, 1).map_err(io)?;
+        self.put("Us.bin", &flat(us).collect::<Vec<_>>(), 3)
+            .map_err(io)?;
+        self.put("fExp.bin", &flat(f_exp).collect::<Vec<_>>(), 3)
+            .map_err(io)?;
+        self.seconds_files += t.elapsed().as_secs_f64();
         let sent = self.to_foam.as_mut().map(|f| {
             f.write_all(format!("step {k}\n").as_bytes())
                 .and_then(|_| f.flush())
@@ -484,24 +558,63 @@ impl FoamDriver {
                 }
             }
         }
-        let n = self.cells;
-        let u = read_f64(&self.exchange.join("U.bin"), 3 * n)?;
-        Ok(CellFields {
+        let t = Instant::now();
+        let u = self.get("U.bin", 3)?;
+        let fields = CellFields {
             u: u.chunks_exact(3)
                 .map(|c| Vec3::new(c[0], c[1], c[2]))
                 .collect(),
-            p: read_f64(&self.exchange.join("p.bin"), n)?,
-            p_rgh: read_f64(&self.exchange.join("p_rgh.bin"), n)?,
-            alpha: read_f64(&self.exchange.join("alpha.bin"), n)?,
-        })
+            p: self.get("p.bin", 1)?,
+            p_rgh: self.get("p_rgh.bin", 1)?,
+            alpha: self.get("alpha.bin", 1)?,
+        };
+        self.seconds_files += t.elapsed().as_secs_f64();
+        Ok(fields)
+    }
+
+    fn put(&self, name: &str, global: &[f64], width: usize) -> std::io::Result<()> {
+        put(
+            &self.exchange,
+            self.decomposition.as_ref(),
+            name,
+            global,
+            width,
+        )
+    }
+
+    /// Reads a global field of `width` values per cell, joining the ranks' parts.
+    fn get(&self, name: &str, width: usize) -> Result<Vec<f64>, String> {
+        let Some(d) = &self.decomposition else {
+            return read_f64(&self.exchange.join(name), width * self.cells);
+        };
+        let parts: Result<Vec<Vec<f64>>, String> = d
+            .cells
+            .iter()
+            .enumerate()
+            .map(|(r, c)| {
+                let p = self.exchange.join(format!("processor{r}/{name}"));
+                read_f64(&p, width * c.len())
+            })
+            .collect();
+        Ok(d.gather(&parts?, width))
     }
 
     /// Ends the solver (`stop`), killing it if it does not exit within 10 s.
-    pub fn finish(mut self) {
+    /// A decomposed case is then reconstructed (reconstructPar, the fields of the last time
+    /// in `case`/TIME as a serial run writes them); Err says why that failed.
+    pub fn finish(mut self) -> Result<(), String> {
         if let Some(mut f) = self.to_foam.take() {
             let _ = f.write_all(b"stop\n");
         }
         super::liggghts::wait_or_kill(&mut self.child, 10);
+        if self.decomposition.is_none() {
+            return Ok(());
+        }
+        let setup = FoamSetup {
+            solver: PathBuf::new(),
+            env: std::mem::take(&mut self.env),
+        };
+        run_tool(&setup, &self.case, "reconstructPar", &["-latestTime"])
     }
 
     fn kill(&mut self) {
