@@ -123,13 +123,17 @@ impl Driver {
                 _ => break,
             }
         }
+        let hang = super::mpi::hang_note(self.child.id());
         self.kill();
         let mut tail = tail_lines(&self.log, 6);
         if tail.is_empty() {
             tail = self.recent.join("\n");
         }
+        let rank = super::mpi::rank_note(self.recent.iter().map(String::as_str))
+            .map(|n| format!(" ({n})"))
+            .unwrap_or_default();
         format!(
-            "LIGGGHTS {what}; last lines of {}:\n{tail}",
+            "LIGGGHTS {what}{hang}{rank}; last lines of {}:\n{tail}",
             self.log.display()
         )
     }

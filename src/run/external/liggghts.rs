@@ -156,12 +156,51 @@ pub fn kill_group(child: &mut std::process::Child) {
     let _ = child.wait();
 }
 
-/// SIGKILL to the process group led by `pid` (a child started with `process_group(0)`).
+/// SIGKILL to the process group led by `pid` (a child started with `process_group(0)`) and
+/// to every process below it: Open MPI 4 starts each rank in a process group of its own, so
+/// the ranks of an `mpirun` are not in its group, and would outlive it.
 pub fn kill_group_of(pid: u32) {
-    use nix::sys::signal::{killpg, Signal};
-    if let Ok(pid) = i32::try_from(pid) {
-        let _ = killpg(nix::unistd::Pid::from_raw(pid), Signal::SIGKILL);
+    use nix::sys::signal::{kill, killpg, Signal};
+    use nix::unistd::Pid;
+    let below = descendants(pid);
+    if let Ok(p) = i32::try_from(pid) {
+        let _ = killpg(Pid::from_raw(p), Signal::SIGKILL);
     }
+    for d in below {
+        if let Ok(p) = i32::try_from(d) {
+            let _ = kill(Pid::from_raw(p), Signal::SIGKILL);
+        }
+    }
+}
+
+/// The processes below `pid` (children, their children, ...), from /proc.
+pub fn descendants(pid: u32) -> Vec<u32> {
+    let mut parent_of: Vec<(u32, u32)> = Vec::new();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Ok(p) = e.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let stat = std::fs::read_to_string(e.path().join("stat")).unwrap_or_default();
+        // pid (comm) state ppid ...: the fields after the last ')'.
+        let after = stat.rsplit_once(')').map_or("", |(_, r)| r);
+        if let Some(pp) = after.split_whitespace().nth(1).and_then(|w| w.parse().ok()) {
+            parent_of.push((p, pp));
+        }
+    }
+    let mut found = vec![pid];
+    let mut k = 0;
+    while k < found.len() {
+        let up = found[k];
+        found.extend(
+            parent_of
+                .iter()
+                .filter(|(_, pp)| *pp == up)
+                .map(|(p, _)| *p),
+        );
+        k += 1;
+    }
+    found.remove(0);
+    found
 }
 
 /// Waits up to `secs` for a child asked to end, then kills its group.

@@ -179,6 +179,55 @@ impl Decomposition {
     }
 }
 
+/// mpirun's line naming the rank that ended the job ("mpirun noticed that process rank 1
+/// with PID ... exited on signal 9 (Killed)."), from an engine's output.
+pub fn rank_note<'a>(lines: impl Iterator<Item = &'a str>) -> Option<String> {
+    lines
+        .filter(|l| l.contains("noticed that process rank"))
+        .map(|l| l.trim().to_string())
+        .last()
+}
+
+/// The MPI ranks (rank, pid) below the process `top` (an engine's `mpirun`) that are stopped
+/// (a rank that hangs on a signal): the processes in state T, their rank from Open MPI's
+/// `OMPI_COMM_WORLD_RANK`.
+pub fn stopped_ranks(top: u32) -> Vec<(u32, u32)> {
+    let mut found = Vec::new();
+    for pid in super::liggghts::descendants(top) {
+        let dir = PathBuf::from(format!("/proc/{pid}"));
+        let stat = std::fs::read_to_string(dir.join("stat")).unwrap_or_default();
+        // pid (comm) state ...: the state is the first field after the last ')'.
+        let after = stat.rsplit_once(')').map_or("", |(_, r)| r);
+        if !matches!(after.split_whitespace().next(), Some("T" | "t")) {
+            continue;
+        }
+        let env = std::fs::read(dir.join("environ")).unwrap_or_default();
+        let rank = env
+            .split(|b| *b == 0)
+            .filter_map(|kv| std::str::from_utf8(kv).ok())
+            .find_map(|kv| kv.strip_prefix("OMPI_COMM_WORLD_RANK="))
+            .and_then(|r| r.parse().ok());
+        if let Some(r) = rank {
+            found.push((r, pid));
+        }
+    }
+    found.sort();
+    found
+}
+
+/// What a timeout message adds about the ranks below `top`.
+pub fn hang_note(top: u32) -> String {
+    let stopped = stopped_ranks(top);
+    if stopped.is_empty() {
+        return String::new();
+    }
+    let list: Vec<String> = stopped
+        .iter()
+        .map(|(r, p)| format!("rank {r} (pid {p})"))
+        .collect();
+    format!("; stopped: {}", list.join(", "))
+}
+
 /// An ASCII OpenFOAM labelList: `N ( a b c ... )` after the FoamFile header.
 fn parse_label_list(text: &str) -> Result<Vec<usize>, String> {
     let body = match text.find("FoamFile") {

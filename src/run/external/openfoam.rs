@@ -285,6 +285,8 @@ pub struct FoamDriver {
     /// Seconds bridge spent writing and reading the exchange files (cutting the fields into
     /// the ranks' parts and joining them included).
     pub seconds_files: f64,
+    /// The solver failed (and was killed): nothing to reconstruct.
+    failed: bool,
 }
 
 /// decomposePar on a meshed case for `ranks` subdomains (system/decomposeParDict from the
@@ -438,6 +440,7 @@ impl FoamDriver {
             case: case.to_path_buf(),
             env: setup.env.clone(),
             seconds_files: 0.0,
+            failed: false,
         };
         // Opening a FIFO blocks until the other end opens: do it in threads, and watch the
         // child meanwhile.
@@ -485,9 +488,15 @@ impl FoamDriver {
 
     fn fail(&mut self, what: String) -> String {
         std::thread::sleep(Duration::from_millis(100));
+        let hang = super::mpi::hang_note(self.child.id());
+        self.failed = true;
         self.kill();
+        let log = std::fs::read_to_string(&self.log).unwrap_or_default();
+        let rank = super::mpi::rank_note(log.lines())
+            .map(|n| format!(" ({n})"))
+            .unwrap_or_default();
         format!(
-            "OpenFOAM (bridgeInterFoam) {what}; last lines of {}:\n{}",
+            "OpenFOAM (bridgeInterFoam) {what}{hang}{rank}; last lines of {}:\n{}",
             self.log.display(),
             tail_lines(&self.log, 8)
         )
@@ -607,7 +616,7 @@ impl FoamDriver {
             let _ = f.write_all(b"stop\n");
         }
         super::liggghts::wait_or_kill(&mut self.child, 10);
-        if self.decomposition.is_none() {
+        if self.decomposition.is_none() || self.failed {
             return Ok(());
         }
         let setup = FoamSetup {

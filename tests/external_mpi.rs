@@ -1,0 +1,418 @@
+//! External mode on MPI (`--np 2`) against the serial run (`--np 1`) of the same scene, and
+//! the faults of a rank: a dead or stopped rank ends the run within 15 s naming the engine
+//! and the rank, with no process left behind and the outputs kept; Ctrl-C the same.
+//!
+//! These need `bridge setup external` and Open MPI's `mpirun` (installed with OpenFOAM).
+//! They are ignored (and counted so in the summary) when build.rs found external mode not
+//! set up; tests/external_setup.rs fails then if `BRIDGE_REQUIRE_EXTERNAL=1`. A machine
+//! with one core cannot start two ranks: the tests print that they were skipped, and fail
+//! if `BRIDGE_REQUIRE_EXTERNAL=1`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Child, Stdio};
+use std::time::{Duration, Instant};
+
+use common::{bridge, Csv};
+use serde_json::{json, Value};
+
+/// False (after saying so) when this machine cannot run two ranks.
+fn two_ranks_possible() -> bool {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores >= 2 {
+        return true;
+    }
+    let msg = "skipped: Open MPI needs 2 cores for 2 ranks, this machine has 1";
+    assert!(
+        std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() != Ok("1"),
+        "BRIDGE_REQUIRE_EXTERNAL=1 but {msg}"
+    );
+    println!("{msg}");
+    false
+}
+
+/// `bridge run --external SCENE --np NP` into `out`; the summary.
+fn run(scene: &str, np: &str, sets: &[&str], out: &Path) -> Value {
+    let mut c = bridge();
+    c.args([
+        "run",
+        "--external",
+        scene,
+        "--np",
+        np,
+        "--no-record",
+        "--out",
+    ])
+    .arg(out);
+    for s in sets {
+        c.args(["--set", s]);
+    }
+    let r = c.output().unwrap();
+    assert!(
+        r.status.success(),
+        "{scene} --np {np}: {}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap()
+}
+
+/// The largest difference of each numeric column of two CSV files with the same rows.
+fn max_differences(a: &Path, b: &Path) -> Vec<(String, f64)> {
+    let (a, b) = (Csv::read(a), Csv::read(b));
+    assert_eq!(a.header, b.header);
+    assert_eq!(a.rows.len(), b.rows.len(), "row counts differ");
+    let mut d: Vec<(String, f64)> = a.header.iter().map(|h| (h.clone(), 0.0)).collect();
+    for (ra, rb) in a.rows.iter().zip(&b.rows) {
+        for (k, (x, y)) in ra.iter().zip(rb).enumerate() {
+            if let (Ok(x), Ok(y)) = (x.parse::<f64>(), y.parse::<f64>()) {
+                d[k].1 = d[k].1.max((x - y).abs());
+            }
+        }
+    }
+    d
+}
+
+fn column_max(d: &[(String, f64)], names: &[&str]) -> f64 {
+    d.iter()
+        .filter(|(h, _)| names.contains(&h.as_str()))
+        .map(|(_, v)| *v)
+        .fold(0.0, f64::max)
+}
+
+/// A dry bed: 4 x 3 x 4 jittered spheres of 1 mm, the layers staggered, dropped onto a floor
+/// in a box twice as long
+/// in x as in y, so that LIGGGHTS' 2 x 1 x 1 grid cuts the bed in two and particles cross
+/// between the ranks.
+fn dry_bed() -> Value {
+    let mut particles = Vec::new();
+    let mut id = 1;
+    for k in 0..4 {
+        for j in 0..3 {
+            for i in 0..4 {
+                let jitter = 1e-5 * ((id * 7919 % 7) as f64 - 3.0);
+                // Odd layers sit over the gaps of the even ones, so the bed packs sideways.
+                let shift = 0.00055 * (k % 2) as f64;
+                particles.push(json!({
+                    "id": id,
+                    "position": [-0.00165 + 0.0011 * i as f64 + shift + jitter,
+                                 -0.0011 + 0.0011 * j as f64 + shift, 0.0006 + 0.0011 * k as f64],
+                    "diameter": 0.001, "material": "sand"}));
+                id += 1;
+            }
+        }
+    }
+    json!({
+        "name": "mpi-dry-bed",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [-0.005, -0.0025, 0], "max": [0.005, 0.0025, 0.006]},
+        "time": {"dt": 2e-6, "end": 0.02, "output_interval": 0.005},
+        "materials": {"sand": {"density": 2650, "youngs_modulus": 1e7, "poisson_ratio": 0.3,
+                               "restitution": 0.5, "friction": 0.5}},
+        "contact": {"model": "hertz"},
+        "walls": [{"type": "domain", "material": "sand"}],
+        "particles": particles,
+        "trace": [1, 24, 48],
+        "output": {"vtk": false}
+    })
+}
+
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn a_dry_bed_on_two_ranks_matches_one_rank() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let scene = dir.path().join("bed.json");
+    std::fs::write(&scene, dry_bed().to_string()).unwrap();
+    let scene = scene.to_str().unwrap();
+    let s1 = run(scene, "1", &[], &dir.path().join("1"));
+    let s2 = run(scene, "2", &[], &dir.path().join("2"));
+    assert_eq!(s2["metrics"]["ranks_liggghts"], 2);
+    let log = std::fs::read_to_string(dir.path().join("2/liggghts.log")).unwrap();
+    assert!(log.contains("processors 2 1 1") && log.contains("on 2 procs"));
+    let f = "particles_final.csv";
+    let d = max_differences(&dir.path().join("1").join(f), &dir.path().join("2").join(f));
+    // The same trajectories up to the order of the force sums (a contact across the cut is
+    // computed on both ranks, the neighbour lists are built in another order): measured
+    // max |dx| = 1.8e-16 m, max |dv| = 1.0e-12 m/s after 10,000 steps of the bed settling.
+    // Round-off grows through the collisions; a force lost at the cut would move a sphere by
+    // far more than the bounds (its 1 mm diameter times the relative overlaps, ~1e-6 m).
+    let dx = column_max(&d, &["x", "y", "z"]);
+    let dv = column_max(&d, &["vx", "vy", "vz"]);
+    println!("dry bed, 2 ranks against 1: max |dx| = {dx:e} m, max |dv| = {dv:e} m/s");
+    assert!(dx < 1e-9, "positions differ by {dx} m");
+    assert!(dv < 1e-6, "velocities differ by {dv} m/s");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn settling_on_two_ranks_matches_one_rank() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sets = ["time.end=0.02", "output.vtk=false"];
+    let s1 = run("settling", "1", &sets, &dir.path().join("1"));
+    let s2 = run("settling", "2", &sets, &dir.path().join("2"));
+    assert_eq!(s2["metrics"]["ranks_openfoam"], 2);
+    assert_eq!(s1["cfd_steps"], s2["cfd_steps"]);
+    // The decomposed case was reconstructed at its last time, as the serial case writes it.
+    let case = dir.path().join("2/openfoam");
+    assert!(case.join("processor1").is_dir() && case.join("0.02/U").is_file());
+    let trace = max_differences(
+        &dir.path().join("1/trace.csv"),
+        &dir.path().join("2/trace.csv"),
+    );
+    let fluid = max_differences(
+        &dir.path().join("1/fluid.csv"),
+        &dir.path().join("2/fluid.csv"),
+    );
+    let (dz, dv) = (
+        column_max(&trace, &["x", "y", "z"]),
+        column_max(&trace, &["vx", "vy", "vz"]),
+    );
+    let du = column_max(&fluid, &["max_speed"]);
+    println!("settling, 2 ranks against 1: |dx| {dz:e} m, |dv| {dv:e} m/s, fluid |d max_speed| {du:e} m/s");
+    // OpenFOAM decomposed solves the same equations to the same tolerance (p_rgh to 1e-9 Pa
+    // absolute) by another path (the preconditioner works per subdomain): the fields differ
+    // within that tolerance, and so does the sphere that falls through them. Measured over
+    // 20 exchanges: |dx| 3.4e-10 m, |dv| 3.1e-8 m/s, fluid max speed 9.5e-6 m/s (of about
+    // 1e-2 m/s, spurious interface currents that the solver tolerance does not pin down).
+    assert!(dz < 1e-7, "positions differ by {dz} m");
+    assert!(dv < 1e-5, "velocities differ by {dv} m/s");
+    assert!(du < 1e-4, "fluid speeds differ by {du} m/s");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn consolidation_on_two_ranks_matches_one_rank() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let sets = ["time.end=0.02", "output.vtk=false"];
+    run("consolidation", "1", &sets, &dir.path().join("1"));
+    run("consolidation", "2", &sets, &dir.path().join("2"));
+    let p = max_differences(
+        &dir.path().join("1/particles_final.csv"),
+        &dir.path().join("2/particles_final.csv"),
+    );
+    let fluid = max_differences(
+        &dir.path().join("1/fluid.csv"),
+        &dir.path().join("2/fluid.csv"),
+    );
+    let (dz, dv) = (
+        column_max(&p, &["x", "y", "z"]),
+        column_max(&p, &["vx", "vy", "vz"]),
+    );
+    let du = column_max(&fluid, &["max_speed"]);
+    println!("consolidation, 2 ranks against 1: |dx| {dz:e} m, |dv| {dv:e} m/s, fluid |d max_speed| {du:e} m/s");
+    // A column in water without an interface: the decomposed pressure solve converges to
+    // round-off of the serial one here. Measured after 0.02 s (200 exchanges): |dx| 5.6e-17
+    // m, |dv| 2.7e-13 m/s, fluid max speed 1.9e-12 m/s; the bounds leave the solver tolerance
+    // (1e-9 Pa on p_rgh, ~1e-9 m/s on a 1e-3 m/s flow) to spare.
+    assert!(dz < 1e-10, "positions differ by {dz} m");
+    assert!(dv < 1e-7, "velocities differ by {dv} m/s");
+    assert!(du < 1e-7, "fluid speeds differ by {du} m/s");
+}
+
+/// The processes whose command line or working folder mentions `dir`, after giving exiting
+/// ones up to 3 s to go.
+fn processes_mentioning(dir: &Path) -> Vec<String> {
+    let t0 = Instant::now();
+    let d = dir.to_string_lossy().to_string();
+    loop {
+        let mut found = Vec::new();
+        for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+            let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+            let cwd = std::fs::read_link(e.path().join("cwd")).unwrap_or_default();
+            if (cmd.contains(&d) || cwd.starts_with(dir))
+                && !cmd.contains("external_mpi")
+                && !cmd.trim().is_empty()
+            {
+                found.push(format!("{} {cmd}", e.file_name().to_string_lossy()));
+            }
+        }
+        if found.is_empty() || t0.elapsed() > Duration::from_secs(3) {
+            return found;
+        }
+        std::thread::sleep(Duration::from_millis(100));
+    }
+}
+
+/// The pid of MPI rank `rank` of the engine whose command line holds `engine` and `dir`.
+fn rank_pid(engine: &str, dir: &Path, rank: u32) -> Option<u32> {
+    let d = dir.to_string_lossy().to_string();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        if !cmd.contains(engine) || !cmd.contains(&d) || cmd.contains("mpirun") {
+            continue;
+        }
+        let env = std::fs::read(e.path().join("environ")).unwrap_or_default();
+        let want = format!("OMPI_COMM_WORLD_RANK={rank}");
+        if env.split(|b| *b == 0).any(|kv| kv == want.as_bytes()) {
+            return e.file_name().to_string_lossy().parse().ok();
+        }
+    }
+    None
+}
+
+/// Starts `bridge run --external settling --np 2` and waits until the fluid has stepped 30
+/// times and rank 1 of `engine` is there; the child, its run folder and that rank's pid.
+fn start_mpi_settling(dir: &Path, engine: &str, timeout: &str) -> (Child, PathBuf, u32) {
+    let out = std::fs::canonicalize(dir).unwrap().join("run");
+    let child = bridge()
+        .args(["run", "--external", "settling", "--np", "2", "--no-record"])
+        .args(["--set", "output.vtk=false", "--out"])
+        .arg(&out)
+        .env("BRIDGE_EXTERNAL_TIMEOUT", timeout)
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let t0 = Instant::now();
+    loop {
+        let rows = std::fs::read_to_string(out.join("probes.csv"))
+            .map(|s| s.lines().count())
+            .unwrap_or(0);
+        if rows > 30 {
+            if let Some(p) = rank_pid(engine, &out, 1) {
+                return (child, out, p);
+            }
+        }
+        assert!(
+            t0.elapsed() < Duration::from_secs(60),
+            "the run did not start"
+        );
+        std::thread::sleep(Duration::from_millis(50));
+    }
+}
+
+fn signal(pid: u32, sig: nix::sys::signal::Signal) {
+    let _ = nix::sys::signal::kill(nix::unistd::Pid::from_raw(pid as i32), sig);
+}
+
+/// Applies `sig` to rank 1 of `engine`; (exit code, seconds to exit, summary, stderr, out).
+fn rank_fault(
+    engine: &str,
+    sig: nix::sys::signal::Signal,
+    timeout: &str,
+    dir: &Path,
+) -> (i32, f64, Value, String, PathBuf) {
+    let (child, out, pid) = start_mpi_settling(dir, engine, timeout);
+    signal(pid, sig);
+    let t1 = Instant::now();
+    let r = child.wait_with_output().unwrap();
+    let secs = t1.elapsed().as_secs_f64();
+    // A stopped rank that bridge failed to kill must not outlive the test.
+    signal(pid, nix::sys::signal::Signal::SIGKILL);
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    let err = String::from_utf8_lossy(&r.stderr).into_owned();
+    (r.status.code().unwrap_or(-1), secs, s, err, out)
+}
+
+fn assert_failed_and_clean(code: i32, secs: f64, s: &Value, err: &str, out: &Path) {
+    assert_eq!(code, 1, "{err}");
+    assert!(secs < 15.0, "took {secs} s");
+    assert_eq!(s["status"], "failed");
+    let trace = std::fs::read_to_string(out.join("trace.csv")).unwrap();
+    assert!(trace.lines().count() > 10, "the outputs so far are kept");
+    assert!(out.join("particles_final.csv").exists());
+    let left = processes_mentioning(out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn a_killed_openfoam_rank_ends_the_run_naming_the_rank() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (code, secs, s, err, out) = rank_fault(
+        "bridgeInterFoam",
+        nix::sys::signal::Signal::SIGKILL,
+        "60",
+        dir.path(),
+    );
+    println!("a killed OpenFOAM rank 1: bridge exited {secs:.1} s later");
+    assert_failed_and_clean(code, secs, &s, &err, &out);
+    let e = s["error"].as_str().unwrap();
+    assert!(e.contains("OpenFOAM") && e.contains("rank 1"), "{e}");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn a_stopped_liggghts_rank_is_named_after_the_timeout() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (code, secs, s, err, out) = rank_fault(
+        "liggghts",
+        nix::sys::signal::Signal::SIGSTOP,
+        "4",
+        dir.path(),
+    );
+    println!("a stopped LIGGGHTS rank 1: bridge exited {secs:.1} s later (timeout 4 s)");
+    assert_failed_and_clean(code, secs, &s, &err, &out);
+    let e = s["error"].as_str().unwrap();
+    assert!(
+        e.contains("LIGGGHTS") && e.contains("silent") && e.contains("stopped: rank 1"),
+        "{e}"
+    );
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn ctrl_c_on_an_mpi_run_stops_every_rank_and_reconstructs() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    let (child, out, _) = start_mpi_settling(dir.path(), "bridgeInterFoam", "60");
+    signal(child.id(), nix::sys::signal::Signal::SIGINT);
+    let t1 = Instant::now();
+    let r = child.wait_with_output().unwrap();
+    let secs = t1.elapsed().as_secs_f64();
+    let err = String::from_utf8_lossy(&r.stderr);
+    println!("Ctrl-C on an MPI run: bridge exited {secs:.1} s later");
+    assert_eq!(r.status.code(), Some(130), "{err}");
+    assert!(secs < 15.0, "took {secs} s");
+    let s: Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("summary.json")).unwrap()).unwrap();
+    assert_eq!(s["status"], "interrupted");
+    // The fluid's last time is written by every rank and put back together.
+    let times: Vec<String> = std::fs::read_dir(out.join("openfoam"))
+        .unwrap()
+        .flatten()
+        .map(|e| e.file_name().to_string_lossy().into_owned())
+        .filter(|n| n.parse::<f64>().is_ok_and(|t| t > 0.0))
+        .collect();
+    assert_eq!(times.len(), 1, "reconstructed times: {times:?}");
+    let left = processes_mentioning(&out);
+    assert!(left.is_empty(), "processes left: {left:?}");
+}
