@@ -3,7 +3,9 @@
 //! private source list; the system's apt setup is left untouched) and builds the coupled
 //! solver bridgeInterFoam into the cache (`$BRIDGE_CACHE`, default ~/.cache/bridge).
 //! Idempotent: a second call finds everything and returns in well under a second.
-//! `bridge setup --check` reports what is found and what is missing, and installs nothing.
+//! `bridge setup --check` reports what is found and what is missing, and installs nothing,
+//! then what `--np` needs: mpirun, OpenFOAM's decomposePar and reconstructPar, and the
+//! largest N this machine runs (Open MPI's slots: the processor cores).
 //!
 //! The script and the solver sources are built into the binary (from
 //! openfoam-case-templates/), so `bridge setup` works from any folder.
@@ -45,6 +47,29 @@ fn unpack() -> Result<PathBuf, String> {
     Ok(dir.join("setup/setup-openfoam.sh"))
 }
 
+/// The MPI part of `--check`: informational, serial external runs do not need it.
+fn report_mpi() {
+    use crate::run::external::{liggghts::find_on_path, mpi};
+    let found = |p: Option<PathBuf>| p.map_or("MISSING".to_string(), |p| p.display().to_string());
+    let mpirun = mpi::find_mpirun();
+    let version = mpirun
+        .as_ref()
+        .and_then(|m| Command::new(m).arg("--version").output().ok())
+        .map(|o| String::from_utf8_lossy(&o.stdout).lines().next().unwrap_or("").to_string())
+        .unwrap_or_default();
+    eprintln!("MPI (for --np N; serial runs do not need it):");
+    eprintln!("  mpirun:         {} {version}", found(mpirun.clone()));
+    eprintln!("  decomposePar:   {}", found(find_on_path("decomposePar")));
+    eprintln!("  reconstructPar: {}", found(find_on_path("reconstructPar")));
+    if mpirun.is_some() {
+        eprintln!(
+            "  largest --np here: {} (Open MPI's slots = processor cores; more ranks need \
+             --hostfile, docs/cluster.md)",
+            mpi::largest_local_np()
+        );
+    }
+}
+
 pub fn main(a: SetupArgs) -> i32 {
     if a.what.is_none() && !a.check {
         eprintln!("error: say what to set up: `bridge setup external` (or `bridge setup --check`)");
@@ -62,7 +87,11 @@ pub fn main(a: SetupArgs) -> i32 {
     if a.check {
         cmd.arg("--check");
     }
-    match cmd.status() {
+    let status = cmd.status();
+    if a.check {
+        report_mpi();
+    }
+    match status {
         Ok(s) if s.success() => {
             if !a.check {
                 println!("external mode is ready: bridge run --external SCENE");
