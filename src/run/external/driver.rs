@@ -1,35 +1,36 @@
 //! The stock `liggghts` binary as a child process, driven over its stdin.
 //!
-//! std::process with two reader threads (stdout, stderr) feeding one channel: the driver
-//! sends one command batch at a time and waits for the marker line it ends with, so a plain
-//! blocking design is enough and needs no async runtime (tokio would add a dependency and a
-//! runtime for what are two pipes and a timeout). The readers drain both pipes all the time,
-//! so LIGGGHTS never blocks on a full pipe. Any line starting with `ERROR`, the child's exit,
-//! or silence longer than the timeout ends the wait with an error; dropping the driver kills
-//! the child's process group (LIGGGHTS runs in a group of its own) and reaps the child, so
+//! A tokio::process child with its stdout and stderr read as two line streams, on a
+//! current-thread runtime the driver owns: each command batch is one `block_on` that writes
+//! the batch and selects over both streams and a tokio::time deadline until the marker line
+//! it ends with. LIGGGHTS prints only while it works on a batch, so reading during the batch
+//! drains both pipes and it never blocks on a full one. Any line starting with `ERROR`, the
+//! child's exit (both streams closed), or silence longer than the timeout ends the wait with
+//! an error; dropping the driver kills the child's process group and every process below it
+//! (mpirun's ranks, which Open MPI 4 puts in groups of their own) and reaps the child, so
 //! none is left behind. Being its own group, LIGGGHTS does not get the terminal's Ctrl-C:
-//! bridge stops it after the current chunk and writes its outputs.
+//! bridge stops it after the current chunk and writes its outputs (the signal-hook flags of
+//! src/run; the run skeleton itself stays synchronous).
 
-use std::io::{BufRead, BufReader, Write};
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, ChildStdin, Stdio};
-use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
-use std::time::{Duration, Instant};
+use std::process::Stdio;
+use std::time::Duration;
+
+use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader, Lines};
+use tokio::process::{Child, ChildStderr, ChildStdin, ChildStdout};
+use tokio::runtime::Runtime;
 
 use super::liggghts::tail_lines;
 
-enum Line {
-    Out(String),
-    Err(String),
-    Closed,
-}
-
 pub struct Driver {
+    rt: Runtime,
     child: Child,
+    pid: u32,
     stdin: Option<ChildStdin>,
-    lines: Receiver<Line>,
-    open_pipes: usize,
+    out: Lines<BufReader<ChildStdout>>,
+    err: Lines<BufReader<ChildStderr>>,
+    /// stdout, stderr still open.
+    open: [bool; 2],
     log: PathBuf,
     /// The longest silence tolerated while LIGGGHTS works.
     pub timeout: Duration,
@@ -45,6 +46,50 @@ pub fn default_timeout() -> Duration {
         .filter(|s| *s > 0.0)
         .unwrap_or(60.0);
     Duration::from_secs_f64(secs)
+}
+
+/// The runtime of one engine driver: one thread (the caller's), timers and child processes.
+pub fn runtime() -> Result<Runtime, String> {
+    tokio::runtime::Builder::new_current_thread()
+        .enable_io()
+        .enable_time()
+        .build()
+        .map_err(|e| format!("cannot start the engine driver's runtime: {e}"))
+}
+
+/// What one wait on the streams ended with.
+enum Next {
+    Line(String),
+    /// Both streams closed: the child is gone.
+    Closed,
+    Silent,
+}
+
+/// The next line of either stream within `timeout`.
+async fn next_line(
+    out: &mut Lines<BufReader<ChildStdout>>,
+    err: &mut Lines<BufReader<ChildStderr>>,
+    open: &mut [bool; 2],
+    timeout: Duration,
+) -> Next {
+    let deadline = tokio::time::sleep(timeout);
+    tokio::pin!(deadline);
+    loop {
+        if !open[0] && !open[1] {
+            return Next::Closed;
+        }
+        tokio::select! {
+            l = out.next_line(), if open[0] => match l {
+                Ok(Some(l)) => return Next::Line(l),
+                _ => open[0] = false,
+            },
+            l = err.next_line(), if open[1] => match l {
+                Ok(Some(l)) => return Next::Line(l),
+                _ => open[1] = false,
+            },
+            _ = &mut deadline => return Next::Silent,
+        }
+    }
 }
 
 impl Driver {
@@ -66,43 +111,30 @@ impl Driver {
             }
             None => super::mpi::command(exe, ranks, hostfile, &[]),
         };
-        let mut child = cmd
-            .arg("-echo")
+        cmd.arg("-echo")
             .arg("log")
             .arg("-log")
             .arg(log)
             .current_dir(dir)
             .stdin(Stdio::piped())
             .stdout(Stdio::piped())
-            .stderr(Stdio::piped())
-            .process_group(0)
-            .spawn()
+            .stderr(Stdio::piped());
+        let mut cmd = tokio::process::Command::from(cmd);
+        cmd.process_group(0);
+        let rt = runtime()?;
+        let mut child = rt
+            .block_on(async { cmd.spawn() })
             .map_err(|e| format!("cannot start LIGGGHTS ({}): {e}", exe.display()))?;
-        let (tx, rx) = channel();
-        let out = child.stdout.take().expect("piped stdout");
-        let err = child.stderr.take().expect("piped stderr");
-        let tx2 = tx.clone();
-        std::thread::spawn(move || {
-            for l in BufReader::new(out).lines().map_while(Result::ok) {
-                if tx.send(Line::Out(l)).is_err() {
-                    return;
-                }
-            }
-            let _ = tx.send(Line::Closed);
-        });
-        std::thread::spawn(move || {
-            for l in BufReader::new(err).lines().map_while(Result::ok) {
-                if tx2.send(Line::Err(l)).is_err() {
-                    return;
-                }
-            }
-            let _ = tx2.send(Line::Closed);
-        });
+        let out = BufReader::new(child.stdout.take().expect("piped stdout")).lines();
+        let err = BufReader::new(child.stderr.take().expect("piped stderr")).lines();
         Ok(Self {
+            pid: child.id().unwrap_or(0),
             stdin: child.stdin.take(),
+            rt,
             child,
-            lines: rx,
-            open_pipes: 2,
+            out,
+            err,
+            open: [true, true],
             log: log.to_path_buf(),
             timeout: default_timeout(),
             recent: Vec::new(),
@@ -110,20 +142,24 @@ impl Driver {
     }
 
     pub fn pid(&self) -> u32 {
-        self.child.id()
+        self.pid
     }
 
-    /// The error text: what went wrong, then LIGGGHTS' last lines.
+    /// The error text: what went wrong (and which rank, when mpirun or /proc says), then
+    /// LIGGGHTS' last lines.
     fn fail(&mut self, what: String) -> String {
         // Give an aborting LIGGGHTS a moment to finish its log.
-        let until = Instant::now() + Duration::from_millis(300);
-        while let Some(left) = until.checked_duration_since(Instant::now()) {
-            match self.lines.recv_timeout(left) {
-                Ok(Line::Out(l)) | Ok(Line::Err(l)) => self.remember(l),
-                _ => break,
+        let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
+        let mut late = Vec::new();
+        self.rt.block_on(async {
+            while let Next::Line(l) = next_line(out, err, open, Duration::from_millis(300)).await {
+                late.push(l);
             }
+        });
+        for l in late {
+            self.remember(l);
         }
-        let hang = super::mpi::hang_note(self.child.id());
+        let hang = super::mpi::hang_note(self.pid);
         self.kill();
         let mut tail = tail_lines(&self.log, 6);
         if tail.is_empty() {
@@ -153,10 +189,16 @@ impl Driver {
     /// [`Driver::command`], returning the lines LIGGGHTS printed before the marker.
     pub fn command_output(&mut self, commands: &str, marker: &str) -> Result<Vec<String>, String> {
         let text = format!("{commands}\nprint \"{marker}\"\n");
-        let sent = match self.stdin.as_mut() {
-            Some(s) => s.write_all(text.as_bytes()).and_then(|_| s.flush()),
-            None => Err(std::io::Error::other("stdin closed")),
-        };
+        let stdin = self.stdin.as_mut();
+        let sent = self.rt.block_on(async {
+            match stdin {
+                Some(s) => match s.write_all(text.as_bytes()).await {
+                    Ok(()) => s.flush().await,
+                    Err(e) => Err(e),
+                },
+                None => Err(std::io::Error::other("stdin closed")),
+            }
+        });
         if let Err(e) = sent {
             let status = self.child.try_wait().ok().flatten();
             return Err(self.fail(format!(
@@ -164,13 +206,14 @@ impl Driver {
                 status.map(|s| format!(", {s}")).unwrap_or_default()
             )));
         }
-        let mut last = Instant::now();
         let mut printed = Vec::new();
         loop {
-            let left = self.timeout.saturating_sub(last.elapsed());
-            match self.lines.recv_timeout(left) {
-                Ok(Line::Out(l)) | Ok(Line::Err(l)) => {
-                    last = Instant::now();
+            let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
+            let next = self
+                .rt
+                .block_on(next_line(out, err, open, self.timeout));
+            match next {
+                Next::Line(l) => {
                     if l.trim() == marker {
                         return Ok(printed);
                     }
@@ -181,26 +224,21 @@ impl Driver {
                         return Err(self.fail(format!("reported an error: {}", l.trim())));
                     }
                 }
-                Ok(Line::Closed) => {
-                    self.open_pipes -= 1;
-                    if self.open_pipes == 0 {
-                        let status = self.child.wait().ok();
-                        return Err(self.fail(format!(
-                            "exited unexpectedly ({})",
-                            status
-                                .map(|s| s.to_string())
-                                .unwrap_or_else(|| "unknown status".into())
-                        )));
-                    }
+                Next::Closed => {
+                    let child = &mut self.child;
+                    let status = self.rt.block_on(child.wait()).ok();
+                    return Err(self.fail(format!(
+                        "exited unexpectedly ({})",
+                        status
+                            .map(|s| s.to_string())
+                            .unwrap_or_else(|| "unknown status".into())
+                    )));
                 }
-                Err(RecvTimeoutError::Timeout) => {
+                Next::Silent => {
                     return Err(self.fail(format!(
                         "was silent for {:.0} s (timeout; set BRIDGE_EXTERNAL_TIMEOUT to change it) and was stopped",
                         self.timeout.as_secs_f64()
                     )));
-                }
-                Err(RecvTimeoutError::Disconnected) => {
-                    return Err(self.fail("closed its output".into()));
                 }
             }
         }
@@ -208,16 +246,29 @@ impl Driver {
 
     /// Ends LIGGGHTS normally (`quit`), killing it if it does not exit within 5 s.
     pub fn finish(mut self) {
-        if let Some(mut s) = self.stdin.take() {
-            let _ = s.write_all(b"quit\n");
+        let (stdin, child) = (self.stdin.take(), &mut self.child);
+        let exited = self.rt.block_on(async {
+            if let Some(mut s) = stdin {
+                let _ = s.write_all(b"quit\n").await;
+                let _ = s.flush().await;
+            }
+            tokio::time::timeout(Duration::from_secs(5), child.wait()).await
+        });
+        if !matches!(exited, Ok(Ok(_))) {
+            self.kill();
         }
-        super::liggghts::wait_or_kill(&mut self.child, 5);
     }
 
-    /// Kills LIGGGHTS and whatever it started (its own process group: mpirun's ranks too).
+    /// Kills LIGGGHTS and whatever it started (its own process group and every process
+    /// below it: mpirun's ranks too), and reaps it.
     fn kill(&mut self) {
         self.stdin.take();
-        super::liggghts::kill_group(&mut self.child);
+        if let Ok(None) = self.child.try_wait() {
+            super::liggghts::kill_group_of(self.pid);
+            let _ = self.child.start_kill();
+        }
+        let child = &mut self.child;
+        let _ = self.rt.block_on(child.wait());
     }
 }
 
