@@ -55,12 +55,21 @@ fn report_mpi() {
     let version = mpirun
         .as_ref()
         .and_then(|m| Command::new(m).arg("--version").output().ok())
-        .map(|o| String::from_utf8_lossy(&o.stdout).lines().next().unwrap_or("").to_string())
+        .map(|o| {
+            String::from_utf8_lossy(&o.stdout)
+                .lines()
+                .next()
+                .unwrap_or("")
+                .to_string()
+        })
         .unwrap_or_default();
     eprintln!("MPI (for --np N; serial runs do not need it):");
     eprintln!("  mpirun:         {} {version}", found(mpirun.clone()));
     eprintln!("  decomposePar:   {}", found(find_on_path("decomposePar")));
-    eprintln!("  reconstructPar: {}", found(find_on_path("reconstructPar")));
+    eprintln!(
+        "  reconstructPar: {}",
+        found(find_on_path("reconstructPar"))
+    );
     if mpirun.is_some() {
         eprintln!(
             "  largest --np here: {} (Open MPI's slots = processor cores; more ranks need \

@@ -209,9 +209,7 @@ impl Driver {
         let mut printed = Vec::new();
         loop {
             let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
-            let next = self
-                .rt
-                .block_on(next_line(out, err, open, self.timeout));
+            let next = self.rt.block_on(next_line(out, err, open, self.timeout));
             match next {
                 Next::Line(l) => {
                     if l.trim() == marker {

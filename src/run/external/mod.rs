@@ -6,7 +6,9 @@
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
 //! - [`dump`]: its particle state read back;
 //! - [`exchange`]: the coupling step between the two engines, with the native coupling code;
-//! - [`openfoam`]: the OpenFOAM case and the FIFO driver of bridgeInterFoam;
+//! - [`openfoam`]: the OpenFOAM case (decomposed for MPI), and [`foam_driver`], the FIFO
+//!   driver of bridgeInterFoam;
+//! - [`mpi`]: ranks, `mpirun`, processor grids and the OpenFOAM decomposition;
 //! - [`wall_mesh`]: bounded walls as triangle meshes with their true extent, and
 //!   [`mesh_deviation`], how far each mesh is from its exact surface;
 //! - [`contacts`]: contacts_final.csv from LIGGGHTS' local computes;
@@ -20,6 +22,7 @@ pub mod driver;
 pub mod dump;
 pub mod engine;
 pub mod exchange;
+pub mod foam_driver;
 pub mod input;
 pub mod liggghts;
 pub mod mesh_deviation;
