@@ -130,7 +130,7 @@ fn a_dry_bed_on_two_ranks_matches_one_rank() {
     let scene = dir.path().join("bed.json");
     std::fs::write(&scene, dry_bed().to_string()).unwrap();
     let scene = scene.to_str().unwrap();
-    let s1 = run(scene, "1", &[], &dir.path().join("1"));
+    run(scene, "1", &[], &dir.path().join("1"));
     let s2 = run(scene, "2", &[], &dir.path().join("2"));
     assert_eq!(s2["metrics"]["ranks_liggghts"], 2);
     let log = std::fs::read_to_string(dir.path().join("2/liggghts.log")).unwrap();

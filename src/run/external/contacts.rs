@@ -57,6 +57,53 @@ pub fn final_contacts(
     inp: &Input,
     atoms: &Atoms,
 ) -> Result<Vec<ContactRecord>, String> {
+    lg.command(&dump_commands(inp), "@bridge contacts")?;
+    // Position and radius by id.
+    let by_id: HashMap<u64, Sphere> = (0..atoms.len())
+        .map(|k| {
+            let s = Sphere {
+                pos: atoms.pos[k],
+                radius: atoms.radius[k],
+            };
+            (atoms.id[k], s)
+        })
+        .collect();
+    let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
+        let p = work.join(name);
+        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+        let _ = std::fs::remove_file(&p);
+        Ok(numbers(&text))
+    };
+    let mut out = pair_contacts(&read("pairs.final.txt")?, &by_id);
+    // (atom id, scene walls to choose from, force on the atom).
+    let mut wall_forces: Vec<(u64, Vec<usize>, Vec3)> = Vec::new();
+    for (fix, sources) in &inp.wall_fixes {
+        for r in read(&format!("walls.{fix}.txt"))? {
+            if r.len() >= 4 {
+                wall_forces.push((r[0] as u64, sources.clone(), Vec3::new(r[1], r[2], r[3])));
+            }
+        }
+    }
+    if !inp.mesh_walls.is_empty() {
+        let mut per_mesh: std::collections::BTreeMap<(u64, usize), Vec3> = Default::default();
+        for r in read("meshes.final.txt")? {
+            if r.len() < 12 {
+                continue;
+            }
+            let Some(&wall) = inp.mesh_walls.get(r[6] as usize) else {
+                continue;
+            };
+            *per_mesh.entry((r[8] as u64, wall)).or_insert(Vec3::zeros()) +=
+                Vec3::new(r[9], r[10], r[11]);
+        }
+        wall_forces.extend(per_mesh.into_iter().map(|((id, w), f)| (id, vec![w], f)));
+    }
+    out.extend(wall_contacts(scene, &wall_forces, &by_id));
+    Ok(out)
+}
+
+/// The `write_dump` commands of the pair, primitive-wall and mesh-wall contacts.
+fn dump_commands(inp: &Input) -> String {
     let cols: Vec<String> = (1..=12).map(|k| format!("c_bridge_pairs[{k}]")).collect();
     let fmt = ["%.17g"; 12].join(" ");
     let mut cmd = format!(
@@ -75,25 +122,13 @@ pub fn final_contacts(
             cols.join(" ")
         ));
     }
-    lg.command(&cmd, "@bridge contacts")?;
-    // Position and radius by id.
-    let by_id: HashMap<u64, Sphere> = (0..atoms.len())
-        .map(|k| {
-            let s = Sphere {
-                pos: atoms.pos[k],
-                radius: atoms.radius[k],
-            };
-            (atoms.id[k], s)
-        })
-        .collect();
-    let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
-        let p = work.join(name);
-        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-        let _ = std::fs::remove_file(&p);
-        Ok(numbers(&text))
-    };
+    cmd
+}
+
+/// The particle pairs of `pair/gran/local` rows (pos i, pos j, id i, id j, ..., force).
+fn pair_contacts(rows: &[Vec<f64>], by_id: &HashMap<u64, Sphere>) -> Vec<ContactRecord> {
     let mut out = Vec::new();
-    for r in read("pairs.final.txt")? {
+    for r in rows {
         if r.len() < 12 {
             continue;
         }
@@ -122,31 +157,19 @@ pub fn final_contacts(
             point: xi - (ri - 0.5 * overlap) * n,
         });
     }
+    out
+}
+
+/// The wall contacts of the per-atom wall forces: each at the scene wall (of those its fix
+/// stands for) whose centre distance is closest to the radius.
+fn wall_contacts(
+    scene: &Scene,
+    wall_forces: &[(u64, Vec<usize>, Vec3)],
+    by_id: &HashMap<u64, Sphere>,
+) -> Vec<ContactRecord> {
     let (model, _, _) = crate::scene::solver::build_model(scene);
-    // (atom id, scene walls to choose from, force on the atom).
-    let mut wall_forces: Vec<(u64, Vec<usize>, Vec3)> = Vec::new();
-    for (fix, sources) in &inp.wall_fixes {
-        for r in read(&format!("walls.{fix}.txt"))? {
-            if r.len() >= 4 {
-                wall_forces.push((r[0] as u64, sources.clone(), Vec3::new(r[1], r[2], r[3])));
-            }
-        }
-    }
-    if !inp.mesh_walls.is_empty() {
-        let mut per_mesh: std::collections::BTreeMap<(u64, usize), Vec3> = Default::default();
-        for r in read("meshes.final.txt")? {
-            if r.len() < 12 {
-                continue;
-            }
-            let Some(&wall) = inp.mesh_walls.get(r[6] as usize) else {
-                continue;
-            };
-            *per_mesh.entry((r[8] as u64, wall)).or_insert(Vec3::zeros()) +=
-                Vec3::new(r[9], r[10], r[11]);
-        }
-        wall_forces.extend(per_mesh.into_iter().map(|((id, w), f)| (id, vec![w], f)));
-    }
-    for (atom, sources, force) in &wall_forces {
+    let mut out = Vec::new();
+    for (atom, sources, force) in wall_forces {
         if force.norm() == 0.0 {
             continue;
         }
@@ -171,5 +194,5 @@ pub fn final_contacts(
             point: a.pos - (a.radius - 0.5 * overlap) * normal,
         });
     }
-    Ok(out)
+    out
 }

@@ -1,5 +1,9 @@
 //! A dry scene as a LIGGGHTS 3.8 input (`liggghts-templates/dry.in`), its data file and the
-//! STL meshes of its cones, discs and rings.
+//! STL meshes of its cones, discs and rings (the pour's commands in [`super::pour`]).
+//!
+//! About 520 lines, over the ~400 of the project: the sections (types, materials, contact
+//! model, walls, loads) are each a function under 80 lines; moving the walls section into a
+//! module of its own is left to do.
 //!
 //! Atom types: the scene's materials (those of particles first, then by name) are types
 //! 1..M for particles and M+1..2M for walls (`Input::names` gives the order). Pair coefficients follow the native mixing rules
@@ -41,11 +45,11 @@ fn v3(a: &V3) -> Vec3 {
 }
 
 /// The axis (0, 1, 2) and sign of a vector along x, y or z.
-fn axis_of(v: &V3) -> Option<(usize, f64)> {
+pub(super) fn axis_of(v: &V3) -> Option<(usize, f64)> {
     super::wall_mesh::axis_of(v).map(|k| (k, v[k].signum()))
 }
 
-const AXES: [&str; 3] = ["x", "y", "z"];
+pub(super) const AXES: [&str; 3] = ["x", "y", "z"];
 
 /// The smallest prime >= n (n below 2^31; LIGGGHTS' seeds must be primes).
 pub(super) fn next_prime(n: u64) -> u64 {
@@ -99,46 +103,90 @@ fn per_type(values: impl Iterator<Item = f64>) -> String {
     values.map(|v| format!(" {v:e}")).collect()
 }
 
-/// The input for a dry scene; Err names what external mode cannot express yet.
-pub fn build(scene: &Scene) -> Result<Input, String> {
-    // Materials of particles first: LIGGGHTS wants an atom of type 1.
-    let used: std::collections::HashSet<&str> = scene
-        .particles
-        .iter()
-        .map(|p| p.material.as_str())
-        .chain(scene.pour.iter().map(|p| p.material.as_str()))
-        .collect();
-    let mut names: Vec<String> = scene.materials.keys().cloned().collect();
-    names.sort_by_key(|n| (!used.contains(n.as_str()), n.clone()));
-    let mats: Vec<&Material> = names.iter().map(|n| &scene.materials[n]).collect();
-    let m = names.len();
-    let index: BTreeMap<&str, usize> = names
-        .iter()
-        .enumerate()
-        .map(|(k, n)| (n.as_str(), k))
-        .collect();
-    let ptype = |name: &str| index[name] + 1;
-    let wtype = |name: &str| index[name] + 1 + m;
-    let domain_lo = v3(&scene.domain.min);
-    let domain_hi = v3(&scene.domain.max);
+/// The scene's materials as atom types: particles' materials first (LIGGGHTS wants an atom
+/// of type 1), then by name; types 1..M for particles, M+1..2M for walls.
+pub(super) struct Types<'a> {
+    names: Vec<String>,
+    pub(super) mats: Vec<&'a Material>,
+    index: BTreeMap<String, usize>,
+    m: usize,
+}
 
-    // Representative particle mass per material (mean over initial particles and the pour),
-    // for the Hooke damping coefficients, which LIGGGHTS takes per type pair.
+impl<'a> Types<'a> {
+    fn of(scene: &'a Scene) -> Self {
+        let used: std::collections::HashSet<&str> = scene
+            .particles
+            .iter()
+            .map(|p| p.material.as_str())
+            .chain(scene.pour.iter().map(|p| p.material.as_str()))
+            .collect();
+        let mut names: Vec<String> = scene.materials.keys().cloned().collect();
+        names.sort_by_key(|n| (!used.contains(n.as_str()), n.clone()));
+        let mats: Vec<&Material> = names.iter().map(|n| &scene.materials[n]).collect();
+        let index = names
+            .iter()
+            .enumerate()
+            .map(|(k, n)| (n.clone(), k))
+            .collect();
+        let m = names.len();
+        Self {
+            names,
+            mats,
+            index,
+            m,
+        }
+    }
+
+    pub(super) fn ptype(&self, name: &str) -> usize {
+        self.index[name] + 1
+    }
+
+    fn wtype(&self, name: &str) -> usize {
+        self.index[name] + 1 + self.m
+    }
+
+    /// The material of type t (1-based).
+    fn mat_of(&self, t: usize) -> &Material {
+        self.mats[(t - 1) % self.m]
+    }
+}
+
+/// A `peratomtypepair` matrix over the 2M types.
+fn pair_matrix(ty: &Types, f: &dyn Fn(usize, usize) -> f64) -> String {
+    let nt = 2 * ty.m;
+    let mut s = format!("peratomtypepair {nt}");
+    for i in 1..=nt {
+        for j in 1..=nt {
+            let _ = write!(s, " {:e}", f(i, j));
+        }
+    }
+    s
+}
+
+fn mean(ty: &Types, i: usize, j: usize, g: fn(&Material) -> f64) -> f64 {
+    0.5 * (g(ty.mat_of(i)) + g(ty.mat_of(j)))
+}
+
+/// Representative particle mass per material (mean over initial particles and the pour),
+/// for the Hooke damping coefficients, which LIGGGHTS takes per type pair.
+fn representative_masses(scene: &Scene, ty: &Types) -> Vec<f64> {
+    let (m, mats) = (ty.m, &ty.mats);
+    let index = |name: &str| ty.index[name];
     let mut mass_sum = vec![0.0; m];
     let mut mass_n = vec![0usize; m];
     let mass = |d: f64, rho: f64| rho * PI / 6.0 * d * d * d;
     for p in &scene.particles {
-        let k = index[p.material.as_str()];
+        let k = index(p.material.as_str());
         mass_sum[k] += mass(p.diameter, mats[k].density);
         mass_n[k] += 1;
     }
     if let Some(p) = &scene.pour {
-        let k = index[p.material.as_str()];
+        let k = index(p.material.as_str());
         let d = super::pour_sizes::representative_diameter(p);
         mass_sum[k] += mass(d, mats[k].density);
         mass_n[k] += 1;
     }
-    let rep_mass: Vec<f64> = (0..m)
+    (0..m)
         .map(|k| {
             if mass_n[k] > 0 {
                 mass_sum[k] / mass_n[k] as f64
@@ -146,48 +194,40 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                 f64::NAN
             }
         })
-        .collect();
+        .collect()
+}
 
-    // Materials of type t (1-based).
-    let mat_of = |t: usize| mats[(t - 1) % m];
-    let nt = 2 * m;
-    let pair_matrix = |f: &dyn Fn(usize, usize) -> f64| -> String {
-        let mut s = format!("peratomtypepair {nt}");
-        for i in 1..=nt {
-            for j in 1..=nt {
-                let _ = write!(s, " {:e}", f(i, j));
-            }
-        }
-        s
-    };
-    let mean = |i: usize, j: usize, g: fn(&Material) -> f64| 0.5 * (g(mat_of(i)) + g(mat_of(j)));
+/// The material fixes (moduli, restitution, friction, rolling) and the rolling keywords of
+/// the contact model.
+fn material_fixes(scene: &Scene, ty: &Types) -> (String, String) {
+    let mats = &ty.mats;
     let mut materials = String::new();
     let _ = writeln!(
         materials,
         "fix m1 all property/global youngsModulus peratomtype{}",
-        per_type((1..=nt).map(|t| mat_of(t).youngs_modulus))
+        per_type((1..=2 * ty.m).map(|t| ty.mat_of(t).youngs_modulus))
     );
     let _ = writeln!(
         materials,
         "fix m2 all property/global poissonsRatio peratomtype{}",
-        per_type((1..=nt).map(|t| mat_of(t).poisson_ratio))
+        per_type((1..=2 * ty.m).map(|t| ty.mat_of(t).poisson_ratio))
     );
     let _ = writeln!(
         materials,
         "fix m3 all property/global coefficientRestitution {}",
-        pair_matrix(&|i, j| mean(i, j, |x| x.restitution))
+        pair_matrix(ty, &|i, j| mean(ty, i, j, |x| x.restitution))
     );
     let _ = writeln!(
         materials,
         "fix m4 all property/global coefficientFriction {}",
-        pair_matrix(&|i, j| mean(i, j, |x| x.friction))
+        pair_matrix(ty, &|i, j| mean(ty, i, j, |x| x.friction))
     );
     let any_rolling = mats.iter().any(|x| x.rolling_friction > 0.0);
     let rolling = if any_rolling {
         let _ = writeln!(
             materials,
             "fix m5 all property/global coefficientRollingFriction {}",
-            pair_matrix(&|i, j| mean(i, j, |x| x.rolling_friction))
+            pair_matrix(ty, &|i, j| mean(ty, i, j, |x| x.rolling_friction))
         );
         match scene.contact.rolling {
             RollingName::ConstantTorque => " rolling_friction cdt".to_string(),
@@ -195,7 +235,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                 let _ = writeln!(
                     materials,
                     "fix m6 all property/global coefficientRollingViscousDamping {}",
-                    pair_matrix(&|i, j| mean(i, j, |x| x.rolling_viscous_damping))
+                    pair_matrix(ty, &|i, j| mean(ty, i, j, |x| x.rolling_viscous_damping))
                 );
                 " rolling_friction epsd".to_string()
             }
@@ -203,6 +243,18 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     } else {
         String::new()
     };
+    (materials, rolling)
+}
+
+/// The contact model words (and the fixes of Hooke's stiffness and damping, appended to
+/// `materials`): (model, settings after the models).
+fn contact_model(
+    scene: &Scene,
+    ty: &Types,
+    rep_mass: &[f64],
+    materials: &mut String,
+) -> (String, String) {
+    let m = ty.m;
     let model = match scene.contact.model {
         ContactModelName::Hertz => "hertz".to_string(),
         ContactModelName::Hooke => {
@@ -228,28 +280,28 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
                 }
             };
             let gamma = |i: usize, j: usize, k: f64| {
-                let b = -damping_beta(mean(i, j, |x| x.restitution));
+                let b = -damping_beta(mean(ty, i, j, |x| x.restitution));
                 2.0 * b * (meff(i, j) * k).sqrt()
             };
             let _ = writeln!(
                 materials,
                 "fix m7 all property/global kn {}",
-                pair_matrix(&|_, _| kn)
+                pair_matrix(ty, &|_, _| kn)
             );
             let _ = writeln!(
                 materials,
                 "fix m8 all property/global kt {}",
-                pair_matrix(&|_, _| kt)
+                pair_matrix(ty, &|_, _| kt)
             );
             let _ = writeln!(
                 materials,
                 "fix m9 all property/global gamman_abs {}",
-                pair_matrix(&|i, j| gamma(i, j, kn))
+                pair_matrix(ty, &|i, j| gamma(i, j, kn))
             );
             let _ = writeln!(
                 materials,
                 "fix m10 all property/global gammat_abs {}",
-                pair_matrix(&|i, j| gamma(i, j, kt))
+                pair_matrix(ty, &|i, j| gamma(i, j, kt))
             );
             "hooke/stiffness absolute_damping on".to_string()
         }
@@ -259,13 +311,12 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         Some((a, b)) => (a.to_string(), format!(" {b}")),
         None => (model, String::new()),
     };
-    // Model settings (absolute_damping) follow the models in pair_style, and the geometry
-    // in fix wall/gran.
-    let pair_model = format!("model {model} tangential history{rolling}{settings}");
-    let wall_model = format!("model {model} tangential history{rolling}");
+    (model, settings)
+}
 
+fn gravity_line(scene: &Scene) -> String {
     let g = v3(&scene.gravity);
-    let gravity = if g.norm() > 0.0 {
+    if g.norm() > 0.0 {
         let d = g.normalize();
         format!(
             "fix gravi all gravity {:e} vector {:e} {:e} {:e}",
@@ -276,8 +327,27 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         )
     } else {
         "# no gravity".into()
-    };
+    }
+}
 
+/// The wall fixes: primitives for planes normal to an axis and the domain's faces, one mesh
+/// fix for every other wall.
+struct Walls {
+    text: String,
+    wall_fixes: Vec<(String, Vec<usize>)>,
+    mesh_walls: Vec<usize>,
+    files: Vec<(String, String)>,
+}
+
+fn walls_section(
+    scene: &Scene,
+    ty: &Types,
+    wall_model: &str,
+    settings: &str,
+) -> Result<Walls, String> {
+    let domain_lo = v3(&scene.domain.min);
+    let domain_hi = v3(&scene.domain.max);
+    let wtype = |name: &str| ty.wtype(name);
     let mut walls = String::new();
     let mut n_wall = 0;
     let mut wall_fixes: Vec<(String, Vec<usize>)> = Vec::new();
@@ -347,89 +417,16 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             mesh_ids.join(" ")
         );
     }
+    Ok(Walls {
+        text: walls,
+        wall_fixes,
+        mesh_walls,
+        files,
+    })
+}
 
-    let mut pour = String::new();
-    if let Some(p) = &scene.pour {
-        let t = ptype(&p.material);
-        let region = match &p.region {
-            RegionSpec::Box { min, max } => format!(
-                "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
-                min[0], max[0], min[1], max[1], min[2], max[2]
-            ),
-            RegionSpec::Cylinder {
-                center,
-                axis,
-                radius,
-                height,
-            } => {
-                let (ax, sign) = axis_of(axis).ok_or_else(|| {
-                    "pour.region: external mode supports cylinders along x, y or z only".to_string()
-                })?;
-                let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
-                let (a, b) = (a.min(b), a.max(b));
-                let (lo, hi) = if sign > 0.0 {
-                    (center[ax], center[ax] + height)
-                } else {
-                    (center[ax] - height, center[ax])
-                };
-                format!(
-                    "region pour cylinder {} {:e} {:e} {:e} {:e} {:e} units box",
-                    AXES[ax], center[a], center[b], radius, lo, hi
-                )
-            }
-        };
-        let every = ((p.interval / scene.time.dt).round() as u64).max(1);
-        if p.start > 0.0 {
-            return Err("external mode does not support pour.start > 0 yet".into());
-        }
-        let v = &p.velocity;
-        // LIGGGHTS wants prime seeds above 10000; each pour.seed gives its own three.
-        let seed = |salt: u64| next_prime(10_000 + 1_000 * (p.seed % 2_000_000) + salt);
-        let _ = writeln!(pour, "{region}");
-        pour.push_str(&super::pour_sizes::templates(
-            p,
-            t,
-            mats[t - 1].density,
-            seed(600),
-        ));
-        let _ = writeln!(
-            pour,
-            "# the pour's sizes as constant-radius templates (run/external/pour_sizes.rs)"
-        );
-        // The native schedule (native-solver/src/dem/insertion.rs): at t = k interval the
-        // pour owes floor(rate t) + 1 particles, so one at t = 0, then rate * interval per
-        // event. LIGGGHTS' insert/rate/region puts rate * interval in at its first event:
-        // one fix for the first particle at the first step, one for the rest from the
-        // second event on. `all_in yes`: spheres wholly inside the region, as natively.
-        let common = format!(
-            "distributiontemplate pdd particlerate {:e} insert_every {every} overlapcheck yes all_in yes vel constant {:e} {:e} {:e} region pour",
-            p.rate, v[0], v[1], v[2]
-        );
-        let _ = writeln!(
-            pour,
-            "fix ins0 all insert/rate/region seed {} nparticles 1 {common}",
-            seed(900)
-        );
-        let mut inserted = "f_ins0[1]".to_string();
-        if p.count > 1 {
-            let _ = writeln!(
-                pour,
-                "fix ins all insert/rate/region seed {} nparticles {} start {every} {common}",
-                seed(0),
-                p.count - 1
-            );
-            inserted.push_str("+f_ins[1]");
-        }
-        // The number inserted so far, for summary.json's `inserted` and `removed`.
-        let _ = writeln!(
-            pour,
-            "variable {} equal {inserted}",
-            super::counts::INSERTED
-        );
-    } else {
-        pour.push_str("# none");
-    }
-
+/// The particle loads as addforce fixes from their start step.
+fn loads_section(scene: &Scene) -> String {
     let mut loads = String::new();
     for (k, l) in scene.loads.iter().enumerate() {
         let from = (l.from / scene.time.dt).round() as u64;
@@ -445,7 +442,32 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
     if loads.is_empty() {
         loads.push_str("# none");
     }
+    loads
+}
 
+/// The input for a dry scene; Err names what external mode cannot express yet.
+pub fn build(scene: &Scene) -> Result<Input, String> {
+    let ty = Types::of(scene);
+    let rep_mass = representative_masses(scene, &ty);
+    let (mut materials, rolling) = material_fixes(scene, &ty);
+    let (model, settings) = contact_model(scene, &ty, &rep_mass, &mut materials);
+    // Model settings (absolute_damping) follow the models in pair_style, and the geometry
+    // in fix wall/gran.
+    let pair_model = format!("model {model} tangential history{rolling}{settings}");
+    let wall_model = format!("model {model} tangential history{rolling}");
+    let gravity = gravity_line(scene);
+    let Walls {
+        text: walls,
+        wall_fixes,
+        mesh_walls,
+        files,
+    } = walls_section(scene, &ty, &wall_model, &settings)?;
+    let pour = super::pour::pour_section(scene, &ty)?;
+    let loads = loads_section(scene);
+    let (mats, ptype) = (&ty.mats, |name: &str| ty.ptype(name));
+    let nt = 2 * ty.m;
+    let domain_lo = v3(&scene.domain.min);
+    let domain_hi = v3(&scene.domain.max);
     let dmax = scene
         .particles
         .iter()
@@ -464,7 +486,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("POUR", pour.trim_end().to_string()),
             ("LOADS", loads.trim_end().to_string()),
             ("THERMO", "1000".into()),
-            ("SOFT", soft_particles(&mats)),
+            ("SOFT", soft_particles(mats)),
         ],
     )?;
     // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
@@ -499,6 +521,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         script,
         data: data_file(domain_lo, domain_hi, nt, &atoms),
         meshes: files,
-        names,
+        names: ty.names.clone(),
     })
 }

@@ -28,6 +28,7 @@ pub mod liggghts;
 pub mod mesh_deviation;
 pub mod mpi;
 pub mod openfoam;
+pub mod pour;
 pub mod pour_sizes;
 pub mod wall_mesh;
 
