@@ -272,6 +272,8 @@ fn rank_pid(engine: &str, dir: &Path, rank: u32) -> Option<u32> {
 
 /// Starts `bridge run --external settling --np 2` and waits until the fluid has stepped 30
 /// times and rank 1 of `engine` is there; the child, its run folder and that rank's pid.
+// The child is returned to the caller, which waits for it.
+#[allow(clippy::zombie_processes)]
 fn start_mpi_settling(dir: &Path, engine: &str, timeout: &str) -> (Child, PathBuf, u32) {
     let out = std::fs::canonicalize(dir).unwrap().join("run");
     let child = bridge()

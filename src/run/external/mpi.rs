@@ -78,15 +78,15 @@ pub fn command(exe: &Path, n: usize, hostfile: Option<&Path>, env: &[&str]) -> C
 /// the grid listed first (fewer parts along z, then y).
 pub fn grid(n: usize, cells: [f64; 3], max: [usize; 3]) -> Option<[usize; 3]> {
     let mut best: Option<([usize; 3], f64)> = None;
-    for c in (1..=n).filter(|c| n % c == 0 && *c <= max[2]) {
-        for b in (1..=n / c).filter(|b| (n / c) % b == 0 && *b <= max[1]) {
+    for c in (1..=n).filter(|c| n.is_multiple_of(*c) && *c <= max[2]) {
+        for b in (1..=n / c).filter(|b| (n / c).is_multiple_of(*b) && *b <= max[1]) {
             let a = n / c / b;
             if a > max[0] {
                 continue;
             }
             let [x, y, z] = cells;
             let cut = (a - 1) as f64 * y * z + (b - 1) as f64 * x * z + (c - 1) as f64 * x * y;
-            if best.as_ref().map_or(true, |(_, k)| cut < *k) {
+            if best.as_ref().is_none_or(|(_, k)| cut < *k) {
                 best = Some(([a, b, c], cut));
             }
         }
