@@ -162,7 +162,7 @@ fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
     write_alpha(&case, initial(c).alpha.as_ref().expect("alpha"))?;
     let n = c.fc.fluid.grid.cells();
     let (eps, zero, zv) = (vec![1.0; n], vec![0.0; n], vec![Vec3::zeros(); n]);
-    let mut d = FoamDriver::start(setup, &case, &dir.path().join("foam.log"), &eps)?;
+    let mut d = FoamDriver::start(setup, &case, &dir.path().join("foam.log"), &eps, 1, None)?;
     d.step(1, &eps, &zero, &zv, &zv)?;
     let pid = d.pid().to_string();
     let cpu = cpu_of(&pid);
@@ -173,7 +173,7 @@ fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
     let n = c.steps as f64;
     let per = t.elapsed().as_secs_f64() / n;
     let cpu = cpu_of(&pid).zip(cpu).map_or(f64::NAN, |(b, a)| (b - a) / n);
-    d.finish();
+    d.finish()?;
     Ok((per, cpu))
 }
 

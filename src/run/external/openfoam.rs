@@ -1,24 +1,15 @@
-//! The OpenFOAM side of external mode: the case made from `openfoam-case-templates/`, and
-//! `bridgeInterFoam` as a child process stepped through two FIFOs with raw float64 files
-//! (the protocol of openfoam-case-templates/PROTOCOL.md).
-//!
-//! The solver runs in a process group of its own; a crash (end of file on `from_foam`), an
-//! `error` line, or silence beyond the timeout ends the exchange with an error that names
-//! OpenFOAM and quotes its log; dropping the driver kills the group.
+//! The OpenFOAM side of external mode: the case made from `openfoam-case-templates/`
+//! (meshed, and decomposed for MPI ranks), the setup `bridge setup external` builds, and the
+//! solver's driver ([`FoamDriver`], in foam_driver.rs).
 
 use std::fs::File;
-use std::io::{BufRead, BufReader, Write};
-use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Stdio};
-use std::sync::mpsc::{channel, Receiver, RecvTimeoutError};
-use std::time::{Duration, Instant};
+use std::process::{Command, Stdio};
 
 use native_solver::cfd::grid::Boundary;
-use native_solver::coupling::exchange::CellFields;
 use native_solver::pipeline::coupled::FluidCoupling;
-use native_solver::Vec3;
 
+pub use super::foam_driver::FoamDriver;
 use super::liggghts::tail_lines;
 use crate::scene::format::Scene;
 
@@ -240,27 +231,7 @@ pub fn make_case(
         std::fs::write(&p, filled).map_err(|e| format!("{}: {e}", p.display()))?;
     }
     for tool in ["blockMesh", "setAlphaField"] {
-        let log = dir.join(format!("log.{tool}"));
-        let status = Command::new(tool)
-            .arg("-case")
-            .arg(dir)
-            .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-            .stdout(File::create(&log).map_err(|e| e.to_string())?)
-            .stderr(Stdio::from(
-                File::options()
-                    .append(true)
-                    .open(&log)
-                    .map_err(|e| e.to_string())?,
-            ))
-            .status()
-            .map_err(|e| format!("cannot run OpenFOAM's {tool}: {e}"))?;
-        if !status.success() {
-            return Err(format!(
-                "OpenFOAM's {tool} failed ({status}); last lines of {}:\n{}",
-                log.display(),
-                tail_lines(&log, 8)
-            ));
-        }
+        run_tool(setup, dir, tool, &[])?;
     }
     Ok(())
 }
@@ -283,235 +254,48 @@ fn render_at(text: &str, values: &[(&str, String)]) -> Result<String, String> {
     Ok(out)
 }
 
-enum Msg {
-    Line(String),
-    Eof,
+/// decomposePar on a meshed case for `ranks` subdomains (system/decomposeParDict from the
+/// grid, [`super::mpi::decompose_par_dict`]).
+pub fn decompose(
+    setup: &FoamSetup,
+    dir: &Path,
+    cells: [usize; 3],
+    ranks: usize,
+) -> Result<(), String> {
+    let dict = dir.join("system/decomposeParDict");
+    std::fs::write(&dict, super::mpi::decompose_par_dict(ranks, cells))
+        .map_err(|e| format!("{}: {e}", dict.display()))?;
+    run_tool(setup, dir, "decomposePar", &["-force"])
 }
 
-/// bridgeInterFoam running on a case, one fluid step per exchange.
-pub struct FoamDriver {
-    child: Child,
-    to_foam: Option<File>,
-    lines: Receiver<Msg>,
-    exchange: PathBuf,
-    log: PathBuf,
-    cells: usize,
-    pub timeout: Duration,
-}
-
-fn write_f64(path: &Path, values: impl Iterator<Item = f64>) -> std::io::Result<()> {
-    let mut bytes = Vec::new();
-    for v in values {
-        bytes.extend_from_slice(&v.to_ne_bytes());
-    }
-    let tmp = path.with_extension("tmp");
-    std::fs::write(&tmp, &bytes)?;
-    std::fs::rename(tmp, path)
-}
-
-fn read_f64(path: &Path, n: usize) -> Result<Vec<f64>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    if bytes.len() != 8 * n {
+/// An OpenFOAM tool on the case `dir`, its output in `dir`/log.TOOL.
+pub(super) fn run_tool(
+    setup: &FoamSetup,
+    dir: &Path,
+    tool: &str,
+    args: &[&str],
+) -> Result<(), String> {
+    let log = dir.join(format!("log.{tool}"));
+    let status = Command::new(tool)
+        .arg("-case")
+        .arg(dir)
+        .args(args)
+        .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
+        .stdout(File::create(&log).map_err(|e| e.to_string())?)
+        .stderr(Stdio::from(
+            File::options()
+                .append(true)
+                .open(&log)
+                .map_err(|e| e.to_string())?,
+        ))
+        .status()
+        .map_err(|e| format!("cannot run OpenFOAM's {tool}: {e}"))?;
+    if !status.success() {
         return Err(format!(
-            "{} has {} bytes, expected {}",
-            path.display(),
-            bytes.len(),
-            8 * n
+            "OpenFOAM's {tool} failed ({status}); last lines of {}:\n{}",
+            log.display(),
+            tail_lines(&log, 8)
         ));
     }
-    Ok(bytes
-        .chunks_exact(8)
-        .map(|c| f64::from_ne_bytes(c.try_into().expect("8 bytes")))
-        .collect())
-}
-
-fn flat(v: &[Vec3]) -> impl Iterator<Item = f64> + '_ {
-    v.iter().flat_map(|x| [x.x, x.y, x.z])
-}
-
-impl FoamDriver {
-    /// Starts the solver on `case` with the initial void fraction `eps0`.
-    pub fn start(setup: &FoamSetup, case: &Path, log: &Path, eps0: &[f64]) -> Result<Self, String> {
-        let exchange = case.join("exchange");
-        std::fs::create_dir_all(&exchange).map_err(|e| e.to_string())?;
-        for fifo in ["to_foam", "from_foam"] {
-            let p = exchange.join(fifo);
-            let _ = std::fs::remove_file(&p);
-            let ok = Command::new("mkfifo")
-                .arg(&p)
-                .status()
-                .map_err(|e| format!("cannot run mkfifo: {e}"))?;
-            if !ok.success() {
-                return Err(format!("mkfifo {} failed", p.display()));
-            }
-        }
-        write_f64(&exchange.join("voidfraction.bin"), eps0.iter().copied())
-            .map_err(|e| e.to_string())?;
-        let logf = File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
-        let child = Command::new(&setup.solver)
-            .arg("-case")
-            .arg(case)
-            .arg("-exchangeDir")
-            .arg(&exchange)
-            .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-            .stdin(Stdio::null())
-            .stdout(Stdio::from(logf.try_clone().map_err(|e| e.to_string())?))
-            .stderr(Stdio::from(logf))
-            .process_group(0)
-            .spawn()
-            .map_err(|e| format!("cannot start OpenFOAM ({}): {e}", setup.solver.display()))?;
-        let mut d = Self {
-            child,
-            to_foam: None,
-            lines: channel().1,
-            exchange: exchange.clone(),
-            log: log.to_path_buf(),
-            cells: eps0.len(),
-            timeout: super::driver::default_timeout(),
-        };
-        // Opening a FIFO blocks until the other end opens: do it in threads, and watch the
-        // child meanwhile.
-        let (tx_w, rx_w) = channel();
-        let to = exchange.join("to_foam");
-        std::thread::spawn(move || {
-            let _ = tx_w.send(File::options().write(true).open(to));
-        });
-        let start = Instant::now();
-        let file = loop {
-            match rx_w.recv_timeout(Duration::from_millis(50)) {
-                Ok(r) => break r.map_err(|e| format!("opening to_foam: {e}"))?,
-                Err(_) => {
-                    if let Ok(Some(s)) = d.child.try_wait() {
-                        return Err(d.fail(format!("exited while starting ({s})")));
-                    }
-                    if start.elapsed() > d.timeout {
-                        return Err(d.fail("did not open its exchange pipe (timeout)".into()));
-                    }
-                }
-            }
-        };
-        d.to_foam = Some(file);
-        let (tx, rx) = channel();
-        let from = exchange.join("from_foam");
-        std::thread::spawn(move || {
-            let Ok(f) = File::open(from) else {
-                let _ = tx.send(Msg::Eof);
-                return;
-            };
-            for l in BufReader::new(f).lines().map_while(Result::ok) {
-                if tx.send(Msg::Line(l)).is_err() {
-                    return;
-                }
-            }
-            let _ = tx.send(Msg::Eof);
-        });
-        d.lines = rx;
-        Ok(d)
-    }
-
-    pub fn pid(&self) -> u32 {
-        self.child.id()
-    }
-
-    fn fail(&mut self, what: String) -> String {
-        std::thread::sleep(Duration::from_millis(100));
-        self.kill();
-        format!(
-            "OpenFOAM (bridgeInterFoam) {what}; last lines of {}:\n{}",
-            self.log.display(),
-            tail_lines(&self.log, 8)
-        )
-    }
-
-    /// One fluid step with the given cell fields; returns U, p, p_rgh, alpha.
-    pub fn step(
-        &mut self,
-        k: u64,
-        eps: &[f64],
-        ksl: &[f64],
-        us: &[Vec3],
-        f_exp: &[Vec3],
-    ) -> Result<CellFields, String> {
-        let io = |e: std::io::Error| format!("writing the exchange files: {e}");
-        write_f64(&self.exchange.join("voidfraction.bin"), eps.iter().copied()).map_err(io)?;
-        write_f64(&self.exchange.join("Ksl.bin"), ksl.iter().copied()).map_err(io)?;
-        write_f64(&self.exchange.join("Us.bin"), flat(us)).map_err(io)?;
-        write_f64(&self.exchange.join("fExp.bin"), flat(f_exp)).map_err(io)?;
-        let sent = self.to_foam.as_mut().map(|f| {
-            f.write_all(format!("step {k}\n").as_bytes())
-                .and_then(|_| f.flush())
-        });
-        if !matches!(sent, Some(Ok(()))) {
-            // A solver that died between two steps closes its end of the FIFO: the same
-            // failure as one that dies within a step, and named so.
-            let why = match self.child.try_wait().ok().flatten() {
-                Some(s) => format!("exited unexpectedly ({s})"),
-                None => "stopped taking steps".into(),
-            };
-            return Err(self.fail(why));
-        }
-        let start = Instant::now();
-        loop {
-            match self.lines.recv_timeout(Duration::from_millis(100)) {
-                Ok(Msg::Line(l)) => {
-                    let l = l.trim();
-                    if l == format!("done {k}") {
-                        break;
-                    }
-                    if let Some(e) = l.strip_prefix("error") {
-                        return Err(self.fail(format!("reported an error:{e}")));
-                    }
-                }
-                Ok(Msg::Eof) | Err(RecvTimeoutError::Disconnected) => {
-                    let status = self.child.wait().ok();
-                    return Err(self.fail(format!(
-                        "exited unexpectedly ({})",
-                        status
-                            .map(|s| s.to_string())
-                            .unwrap_or_else(|| "unknown status".into())
-                    )));
-                }
-                Err(RecvTimeoutError::Timeout) => {
-                    if let Ok(Some(s)) = self.child.try_wait() {
-                        return Err(self.fail(format!("exited unexpectedly ({s})")));
-                    }
-                    if start.elapsed() > self.timeout {
-                        return Err(self.fail(format!(
-                            "was silent for {:.0} s (timeout; set BRIDGE_EXTERNAL_TIMEOUT to change it) and was stopped",
-                            self.timeout.as_secs_f64()
-                        )));
-                    }
-                }
-            }
-        }
-        let n = self.cells;
-        let u = read_f64(&self.exchange.join("U.bin"), 3 * n)?;
-        Ok(CellFields {
-            u: u.chunks_exact(3)
-                .map(|c| Vec3::new(c[0], c[1], c[2]))
-                .collect(),
-            p: read_f64(&self.exchange.join("p.bin"), n)?,
-            p_rgh: read_f64(&self.exchange.join("p_rgh.bin"), n)?,
-            alpha: read_f64(&self.exchange.join("alpha.bin"), n)?,
-        })
-    }
-
-    /// Ends the solver (`stop`), killing it if it does not exit within 10 s.
-    pub fn finish(mut self) {
-        if let Some(mut f) = self.to_foam.take() {
-            let _ = f.write_all(b"stop\n");
-        }
-        super::liggghts::wait_or_kill(&mut self.child, 10);
-    }
-
-    fn kill(&mut self) {
-        self.to_foam.take();
-        super::liggghts::kill_group(&mut self.child);
-    }
-}
-
-impl Drop for FoamDriver {
-    fn drop(&mut self) {
-        self.kill();
-    }
+    Ok(())
 }
