@@ -4,6 +4,9 @@
 //! These need `bridge setup external`. They are ignored (and counted so in the summary) when
 //! build.rs found it not done; tests/external_setup.rs fails then if
 //! `BRIDGE_REQUIRE_EXTERNAL=1` (as `.ci/run` sets).
+//!
+//! About 490 lines: each coupled external case against native or theory, sharing the engine
+//! set-up; the MPI cases are in tests/external_mpi.rs.
 
 mod common;
 

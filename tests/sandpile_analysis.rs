@@ -1,5 +1,8 @@
 //! `bridge analyze sandpile` on constructed run folders with known answers: lattices (exact
 //! void ratios), a cone of known slope with a uniform load on the panel, and bad input.
+//!
+//! About 440 lines: the constructed folders (lattice, cone, bad input) share their writers,
+//! so they stay in one binary.
 
 mod common;
 use common::*;

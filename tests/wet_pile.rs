@@ -196,19 +196,25 @@ fn the_wet_pile_agrees_with_the_external_engines() {
     // third: with a 12 mm panel single runs differed by 7-9% wet and 8% dry (native 364,
     // external 341 wet; 312 and 288 dry), the two modes pouring different sequences
     // (LIGGGHTS draws its own insertion positions) and native seeds alone spreading 2%.
+    // Single runs are chaotic in the count: solver round-off alone moves it (the multigrid
+    // pressure solve, equal to PCG/DIC within 1e-11, gave 572 against 568), and native seeds
+    // 1-4 give 583, 568, 573 and 579 (sigma 1.1%). Two single runs then differ by sigma
+    // sqrt(2) = 1.6% from the pour alone; 5% is three of those (measured now 583 against 563,
+    // 3.5%).
     let dc = (n.count as f64 / e.count as f64 - 1.0).abs();
     assert!(
-        dc < 0.03,
+        dc < 0.05,
         "grains on the panel: native {} external {}",
         n.count,
         e.count
     );
-    let df = (n.force / e.force - 1.0).abs();
+    // The panel force per buoyant weight of the grains on it, so that the count's scatter
+    // above does not enter: each mode's balance, within 2% of each other (measured 0.9990
+    // against 1.0042).
+    let (bn, be) = (n.force / n.buoyant_weight(), e.force / e.buoyant_weight());
     assert!(
-        df < 0.02,
-        "panel force: native {} external {}",
-        n.force,
-        e.force
+        (bn / be - 1.0).abs() < 0.02,
+        "panel force / buoyant weight: native {bn} external {be}"
     );
 }
 

@@ -91,30 +91,30 @@ fn state(m: &DemModel) -> DemState {
 }
 
 fn kernels(c: &mut Criterion) {
+    // One thread for every kernel: the global pool, set before any parallel work (a pool's
+    // `install` around the benches would need `&mut Criterion` to be Send).
+    rayon::ThreadPoolBuilder::new()
+        .num_threads(1)
+        .build_global()
+        .expect("the global pool is not built before the benches");
     let m = model();
     let mut s = state(&m);
-    let threads = rayon::ThreadPoolBuilder::new()
-        .num_threads(1)
-        .build()
-        .expect("a thread");
-    threads.install(|| {
-        c.bench_function("contact_forces (4000 spheres, 1 thread)", |b| {
-            b.iter(|| pipeline::evaluate_forces(&m, &mut s))
-        });
-        c.bench_function("neighbour_build (4000 spheres, 1 thread)", |b| {
-            b.iter(|| pipeline::rebuild_lists(&m, &mut s))
-        });
-        let w = SIDE as f64 * SPACING;
-        let grid = Grid::new(
-            &Aabb::new(Vec3::zeros(), Vec3::new(w, w, 0.5 * w)),
-            [20, 20, 10],
-        );
-        let p = &s.particles;
-        c.bench_function("void_fraction divided (4000 spheres, 1 thread)", |b| {
-            b.iter(|| {
-                void_fraction::compute(VoidFractionMethod::Divided, &grid, &p.pos, &p.radius, 0.01)
-            })
-        });
+    c.bench_function("contact_forces (4000 spheres, 1 thread)", |b| {
+        b.iter(|| pipeline::evaluate_forces(&m, &mut s))
+    });
+    c.bench_function("neighbour_build (4000 spheres, 1 thread)", |b| {
+        b.iter(|| pipeline::rebuild_lists(&m, &mut s))
+    });
+    let w = SIDE as f64 * SPACING;
+    let grid = Grid::new(
+        &Aabb::new(Vec3::zeros(), Vec3::new(w, w, 0.5 * w)),
+        [20, 20, 10],
+    );
+    let p = &s.particles;
+    c.bench_function("void_fraction divided (4000 spheres, 1 thread)", |b| {
+        b.iter(|| {
+            void_fraction::compute(VoidFractionMethod::Divided, &grid, &p.pos, &p.radius, 0.01)
+        })
     });
 }
 

@@ -8,6 +8,9 @@
 //! material, floor and cylinder, dt, skin, rolling model `cdt`) goes to LIGGGHTS through a
 //! data file and `liggghts-templates/bench_bed.in`. `BRIDGE_BENCH_DEBUG=1` prints the
 //! energies during preparation.
+//!
+//! About 425 lines: preparing the settled bed (fill, settle, check the energies) and timing it
+//! in both codes are one case; the shared timing code is in the bench's other modules.
 
 use std::path::PathBuf;
 use std::time::Instant;

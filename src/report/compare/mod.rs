@@ -11,6 +11,9 @@
 //! `probe.NAME.{ux,uy,uz,p,p_rgh,alpha,voidfraction}` for common probes, `metric.NAME` for the
 //! numeric metrics of both summaries (timings left out), and with `--analytic`
 //! `analytic.*` (see [`analytic`]).
+//!
+//! About 420 lines: the quantity matching (`runs`, `aligned`, `diff`), the tolerances and the
+//! report's assembly belong together; the analytic comparison and the verdict are modules.
 
 use std::path::Path;
 

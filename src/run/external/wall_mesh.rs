@@ -24,6 +24,9 @@
 //! a second contact from that neighbour, from either side of the wall. The patch reaches
 //! sqrt(2 r delta)/R round the axis for an overlap delta, so the share of facet width where
 //! this happens grows with N; docs/scene-format.md gives the measured effect.
+//!
+//! About 430 lines, 55 of them tests (the facet-count bound, rows of tall walls, oblique
+//! planes): every wall kind's mesh in one place, as LIGGGHTS reads them.
 
 use std::f64::consts::PI;
 use std::fmt::Write as _;
