@@ -190,8 +190,9 @@ fn the_wet_pile_agrees_with_the_external_engines() {
         n.force / n.buoyant_weight(),
         e.force / e.buoyant_weight()
     );
-    // The bounds: the same coupling code, two DEM engines and two fluid solvers
-    // (measured: 568 against 562 grains, forces within 0.2%). The count is robust here
+    // The same coupling code, two DEM engines and two fluid solvers (measured before the
+    // divided method's velocity fix: 568 against 562 grains, forces within 0.2%; after it:
+    // 583 against 563). The count is more robust here
     // because the 15 mm panel keeps 95% of the grains. It is not where the panel sheds a
     // third: with a 12 mm panel single runs differed by 7-9% wet and 8% dry (native 364,
     // external 341 wet; 312 and 288 dry), the two modes pouring different sequences
