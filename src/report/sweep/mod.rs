@@ -29,8 +29,8 @@ mod write;
 
 use super::{ReportError, RunDir};
 pub use errors::pareto_front;
+use vary::{dir_label, label_with, safe};
 pub use vary::{followers, grid, Vary};
-use vary::{label_with, safe};
 use write::write;
 
 #[derive(Clone, Debug, PartialEq, Eq, Serialize)]
@@ -160,6 +160,7 @@ fn plan(
     for &mode in modes {
         for (k, settings) in g.iter().enumerate() {
             let label = label_with(settings, &follow);
+            let folder = dir_label(settings, &follow);
             let invalid = checked[k].clone().err();
             points.push(Point {
                 label: if modes.len() > 1 {
@@ -172,7 +173,7 @@ fn plan(
                 dir: o
                     .out
                     .join("runs")
-                    .join(format!("{mode}-{k:02}-{}", safe(&label))),
+                    .join(format!("{mode}-{k:02}-{}", safe(&folder))),
                 status: if invalid.is_some() {
                     "invalid"
                 } else {

@@ -106,8 +106,22 @@ pub fn grid(vary: &[Vary]) -> Vec<Vec<(String, String)>> {
     g
 }
 
-/// `path=value` of each varied setting (the first path of a linked vary stands for it).
+/// `path=value` of each varied setting, the path by its last part. The other paths of a
+/// linked vary are named too where their value is a number or a word (`interval=10
+/// drag_treatment=explicit`), not where it is an object or an array (a whole `time`).
 pub(super) fn label_with(settings: &[(String, String)], followers: &[&str]) -> String {
+    let scalar = |v: &str| !v.starts_with('{') && !v.starts_with('[');
+    settings
+        .iter()
+        .filter(|(p, v)| !followers.contains(&p.as_str()) || scalar(v))
+        .map(|(p, v)| format!("{}={v}", p.rsplit('.').next().unwrap_or(p)))
+        .collect::<Vec<_>>()
+        .join(" ")
+}
+
+/// The folder-name part of a point: its first path per vary only, as before linked paths
+/// were named in labels, so that `--resume` finds the runs of earlier sweeps.
+pub(super) fn dir_label(settings: &[(String, String)], followers: &[&str]) -> String {
     settings
         .iter()
         .filter(|(p, _)| !followers.contains(&p.as_str()))

@@ -6,6 +6,20 @@ use serde_json::json;
 use super::super::{fmt, plot, Report, ReportError};
 use super::{Point, Reference, SweepOptions};
 
+/// The scene as the report names it: a built-in by its name, a file by the scene's name and
+/// the file's (not the folder it was in).
+fn scene_title(o: &SweepOptions) -> String {
+    match crate::scene::parse(&o.scene, &o.sets) {
+        Ok((sc, _)) if sc.name != o.scene => {
+            let file = std::path::Path::new(&o.scene)
+                .file_name()
+                .map_or(o.scene.clone(), |f| f.to_string_lossy().into_owned());
+            format!("{} ({file})", sc.name)
+        }
+        _ => o.scene.clone(),
+    }
+}
+
 fn error_definition(r: &Reference) -> &'static str {
     match r {
         Reference::Analytic => "settling: |terminal_velocity / terminal_velocity_reference - 1|; consolidation: terzaghi_rms (RMS of U - U_Terzaghi over 0 <= Tv <= 2)",
@@ -162,7 +176,7 @@ pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportErro
         .collect();
     let mut plots = Vec::new();
     if !pts.is_empty() {
-        let title = format!("{}: error against cost", o.scene);
+        let title = format!("{}: error against cost", scene_title(o));
         plots.push((
             "pareto".to_string(),
             "Error against wall time: the Pareto-optimal settings (no other setting is both faster and more accurate) are filled red, labelled and joined; the others are blue circles, listed in the table below"
@@ -212,7 +226,7 @@ pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportErro
         })
         .collect();
     Report {
-        title: format!("bridge sweep: {}", o.scene),
+        title: format!("bridge sweep: {}", scene_title(o)),
         verdict: verdict(points),
         intro: vec![
             format!(
