@@ -26,6 +26,18 @@ pub fn each<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sy
     r.into_iter().map(|x| x.1).collect()
 }
 
+/// Runs a child `bridge` (`exe`) to its end: its exit code (-1 when it cannot start or is
+/// killed by a signal) and its stderr, trimmed.
+pub fn exit_and_stderr(cmd: &mut std::process::Command, exe: &std::path::Path) -> (i32, String) {
+    match cmd.output() {
+        Ok(out) => (
+            out.status.code().unwrap_or(-1),
+            String::from_utf8_lossy(&out.stderr).trim().to_string(),
+        ),
+        Err(e) => (-1, format!("cannot start {}: {e}", exe.display())),
+    }
+}
+
 /// Solver threads for each of `jobs` child runs at a time: the cores shared among them.
 pub fn threads_per_job(jobs: usize) -> usize {
     let cores = std::thread::available_parallelism().map_or(1, |n| n.get());

@@ -153,14 +153,7 @@ pub fn energy_bound(scene: &Scene) -> f64 {
         kinetic += 0.5 * m * p.velocity.iter().map(|v| v * v).sum::<f64>();
     }
     if let Some(pour) = &scene.pour {
-        let dmax = pour
-            .diameter
-            .or_else(|| {
-                pour.size_distribution
-                    .as_ref()
-                    .and_then(|s| s.last().map(|x| x[0]))
-            })
-            .unwrap_or(0.0);
+        let dmax = pour.largest_diameter();
         let m = pour.count as f64 * density(&pour.material) * ball(dmax);
         mass += m;
         kinetic += 0.5 * m * pour.velocity.iter().map(|v| v * v).sum::<f64>();

@@ -61,10 +61,9 @@ pub fn analyse(scene: &Scene, v_max: f64) -> Option<FluidReport> {
         (scene.domain.max[a] - scene.domain.min[a]) / f.cells[a].max(1) as f64
     });
     step_limits(&mut r, scene, f, v_max, &h);
-    drag_limits(&mut r, scene, f, &cp, &h);
+    let d_max = drag_limits(&mut r, scene, f, &cp, &h);
     r.warnings.extend(super::free_surface::warnings(scene));
     let vc = h.iter().product::<f64>();
-    let d_max = sizes(scene).iter().map(|s| s.0).fold(0.0, f64::max);
     if 1.0 - std::f64::consts::PI / 6.0 * d_max.powi(3) / vc < cp.void_fraction_min {
         r.warnings.push(format!(
             "one particle fills more of a cell than the void fraction floor {} allows: the floor will cap it",
@@ -153,11 +152,7 @@ fn sizes(scene: &Scene) -> Vec<(f64, f64)> {
         .collect();
     if let Some(p) = &scene.pour {
         if let Some(m) = scene.materials.get(&p.material) {
-            let d = p
-                .diameter
-                .or_else(|| p.size_distribution.as_ref().map(|s| s[0][0]))
-                .unwrap_or(0.0);
-            sizes.push((d, m.density));
+            sizes.push((p.smallest_diameter(), m.density));
         }
     }
     sizes
@@ -165,8 +160,8 @@ fn sizes(scene: &Scene) -> Vec<(f64, f64)> {
 
 /// The shortest particle relaxation time in the densest phase (an error for explicit drag
 /// at a longer fluid step), the void fraction of a lone particle and the cell size over the
-/// largest diameter.
-fn drag_limits(r: &mut FluidReport, scene: &Scene, f: &Fluid, cp: &Coupling, h: &[f64; 3]) {
+/// largest diameter; returns the largest diameter.
+fn drag_limits(r: &mut FluidReport, scene: &Scene, f: &Fluid, cp: &Coupling, h: &[f64; 3]) -> f64 {
     let dt_f = r.fluid_dt;
     // The densest phase gives the shortest relaxation time.
     let dense = [f.phases.water, f.phases.air]
@@ -223,4 +218,5 @@ fn drag_limits(r: &mut FluidReport, scene: &Scene, f: &Fluid, cp: &Coupling, h: 
             "cells ({h_min:.3e} m) are smaller than the particles ({d_max:.3e} m): the unresolved method is outside its range; cells of 3 diameters or more are advised"
         ));
     }
+    d_max
 }

@@ -163,10 +163,7 @@ fn pour_fits(scene: &Scene, errors: &mut Vec<SceneError>) {
         return;
     }
     // The smallest size the pour can insert: the count is refused only if even those overfill.
-    let d = p
-        .diameter
-        .or_else(|| p.size_distribution.as_ref().map(|s| s[0][0]))
-        .unwrap_or(0.0);
+    let d = p.smallest_diameter();
     let vd: f64 = (0..3)
         .map(|k| scene.domain.max[k] - scene.domain.min[k])
         .product();
@@ -200,13 +197,7 @@ fn cells_hold_a_particle(scene: &Scene, errors: &mut Vec<SceneError>) {
         .particles
         .iter()
         .map(|p| p.diameter)
-        .chain(scene.pour.as_ref().and_then(|p| {
-            p.diameter.or_else(|| {
-                p.size_distribution
-                    .as_ref()
-                    .and_then(|s| s.last().map(|x| x[0]))
-            })
-        }))
+        .chain(scene.pour.as_ref().map(Pour::largest_diameter))
         .fold(0.0, f64::max);
     if ball(d) >= vc {
         errors.push(SceneError::new(

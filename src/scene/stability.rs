@@ -101,11 +101,7 @@ fn smallest_diameter_by_material(scene: &Scene) -> Vec<(String, f64)> {
         add(&p.material, p.diameter);
     }
     if let Some(pour) = &scene.pour {
-        let d = pour
-            .diameter
-            .or_else(|| pour.size_distribution.as_ref().map(|s| s[0][0]))
-            .unwrap_or(0.0);
-        add(&pour.material, d);
+        add(&pour.material, pour.smallest_diameter());
     }
     out
 }
@@ -212,11 +208,13 @@ fn diameters_of(scene: &Scene, m: &str) -> Vec<f64> {
         .iter()
         .filter(|p| p.material == m)
         .map(|p| p.diameter)
-        .chain(scene.pour.iter().filter(|p| p.material == m).map(|p| {
-            p.diameter
-                .or_else(|| p.size_distribution.as_ref().map(|s| s[s.len() - 1][0]))
-                .unwrap_or(0.0)
-        }))
+        .chain(
+            scene
+                .pour
+                .iter()
+                .filter(|p| p.material == m)
+                .map(Pour::largest_diameter),
+        )
         .collect()
 }
 

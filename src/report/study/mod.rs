@@ -127,13 +127,7 @@ fn run_child(exe: &Path, r: &RunRecord, sets: &[String], threads: usize) -> (i32
     for s in sets {
         cmd.args(["--set", s]);
     }
-    match cmd.output() {
-        Ok(out) => (
-            out.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&out.stderr).trim().to_string(),
-        ),
-        Err(e) => (-1, format!("cannot start {}: {e}", exe.display())),
-    }
+    super::jobs::exit_and_stderr(&mut cmd, exe)
 }
 
 /// Reads a finished run's summary and sandpile.json, analysing the folder when the run did

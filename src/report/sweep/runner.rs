@@ -67,13 +67,7 @@ fn run_point(
     for (p, v) in settings {
         cmd.arg("--set").arg(format!("{p}={v}"));
     }
-    match cmd.output() {
-        Ok(out) => (
-            out.status.code().unwrap_or(-1),
-            String::from_utf8_lossy(&out.stderr).trim().to_string(),
-        ),
-        Err(e) => (-1, format!("cannot start {}: {e}", exe.display())),
-    }
+    super::super::jobs::exit_and_stderr(&mut cmd, exe)
 }
 
 /// External mode: one run first; if it cannot run the scene, say so and stop.

@@ -188,6 +188,24 @@ pub struct Pour {
     pub max_attempts: usize,
 }
 
+impl Pour {
+    /// The smallest diameter the pour inserts (m): its `diameter`, or the first point of its
+    /// `size_distribution`; 0 when it gives neither.
+    pub fn smallest_diameter(&self) -> f64 {
+        self.diameter
+            .or_else(|| self.size_distribution.as_ref()?.first().map(|x| x[0]))
+            .unwrap_or(0.0)
+    }
+
+    /// The largest diameter the pour inserts (m): its `diameter`, or the last point of its
+    /// `size_distribution`; 0 when it gives neither.
+    pub fn largest_diameter(&self) -> f64 {
+        self.diameter
+            .or_else(|| self.size_distribution.as_ref()?.last().map(|x| x[0]))
+            .unwrap_or(0.0)
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
 #[serde(deny_unknown_fields)]
 pub struct LoadSpec {
