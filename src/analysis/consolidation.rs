@@ -116,12 +116,12 @@ impl Analyser for Consolidation {
             &self.hydrostatic,
             self.at_load,
         );
-        crate::run::checkpoint::to_bytes(&s)
+        crate::output::state::to_bytes(&s)
     }
 
-    fn restore(&mut self, state: &[u8]) -> Result<(), String> {
+    fn restore(&mut self, state: &[u8]) -> Result<(), crate::output::state::DecodeError> {
         (self.n, self.d, self.samples, self.hydrostatic, self.at_load) =
-            crate::run::checkpoint::from_bytes(state)?;
+            crate::output::state::from_bytes(state)?;
         Ok(())
     }
 

@@ -49,7 +49,7 @@ pub trait Analyser {
     /// What the analysis has gathered so far, for a checkpoint (CBOR).
     fn save(&self) -> Vec<u8>;
     /// Takes what [`Analyser::save`] gave, in a resumed run.
-    fn restore(&mut self, state: &[u8]) -> Result<(), String>;
+    fn restore(&mut self, state: &[u8]) -> Result<(), crate::output::state::DecodeError>;
 }
 
 /// Adds the analysis' metrics to `metrics` and writes its files into `out`; the error

@@ -148,11 +148,11 @@ impl Analyser for Settling {
     }
 
     fn save(&self) -> Vec<u8> {
-        crate::run::checkpoint::to_bytes(&self.samples)
+        crate::output::state::to_bytes(&self.samples)
     }
 
-    fn restore(&mut self, state: &[u8]) -> Result<(), String> {
-        self.samples = crate::run::checkpoint::from_bytes(state)?;
+    fn restore(&mut self, state: &[u8]) -> Result<(), crate::output::state::DecodeError> {
+        self.samples = crate::output::state::from_bytes(state)?;
         Ok(())
     }
 

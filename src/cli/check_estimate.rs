@@ -47,13 +47,31 @@ pub struct Estimate {
     pub probing: f64,
 }
 
+/// Why the wall time was not estimated.
+#[derive(Debug, thiserror::Error)]
+pub enum EstimateError {
+    /// An engine of external mode is not installed: how to install it.
+    #[error("{0}")]
+    NotInstalled(&'static str),
+    #[error("a scratch folder for the probes: {0}")]
+    Scratch(#[source] std::io::Error),
+    #[error("{}: {source}", dir.display())]
+    ProbeFolder {
+        dir: std::path::PathBuf,
+        source: std::io::Error,
+    },
+    #[error("the probe of {steps} steps failed: {reason}")]
+    ProbeFailed { steps: u64, reason: String },
+}
+
 /// The engines of external mode for `scene`, or why they cannot be had.
-pub fn external_engines(scene: &Scene) -> Result<Engines, String> {
-    let liggghts = run::external::liggghts_or_hint()?;
+pub fn external_engines(scene: &Scene) -> Result<Engines, EstimateError> {
+    use run::external::{liggghts, openfoam};
+    let liggghts =
+        liggghts::find_liggghts().ok_or(EstimateError::NotInstalled(liggghts::INSTALL_HINT))?;
     let openfoam = match &scene.fluid {
         Some(_) => Some(
-            run::external::openfoam::find_setup()
-                .ok_or_else(|| run::external::openfoam::INSTALL_HINT.to_string())?,
+            openfoam::find_setup().ok_or(EstimateError::NotInstalled(openfoam::INSTALL_HINT))?,
         ),
         None => None,
     };
@@ -70,9 +88,9 @@ pub fn estimate(
     scene: &Scene,
     source: &str,
     engines: Option<&Engines>,
-) -> Result<Estimate, String> {
+) -> Result<Estimate, EstimateError> {
     let total = (scene.time.end / scene.time.dt).round().max(1.0) as u64;
-    let dir = tempfile::tempdir().map_err(|e| format!("a scratch folder: {e}"))?;
+    let dir = tempfile::tempdir().map_err(EstimateError::Scratch)?;
     let t0 = Instant::now();
     let mut prev: Option<(u64, f64)> = None;
     let mut n = total.min(50);
@@ -116,10 +134,13 @@ fn probe(
     engines: Option<&Engines>,
     n: u64,
     out: &std::path::Path,
-) -> Result<f64, String> {
+) -> Result<f64, EstimateError> {
     let mut s = scene.clone();
     s.time.end = n as f64 * s.time.dt;
-    std::fs::create_dir_all(out).map_err(|e| format!("{}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|source| EstimateError::ProbeFolder {
+        dir: out.to_path_buf(),
+        source,
+    })?;
     let opts = RunOptions {
         out: out.to_path_buf(),
         progress: ProgressMode::Off,
@@ -134,10 +155,10 @@ fn probe(
     let w = t.elapsed().as_secs_f64();
     match summary.status {
         Status::Completed => Ok(w),
-        _ => Err(format!(
-            "the probe of {n} steps failed: {}",
-            summary.error.as_deref().unwrap_or("interrupted")
-        )),
+        _ => Err(EstimateError::ProbeFailed {
+            steps: n,
+            reason: summary.error.unwrap_or_else(|| "interrupted".into()),
+        }),
     }
 }
 

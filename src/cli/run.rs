@@ -106,6 +106,21 @@ impl From<Fields> for FieldsEvery {
     }
 }
 
+/// Why the ranks asked for cannot be had.
+#[derive(Debug, thiserror::Error)]
+enum RanksError {
+    #[error("--hostfile {}: {source}", path.display())]
+    Hostfile {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error(
+        "--np above 1 needs mpirun (Open MPI: apt-get install openmpi-bin); \
+         `bridge setup --check` reports it"
+    )]
+    NoMpirun,
+}
+
 /// The ranks of `--np`, `--np-dem`, `--np-cfd` and `--hostfile`; Err when MPI is asked
 /// for and `mpirun` or the host file is missing.
 fn ranks(
@@ -113,24 +128,23 @@ fn ranks(
     dem: &Option<u32>,
     cfd: &Option<u32>,
     hostfile: &Option<PathBuf>,
-) -> Result<external::mpi::Ranks, String> {
+) -> Result<external::mpi::Ranks, RanksError> {
     let n = np.unwrap_or(1) as usize;
     let r = external::mpi::Ranks {
         dem: dem.map_or(n, |d| d as usize),
         cfd: cfd.map_or(n, |c| c as usize),
         hostfile: match hostfile {
             Some(h) => Some(
-                std::fs::canonicalize(h).map_err(|e| format!("--hostfile {}: {e}", h.display()))?,
+                std::fs::canonicalize(h).map_err(|source| RanksError::Hostfile {
+                    path: h.clone(),
+                    source,
+                })?,
             ),
             None => None,
         },
     };
     if (r.dem > 1 || r.cfd > 1) && external::mpi::find_mpirun().is_none() {
-        return Err(
-            "--np above 1 needs mpirun (Open MPI: apt-get install openmpi-bin); \
-                    `bridge setup --check` reports it"
-                .into(),
-        );
+        return Err(RanksError::NoMpirun);
     }
     Ok(r)
 }

@@ -32,16 +32,27 @@ pub struct SetupArgs {
     pub check: bool,
 }
 
+/// A file of the cache that could not be written.
+#[derive(Debug, thiserror::Error)]
+#[error("{}: {source}", path.display())]
+struct UnpackError {
+    path: PathBuf,
+    source: std::io::Error,
+}
+
 /// Writes the embedded setup script and solver sources into the cache; returns the script.
-fn unpack() -> Result<PathBuf, String> {
+fn unpack() -> Result<PathBuf, UnpackError> {
     let dir = cache_dir().join("bridge-sources");
+    let err = |path: &std::path::Path| {
+        let path = path.to_path_buf();
+        move |source| UnpackError { path, source }
+    };
     for (path, text) in SETUP_FILES {
         let p = dir.join(path);
-        std::fs::create_dir_all(p.parent().expect("a folder"))
-            .map_err(|e| format!("{}: {e}", dir.display()))?;
+        std::fs::create_dir_all(p.parent().expect("a folder")).map_err(err(&dir))?;
         // Rewrite only on change, so the script's source stamp stays meaningful.
         if std::fs::read_to_string(&p).ok().as_deref() != Some(*text) {
-            std::fs::write(&p, text).map_err(|e| format!("{}: {e}", p.display()))?;
+            std::fs::write(&p, text).map_err(err(&p))?;
         }
     }
     Ok(dir.join("setup/setup-openfoam.sh"))

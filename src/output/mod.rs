@@ -5,6 +5,7 @@ pub mod csv;
 pub mod fluid;
 pub mod frame;
 pub mod record;
+pub mod state;
 pub mod summary;
 pub mod vtk;
 

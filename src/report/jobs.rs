@@ -26,6 +26,34 @@ pub fn each<T: Sync, R: Send>(items: &[T], jobs: usize, f: impl Fn(&T) -> R + Sy
     r.into_iter().map(|x| x.1).collect()
 }
 
+/// A record of one child run in a sweep or a study: its status ("pending", "ran",
+/// "failed") and the error of a failed run.
+pub trait ChildRun {
+    fn status(&self) -> &str;
+    fn status_and_error(&mut self) -> (&mut String, &mut Option<String>);
+}
+
+/// Runs every pending record, `jobs` at a time: `run` gives a child's exit code and stderr;
+/// each ends "ran", or "failed" with the last line of its stderr.
+pub fn run_pending<T: ChildRun + Sync>(
+    records: &mut [T],
+    jobs: usize,
+    run: impl Fn(&T) -> (i32, String) + Sync,
+) {
+    let todo: Vec<usize> = (0..records.len())
+        .filter(|&k| records[k].status() == "pending")
+        .collect();
+    let shared: &[T] = records;
+    let results = each(&todo, jobs, |&k| run(&shared[k]));
+    for (k, (code, err)) in todo.into_iter().zip(results) {
+        let (status, error) = records[k].status_and_error();
+        *status = if code == 0 { "ran" } else { "failed" }.into();
+        if code != 0 {
+            *error = err.lines().last().map(String::from);
+        }
+    }
+}
+
 /// Runs a child `bridge` (`exe`) to its end: its exit code (-1 when it cannot start or is
 /// killed by a signal) and its stderr, trimmed.
 pub fn exit_and_stderr(cmd: &mut std::process::Command, exe: &std::path::Path) -> (i32, String) {

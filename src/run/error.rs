@@ -38,3 +38,23 @@ impl From<String> for RunError {
         RunError::Engine(s)
     }
 }
+
+/// Why a run folder cannot be used, known before the run starts.
+#[derive(Debug, thiserror::Error)]
+pub enum OutDirError {
+    #[error(
+        "{} already holds a run (summary.json); choose another --out or pass --overwrite",
+        .0.display()
+    )]
+    HoldsRun(PathBuf),
+    #[error("cannot create {}: {source}", dir.display())]
+    Create {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("cannot write into {}: {source}; give a writable --out", dir.display())]
+    NotWritable {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+}

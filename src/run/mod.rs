@@ -180,24 +180,18 @@ fn run_from(
 }
 
 /// Prepares the run folder: refuses one that already holds a run unless `overwrite`.
-pub fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), String> {
+pub fn prepare_out_dir(out: &Path, overwrite: bool) -> Result<(), error::OutDirError> {
+    use error::OutDirError;
+    let dir = || out.to_path_buf();
     if out.join("summary.json").exists() && !overwrite {
-        return Err(format!(
-            "{} already holds a run (summary.json); choose another --out or pass --overwrite",
-            out.display()
-        ));
+        return Err(OutDirError::HoldsRun(dir()));
     }
-    std::fs::create_dir_all(out).map_err(|e| format!("cannot create {}: {e}", out.display()))?;
+    std::fs::create_dir_all(out).map_err(|source| OutDirError::Create { dir: dir(), source })?;
     // Writable? Known now rather than at the first output.
     let probe = out.join(".bridge-write-test");
     std::fs::write(&probe, b"")
         .and_then(|()| std::fs::remove_file(&probe))
-        .map_err(|e| {
-            format!(
-                "cannot write into {}: {e}; give a writable --out",
-                out.display()
-            )
-        })
+        .map_err(|source| OutDirError::NotWritable { dir: dir(), source })
 }
 
 /// A fresh folder under `runs/`: `runs/STEM-YYYYmmdd-HHMMSS[-k]`, where STEM comes from the

@@ -62,8 +62,7 @@ impl NativeEngine {
     /// After an exchange: the watchdog judges it, then `sink` gets it.
     fn exchanged(&mut self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
         if let Some(w) = &mut self.watch {
-            w.after_step(&self.model, &self.state)
-                .map_err(RunError::Unstable)?;
+            w.after_step(&self.model, &self.state)?;
         }
         self.publish(sink)
     }

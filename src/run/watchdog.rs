@@ -32,6 +32,8 @@ use std::collections::VecDeque;
 
 use native_solver::pipeline::coupled::{CoupledModel, CoupledState};
 
+use super::error::RunError;
+
 /// The bounds of one run.
 #[derive(Clone, Copy, Debug, PartialEq, serde::Serialize, serde::Deserialize)]
 pub struct Limits {
@@ -232,7 +234,11 @@ impl NativeWatch {
     }
 
     /// After `coupled::initialise` or a step: judges the run if an exchange took place.
-    pub fn after_step(&mut self, model: &CoupledModel, state: &CoupledState) -> Result<(), String> {
+    pub fn after_step(
+        &mut self,
+        model: &CoupledModel,
+        state: &CoupledState,
+    ) -> Result<(), RunError> {
         if state.exchanges == self.exchanges {
             return Ok(());
         }
@@ -278,7 +284,9 @@ impl NativeWatch {
             particle_max_speed: p.vel.iter().map(|v| v.norm()).fold(0.0, f64::max),
             driven,
         };
-        self.dog.observe(s).map_err(|a| a.message)
+        self.dog
+            .observe(s)
+            .map_err(|a| RunError::Unstable(a.message))
     }
 }
 

@@ -28,6 +28,16 @@ pub struct FabricReport {
     pub pile: Option<Fabric>,
 }
 
+impl FabricReport {
+    /// Kanatani's anisotropy of the counted set, else of the pile (NaN without contacts).
+    pub fn anisotropy(&self) -> f64 {
+        self.counted
+            .as_ref()
+            .or(self.pile.as_ref())
+            .map_or(f64::NAN, |f| f.kanatani_anisotropy)
+    }
+}
+
 #[derive(Clone, Debug, Serialize, Deserialize)]
 pub struct PanelReport {
     pub wall: usize,
@@ -162,14 +172,14 @@ pub fn compute(run_dir: &Path, opts: &Options) -> Result<(SandpileReport, Figure
         .filter(|&k| voids.counted[k])
         .map(|k| voids.e[k])
         .collect();
-    let positive: Vec<f64> = counted_e.iter().copied().filter(|&x| x > 0.0).collect();
-    let gamma = gamma_fit::fit(&positive);
+    let gamma = gamma_fit::fit(
+        &counted_e
+            .iter()
+            .copied()
+            .filter(|&x| x > 0.0)
+            .collect::<Vec<_>>(),
+    );
     let fab = fabric_report(&c, &pile, &voids);
-    let fabric_anisotropy = fab
-        .counted
-        .as_ref()
-        .or(fab.pile.as_ref())
-        .map_or(f64::NAN, |f| f.kanatani_anisotropy);
     let figures = figures(&c, &pile, &frame, &repose, &voids, counted_e);
     let g = |f: fn(&GammaFit) -> f64| gamma.as_ref().map_or(f64::NAN, f);
     let rep = SandpileReport {
@@ -190,7 +200,7 @@ pub fn compute(run_dir: &Path, opts: &Options) -> Result<(SandpileReport, Figure
         gamma_shape_err: g(|f| f.shape_err),
         gamma_scale: g(|f| f.scale),
         gamma_scale_err: g(|f| f.scale_err),
-        fabric_anisotropy,
+        fabric_anisotropy: fab.anisotropy(),
         final_particles: pile.len(),
         case,
         panel: PanelReport {

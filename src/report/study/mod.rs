@@ -201,24 +201,22 @@ fn run_pending(o: &StudyOptions, runs: &mut [RunRecord]) -> Result<(), ReportErr
     let exe =
         std::env::current_exe().map_err(|e| ReportError::io("cannot find the bridge binary", e))?;
     let threads = super::jobs::threads_per_job(o.jobs);
-    let todo: Vec<usize> = (0..runs.len())
-        .filter(|&k| runs[k].status == "pending")
-        .collect();
-    let shared: &[RunRecord] = runs;
-    let results = super::jobs::each(&todo, o.jobs, |&k| {
-        let r = &shared[k];
+    super::jobs::run_pending(runs, o.jobs, |r| {
         let (code, err) = run_child(&exe, r, &o.sets, threads);
         let word = if code == 0 { "done" } else { "FAILED" };
         eprintln!("study: {} {} seed {} {word}", r.mode, r.case, r.seed);
         (code, err)
     });
-    for (k, (code, err)) in todo.into_iter().zip(results) {
-        runs[k].status = if code == 0 { "ran" } else { "failed" }.into();
-        if code != 0 {
-            runs[k].error_message = err.lines().last().map(String::from);
-        }
-    }
     Ok(())
+}
+
+impl super::jobs::ChildRun for RunRecord {
+    fn status(&self) -> &str {
+        &self.status
+    }
+    fn status_and_error(&mut self) -> (&mut String, &mut Option<String>) {
+        (&mut self.status, &mut self.error_message)
+    }
 }
 
 /// `dry-mono-mr0,wet-poly-mr01` (or `all`) to columns.

@@ -98,21 +98,19 @@ pub(super) fn first_external(
 /// The pending points, `jobs` at a time; each ends "ran" or "failed" with the last line of
 /// its stderr.
 pub(super) fn run_pending(exe: &Path, o: &SweepOptions, points: &mut [Point], threads: usize) {
-    let todo: Vec<usize> = (0..points.len())
-        .filter(|&k| points[k].status == "pending")
-        .collect();
-    let shared: &[Point] = points;
-    let results = super::super::jobs::each(&todo, o.jobs, |&k| {
-        let p = &shared[k];
+    super::super::jobs::run_pending(points, o.jobs, |p| {
         let (code, err) = run_point(exe, o, &p.settings, p.mode == "external", &p.dir, threads);
         let word = if code == 0 { "done" } else { "FAILED" };
         eprintln!("sweep: {} {word}", p.label);
         (code, err)
     });
-    for (k, (code, err)) in todo.into_iter().zip(results) {
-        points[k].status = if code == 0 { "ran" } else { "failed" }.into();
-        if code != 0 {
-            points[k].error_message = err.lines().last().map(String::from);
-        }
+}
+
+impl super::super::jobs::ChildRun for Point {
+    fn status(&self) -> &str {
+        &self.status
+    }
+    fn status_and_error(&mut self) -> (&mut String, &mut Option<String>) {
+        (&mut self.status, &mut self.error_message)
     }
 }

@@ -121,10 +121,29 @@ fn verdict(points: &[Point]) -> Vec<String> {
 pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportError> {
     let io = |e: std::io::Error| ReportError::io(format!("writing in {}", o.out.display()), e);
     std::fs::create_dir_all(&o.out).map_err(io)?;
-    let paths: Vec<&str> = o.vary.iter().flat_map(|v| v.paths()).collect();
-    let csv = sweep_csv(&paths, points).map_err(io)?;
+    write_data(o, points).map_err(io)?;
     let quantities = analytic_quantities(points);
-    crate::output::write_atomic(&o.out.join("sweep.csv"), &csv).map_err(io)?;
+    let (head, rows) = runs_table(points, &quantities);
+    let mut tables = vec![("Runs".into(), head, rows)];
+    if o.reference == Reference::Stiffest {
+        tables.push(super::super::sweep_sandpile::table(points));
+    }
+    Report {
+        title: format!("bridge sweep: {}", scene_title(o)),
+        verdict: verdict(points),
+        intro: intro(o, points),
+        tables,
+        plots: pareto_plot(o, points)?,
+    }
+    .write(&o.out)
+    .map_err(io)
+}
+
+/// sweep.csv and sweep.json.
+fn write_data(o: &SweepOptions, points: &[Point]) -> std::io::Result<()> {
+    let paths: Vec<&str> = o.vary.iter().flat_map(|v| v.paths()).collect();
+    let csv = sweep_csv(&paths, points)?;
+    crate::output::write_atomic(&o.out.join("sweep.csv"), &csv)?;
     let front: Vec<&str> = points
         .iter()
         .filter(|p| p.pareto)
@@ -146,13 +165,23 @@ pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportErro
         &o.out.join("sweep.json"),
         serde_json::to_string_pretty(&j).expect("json").as_bytes(),
     )
-    .map_err(io)?;
-    let ok: Vec<usize> = (0..points.len())
-        .filter(|&k| points[k].error.is_finite() && points[k].wall_seconds.is_finite())
+}
+
+/// The Pareto plot of the runs that gave an error and a cost (none if no run did).
+fn pareto_plot(
+    o: &SweepOptions,
+    points: &[Point],
+) -> Result<Vec<(String, String, String)>, ReportError> {
+    let ok: Vec<&Point> = points
+        .iter()
+        .filter(|p| p.error.is_finite() && p.wall_seconds.is_finite())
         .collect();
+    if ok.is_empty() {
+        return Ok(Vec::new());
+    }
     // Log axes where the values are positive and span more than a decade.
     let decades = |f: &dyn Fn(&Point) -> f64| {
-        let v: Vec<f64> = ok.iter().map(|&k| f(&points[k])).collect();
+        let v: Vec<f64> = ok.iter().map(|p| f(p)).collect();
         let lo = v.iter().copied().fold(f64::INFINITY, f64::min);
         let hi = v.iter().copied().fold(0.0, f64::max);
         lo > 0.0 && hi / lo > 10.0
@@ -160,31 +189,21 @@ pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportErro
     let log = (decades(&|p| p.wall_seconds), decades(&|p| p.error));
     let pts: Vec<(f64, f64, String)> = ok
         .iter()
-        .map(|&k| {
-            (
-                points[k].wall_seconds,
-                points[k].error,
-                points[k].label.clone(),
-            )
-        })
+        .map(|p| (p.wall_seconds, p.error, p.label.clone()))
         .collect();
-    let front_idx: Vec<usize> = ok
-        .iter()
-        .enumerate()
-        .filter(|(_, &k)| points[k].pareto)
-        .map(|(i, _)| i)
-        .collect();
-    let mut plots = Vec::new();
-    if !pts.is_empty() {
-        let title = format!("{}: error against cost", scene_title(o));
-        plots.push((
-            "pareto".to_string(),
-            "Error against wall time: the Pareto-optimal settings (no other setting is both faster and more accurate) are filled red, labelled and joined; the others are blue circles, listed in the table below"
-                .to_string(),
-            plot::pareto(&title, &pts, &front_idx, log)?,
-        ));
-    }
-    // Beside the error, the analytic quantities a reader looks at first.
+    let front_idx: Vec<usize> = (0..ok.len()).filter(|&i| ok[i].pareto).collect();
+    let title = format!("{}: error against cost", scene_title(o));
+    Ok(vec![(
+        "pareto".to_string(),
+        "Error against wall time: the Pareto-optimal settings (no other setting is both faster and more accurate) are filled red, labelled and joined; the others are blue circles, listed in the table below"
+            .to_string(),
+        plot::pareto(&title, &pts, &front_idx, log)?,
+    )])
+}
+
+/// The table of runs: the setting, its cost and error, and beside the error the analytic
+/// quantities a reader looks at first.
+fn runs_table(points: &[Point], quantities: &[String]) -> (Vec<String>, Vec<Vec<String>>) {
     let shown: Vec<&String> = quantities
         .iter()
         .filter(|q| {
@@ -225,43 +244,31 @@ pub(super) fn write(o: &SweepOptions, points: &[Point]) -> Result<(), ReportErro
             r
         })
         .collect();
-    Report {
-        title: format!("bridge sweep: {}", scene_title(o)),
-        verdict: verdict(points),
-        intro: vec![
-            format!(
-                "Varied: {}.",
-                o.vary
-                    .iter()
-                    .map(|v| format!("{} over {}", v.path, v.values.join(", ")))
-                    .collect::<Vec<_>>()
-                    .join("; ")
-            ),
-            format!("Error: {}.", error_definition(&o.reference)),
-            if points
-                .iter()
-                .any(|p| p.analytic.iter().any(|a| a.0 == "free_fluid_terminal_velocity"))
-            {
-                "sweep.csv also holds free_fluid_terminal_velocity: |v / v_free - 1| against the same drag law's terminal velocity in unbounded still water (void fraction 1), a reference that depends on neither the cells nor the void fraction method.".into()
-            } else {
-                String::new()
-            },
-            "Cost: the wall time of each run on this machine (no recording, no VTK).".into(),
-        ]
-        .into_iter()
-        .filter(|l| !l.is_empty())
-        .collect(),
-        tables: {
-            let mut t = vec![("Runs".into(), head, rows)];
-            if o.reference == Reference::Stiffest {
-                t.push(super::super::sweep_sandpile::table(points));
-            }
-            t
-        },
-        plots,
+    (head, rows)
+}
+
+/// What was varied, the error's definition, the free-fluid reference where present, and
+/// the cost.
+fn intro(o: &SweepOptions, points: &[Point]) -> Vec<String> {
+    let varied = o
+        .vary
+        .iter()
+        .map(|v| format!("{} over {}", v.path, v.values.join(", ")))
+        .collect::<Vec<_>>()
+        .join("; ");
+    let mut l = vec![
+        format!("Varied: {varied}."),
+        format!("Error: {}.", error_definition(&o.reference)),
+    ];
+    if points.iter().any(|p| {
+        p.analytic
+            .iter()
+            .any(|a| a.0 == "free_fluid_terminal_velocity")
+    }) {
+        l.push("sweep.csv also holds free_fluid_terminal_velocity: |v / v_free - 1| against the same drag law's terminal velocity in unbounded still water (void fraction 1), a reference that depends on neither the cells nor the void fraction method.".into());
     }
-    .write(&o.out)
-    .map_err(io)
+    l.push("Cost: the wall time of each run on this machine (no recording, no VTK).".into());
+    l
 }
 
 #[cfg(test)]
