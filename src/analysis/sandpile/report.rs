@@ -168,10 +168,7 @@ pub fn compute(run_dir: &Path, opts: &Options) -> Result<(SandpileReport, Figure
         unit_weight * best.apex_height,
     );
     let balance = unit_weight::static_balance(&scene, &p, &c, &pile, &case, &frame);
-    let counted_e: Vec<f64> = (0..pile.len())
-        .filter(|&k| voids.counted[k])
-        .map(|k| voids.e[k])
-        .collect();
+    let counted_e = voids.counted_void_ratios();
     let gamma = gamma_fit::fit(
         &counted_e
             .iter()

@@ -112,6 +112,16 @@ fn cells(pile: &Pile, panel_radius: f64, repose: &Repose, eps: f64) -> Vec<lague
     laguerre::tessellate(&pile.local, &pile.radius, &container, eps)
 }
 
+impl VoidCells {
+    /// The void ratios of the counted cells, in the pile's order.
+    pub fn counted_void_ratios(&self) -> Vec<f64> {
+        (0..self.e.len())
+            .filter(|&k| self.counted[k])
+            .map(|k| self.e[k])
+            .collect()
+    }
+}
+
 pub fn measure(pile: &Pile, panel_radius: f64, baffle_height: f64, repose: &Repose) -> VoidCells {
     let eps = 1e-9 * 2.0 * pile.mean_radius();
     let cells = cells(pile, panel_radius, repose, eps);
