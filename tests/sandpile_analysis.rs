@@ -297,17 +297,22 @@ fn error_of(dir: &Path) -> String {
     err
 }
 
+/// The cone of radius `BAD_R` on its panel: a good run folder `name` under `t`, which a
+/// case then spoils.
+const BAD_R: f64 = 0.03;
+fn good_run(t: &Path, name: &str) -> std::path::PathBuf {
+    let (particles, contacts) = cone(BAD_R, 30.0, 1e-3);
+    let d = t.join(name);
+    write_run(&d, &scene(panel_walls(BAD_R)), &particles, &contacts);
+    d
+}
+
 #[test]
 fn bad_run_folders_give_clear_errors() {
-    let big_r = 0.03;
+    let big_r = BAD_R;
     let (particles, contacts) = cone(big_r, 30.0, 1e-3);
-    let good = |dir: &Path| write_run(dir, &scene(panel_walls(big_r)), &particles, &contacts);
     let t = tempfile::tempdir().unwrap();
-    let case = |name: &str| {
-        let d = t.path().join(name);
-        good(&d);
-        d
-    };
+    let case = |name: &str| good_run(t.path(), name);
     let d = case("no-contacts");
     std::fs::remove_file(d.join("contacts_final.csv")).unwrap();
     assert!(error_of(&d).contains("contacts_final.csv: cannot read"));
@@ -343,7 +348,12 @@ fn bad_run_folders_give_clear_errors() {
     write_run(&d, &scene(panel_walls(10.0 * big_r)), &particles, &contacts);
     let e = error_of(&d);
     assert!(e.contains("surface points between 0.2R and 0.85R"), "{e}");
+}
 
+#[test]
+fn malformed_rows_and_scenes_give_clear_errors() {
+    let t = tempfile::tempdir().unwrap();
+    let case = |name: &str| good_run(t.path(), name);
     let d = case("bad-number");
     let text = std::fs::read_to_string(d.join("particles_final.csv"))
         .unwrap()

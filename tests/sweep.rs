@@ -71,15 +71,8 @@ fn two_by_two_consolidation_sweep() {
         pts.push((wall, err));
     }
     // The front, worked out here from the table.
-    let optimal: Vec<&str> = (0..4)
-        .filter(|&i| {
-            !(0..4).any(|j| {
-                j != i
-                    && pts[j].0 <= pts[i].0
-                    && pts[j].1 <= pts[i].1
-                    && (pts[j].0 < pts[i].0 || pts[j].1 < pts[i].1)
-            })
-        })
+    let optimal: Vec<&str> = dominated_by_none(&pts)
+        .into_iter()
         .map(|i| rows[i][col("label")])
         .collect();
     assert!(!optimal.is_empty());
@@ -89,6 +82,26 @@ fn two_by_two_consolidation_sweep() {
             optimal.contains(&rows[i][col("label")])
         );
     }
+    report_names_the_front(&out, &optimal);
+}
+
+/// The points (cost, error) that no other point beats on both, worked out independently of
+/// bridge's own front.
+fn dominated_by_none(pts: &[(f64, f64)]) -> Vec<usize> {
+    (0..pts.len())
+        .filter(|&i| {
+            !(0..pts.len()).any(|j| {
+                j != i
+                    && pts[j].0 <= pts[i].0
+                    && pts[j].1 <= pts[i].1
+                    && (pts[j].0 < pts[i].0 || pts[j].1 < pts[i].1)
+            })
+        })
+        .collect()
+}
+
+/// report.md's verdict, sweep.json and the HTML report name exactly the `optimal` runs.
+fn report_names_the_front(out: &std::path::Path, optimal: &[&str]) {
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
     // The verdict: "- Pareto-optimal (2 of 4 runs): LABEL (native): error E in T s; ...".
     let line = md
@@ -104,7 +117,7 @@ fn two_by_two_consolidation_sweep() {
         .map(|e| e.split(" (").next().unwrap())
         .collect();
     let mut a = named.clone();
-    let mut b = optimal.clone();
+    let mut b = optimal.to_vec();
     a.sort();
     b.sort();
     assert_eq!(a, b);
