@@ -28,6 +28,7 @@ use native_solver::Vec3;
 
 use super::liggghts::Case;
 use super::native::coordination;
+use super::BenchError;
 use crate::run::external::liggghts as lg;
 
 const D: f64 = 0.002;
@@ -383,7 +384,7 @@ pub const WARMUP: u64 = 1_000;
 
 /// The settled bed of `n` spheres: the native model and particles, the same bed for
 /// LIGGGHTS, and a line describing it.
-pub fn case(n: usize) -> Result<(DemModel, Vec<ParticleInit>, Case, String), String> {
+pub fn case(n: usize) -> Result<(DemModel, Vec<ParticleInit>, Case, String), BenchError> {
     let (bed, radius) = settled_bed(n);
     let stiff = model(70e9, 5e-7, radius, 0.5e-3);
     let m = sand(70e9);

@@ -14,6 +14,7 @@
 use rand::{Rng, SeedableRng};
 use serde_json::json;
 
+use super::BenchError;
 use crate::scene::format::Scene;
 
 /// The dry pile: 135,000 steps of 2e-5 s.
@@ -35,14 +36,14 @@ const PILE: &str = r#"{"name": "bench-pile", "gravity": [0, 0, -9.81],
    "velocity": [0, 0, -0.2], "seed": 1},
  "output": {"vtk": false}}"#;
 
-fn checked(v: serde_json::Value) -> Result<Scene, String> {
-    let scene = crate::scene::from_value(v).map_err(|e| e.to_string())?;
-    crate::scene::validate::validate(&scene).map_err(|e| e.to_string())?;
+fn checked(v: serde_json::Value) -> Result<Scene, BenchError> {
+    let scene = crate::scene::from_value(v)?;
+    crate::scene::validate::validate(&scene)?;
     Ok(scene)
 }
 
-pub fn pile() -> Result<Scene, String> {
-    checked(serde_json::from_str(PILE).map_err(|e| e.to_string())?)
+pub fn pile() -> Result<Scene, BenchError> {
+    checked(serde_json::from_str(PILE)?)
 }
 
 /// Lattice spacing (m): gaps of 0.2 mm between the 2 mm spheres.
@@ -53,7 +54,7 @@ const LAYERS: usize = 10;
 /// partly filled), each sphere moved sideways by up to 0.09 mm at random (seeded) so that
 /// the columns buckle, all falling at 0.5 m/s onto the floor 0.1 mm below the first layer.
 /// The box (`domain` walls) fits the lattice sideways and is 40 mm high.
-pub fn collapse(n: usize) -> Result<Scene, String> {
+pub fn collapse(n: usize) -> Result<Scene, BenchError> {
     let side = ((n as f64 / LAYERS as f64).sqrt().ceil() as usize).max(1);
     let mut rng = rand_pcg::Pcg64::seed_from_u64(11);
     let mut particles = Vec::with_capacity(n);

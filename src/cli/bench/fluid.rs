@@ -18,6 +18,7 @@ use native_solver::cfd::{self, FluidState, PressureSolver, Sources};
 use native_solver::pipeline::coupled::FluidCoupling;
 use native_solver::Vec3;
 
+use super::BenchError;
 use crate::run::external::openfoam::{self, FoamDriver, FoamSetup};
 use crate::scene::format::Scene;
 
@@ -39,13 +40,14 @@ enum Start {
     Column,
 }
 
-fn settling(cells: Option<[usize; 3]>, steps: usize) -> Result<Case, String> {
+fn settling(cells: Option<[usize; 3]>, steps: usize) -> Result<Case, BenchError> {
     let mut sets = vec!["output.vtk=false".to_string()];
     if let Some(n) = cells {
         sets.push(format!("fluid.cells=[{},{},{}]", n[0], n[1], n[2]));
     }
-    let (scene, _) = crate::scene::prepare("settling", &sets).map_err(|e| e.to_string())?;
-    let fc = crate::scene::solver::build_fluid(&scene).ok_or("settling has no fluid")?;
+    let (scene, _) = crate::scene::prepare("settling", &sets)?;
+    let fc = crate::scene::solver::build_fluid(&scene)
+        .ok_or(BenchError::Missing("settling has no fluid"))?;
     let n = fc.fluid.grid.n;
     Ok(Case {
         name: format!("settling {}x{}x{}, tilted water surface", n[0], n[1], n[2]),
@@ -56,7 +58,7 @@ fn settling(cells: Option<[usize; 3]>, steps: usize) -> Result<Case, String> {
     })
 }
 
-fn dam_break(steps: usize) -> Result<Case, String> {
+fn dam_break(steps: usize) -> Result<Case, BenchError> {
     let json = serde_json::json!({
         "name": "bench-dam-break",
         "domain": {"min": [0, 0, 0], "max": [0.1, 0.1, 0.1]},
@@ -66,9 +68,9 @@ fn dam_break(steps: usize) -> Result<Case, String> {
         "fluid": {"cells": [100, 100, 100], "phases": {"water": {"density": 998.2, "viscosity": 9.982e-4}, "air": {"density": 1.2, "viscosity": 1.78e-5}}, "water_level": 0.0},
         "coupling": {"interval": 1}
     });
-    let scene: Scene = serde_json::from_value(json).map_err(|e| e.to_string())?;
-    crate::scene::validate::validate(&scene).map_err(|e| e.to_string())?;
-    let fc = crate::scene::solver::build_fluid(&scene).ok_or("no fluid")?;
+    let scene: Scene = serde_json::from_value(json)?;
+    crate::scene::validate::validate(&scene)?;
+    let fc = crate::scene::solver::build_fluid(&scene).ok_or(BenchError::Missing("no fluid"))?;
     Ok(Case {
         name: "dam break 100x100x100".into(),
         scene,
@@ -126,11 +128,11 @@ fn cpu_of(pid: &str) -> Option<f64> {
 }
 
 /// Native: wall seconds per step, CPU seconds per step, mean pressure iterations per step.
-fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64, f64), String> {
+fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64, f64), BenchError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| e.to_string())?;
+        .map_err(|source| BenchError::Threads { threads, source })?;
     let mut m = c.fc.fluid.clone();
     m.pressure_solver = solver;
     let dt = c.fc.coupling.interval as f64 * c.scene.time.dt;
@@ -154,10 +156,10 @@ fn native(c: &Case, solver: PressureSolver, threads: usize) -> Result<(f64, f64,
 }
 
 /// bridgeInterFoam: wall and CPU seconds per step after the first.
-fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
-    let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
+fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), BenchError> {
+    let dir = tempfile::tempdir().map_err(BenchError::Temp)?;
     let case = dir.path().join("case");
-    std::fs::create_dir_all(&case).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&case).map_err(BenchError::file(&case))?;
     openfoam::make_case(setup, &c.scene, &c.fc, &case)?;
     write_alpha(&case, initial(c).alpha.as_ref().expect("alpha"))?;
     let n = c.fc.fluid.grid.cells();
@@ -178,24 +180,27 @@ fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
 }
 
 /// The dam-break column written cell by cell into 0/alpha.water.
-fn write_alpha(case: &std::path::Path, a: &[f64]) -> Result<(), String> {
+fn write_alpha(case: &std::path::Path, a: &[f64]) -> Result<(), BenchError> {
     let body: String = a.iter().map(|x| format!("{x}\n")).collect();
     let path = case.join("0/alpha.water");
-    let text = std::fs::read_to_string(&path).map_err(|e| e.to_string())?;
+    let text = std::fs::read_to_string(&path).map_err(BenchError::file(&path))?;
     let start = text
         .find("internalField")
-        .ok_or("alpha.water has no internalField")?;
-    let stop = start + text[start..].find(';').ok_or("bad alpha.water")?;
+        .ok_or(BenchError::Missing("alpha.water has no internalField"))?;
+    let stop = start
+        + text[start..]
+            .find(';')
+            .ok_or(BenchError::Missing("bad alpha.water"))?;
     let new = format!(
         "{}internalField   nonuniform List<scalar>\n{}\n(\n{body});{}",
         &text[..start],
         a.len(),
         &text[stop + 1..]
     );
-    std::fs::write(&path, new).map_err(|e| e.to_string())
+    std::fs::write(&path, new).map_err(BenchError::file(&path))
 }
 
-fn one(c: &Case, setup: Option<&FoamSetup>) -> Result<(), String> {
+fn one(c: &Case, setup: Option<&FoamSetup>) -> Result<(), BenchError> {
     println!(
         "{} ({} cells, {} timed steps)",
         c.name,
@@ -232,7 +237,7 @@ fn one(c: &Case, setup: Option<&FoamSetup>) -> Result<(), String> {
 }
 
 /// `bridge bench fluid`.
-pub fn run(steps: usize, big_steps: usize, no_foam: bool) -> Result<(), String> {
+pub fn run(steps: usize, big_steps: usize, no_foam: bool) -> Result<(), BenchError> {
     let setup = openfoam::find_setup().filter(|_| !no_foam);
     if setup.is_none() && !no_foam {
         println!("OpenFOAM is not set up (bridge setup external): timing the native solver only");

@@ -7,6 +7,7 @@
 use super::cases;
 use super::native::Timing;
 use super::report;
+use super::BenchError;
 use super::DemOptions;
 
 pub const SIZES: [usize; 6] = [1_000, 3_000, 10_000, 30_000, 100_000, 200_000];
@@ -18,7 +19,7 @@ fn ns(t: &Timing) -> f64 {
     1e9 / t.rate()
 }
 
-pub fn run(sizes: &[usize], steps: u64, opts: &DemOptions) -> Result<(), String> {
+pub fn run(sizes: &[usize], steps: u64, opts: &DemOptions) -> Result<(), BenchError> {
     println!(
         "growth: the collapse (10 layers, 0.5 m/s into the floor) at {} sizes, {steps} steps each",
         sizes.len()

@@ -8,6 +8,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
 use super::native::{Snapshot, Timing};
+use super::BenchError;
 use crate::run::external::liggghts as lg;
 
 /// Thermo output the timing reads: atoms, translational and rotational kinetic energy and
@@ -57,80 +58,100 @@ pub fn time(
     procs: usize,
     warmup: u64,
     steps: u64,
-) -> Result<Timing, String> {
+) -> Result<Timing, BenchError> {
     let dir = folder(&case.name, procs);
-    std::fs::create_dir_all(&dir).map_err(|e| format!("{}: {e}", dir.display()))?;
-    for (name, text) in &case.files {
-        std::fs::write(dir.join(name), text).map_err(|e| format!("{name}: {e}"))?;
-    }
-    let script = timed_script(&case.script, warmup, steps);
-    std::fs::write(dir.join("in.bench"), script).map_err(|e| e.to_string())?;
-    let mut cmd = if procs > 1 {
-        let mpirun =
-            lg::find_on_path("mpirun").ok_or("mpirun not found (apt-get install openmpi-bin)")?;
-        let mut c = Command::new(mpirun);
-        c.args(["--allow-run-as-root", "-np", &procs.to_string()])
-            .arg(exe);
-        c
-    } else {
-        Command::new(exe)
-    };
-    let out = cmd
+    write_inputs(&dir, case, warmup, steps)?;
+    let out = command(exe, procs)?
         .args(["-in", "in.bench", "-log", "liggghts.log"])
         .current_dir(&dir)
         .stdin(Stdio::null())
         .stderr(Stdio::null())
         .output()
-        .map_err(|e| format!("cannot start {}: {e}", exe.display()))?;
+        .map_err(|source| BenchError::Start {
+            exe: exe.to_path_buf(),
+            source,
+        })?;
     let text = String::from_utf8_lossy(&out.stdout);
     if let Some(l) = text.lines().find(|l| l.starts_with("ERROR")) {
-        return Err(format!("LIGGGHTS: {l} (see {})", dir.display()));
+        return Err(BenchError::Liggghts {
+            line: l.to_string(),
+            dir,
+        });
     }
     let loops = lg::parse_loop_times(&text);
     let timed = match loops.as_slice() {
         [.., last] if loops.len() >= 2 && last.steps == steps => *last,
         _ => {
-            return Err(format!(
-                "LIGGGHTS gave no loop time for the timed run (exit {}); last lines:\n{}",
-                out.status,
-                lg::tail_lines(&dir.join("liggghts.log"), 8)
-            ))
+            return Err(BenchError::NoLoopTime {
+                status: out.status,
+                tail: lg::tail_lines(&dir.join("liggghts.log"), 8),
+            })
         }
     };
     let thermo = lg::parse_thermo(&text);
-    let at = |step: u64| {
-        thermo
-            .iter()
-            .rev()
-            .find(|(s, v)| *s == step && v.len() == 4)
-            .map(|(_, v)| Snapshot {
-                particles: v[0] as usize,
-                kinetic: v[1] + v[2],
-                coordination: v[3],
-            })
-            .unwrap_or_default()
-    };
-    let (before, after) = (at(warmup), at(warmup + steps));
-    // Particle-steps from the thermo rows of the timed run (the count changes in a pour).
-    let rows: Vec<(u64, f64)> = thermo
-        .iter()
-        .filter(|(s, v)| *s >= warmup && v.len() == 4)
-        .map(|(s, v)| (*s, v[0]))
-        .collect();
-    let mut particle_steps = 0.0;
-    for w in rows.windows(2) {
-        particle_steps += (w[1].0 - w[0].0) as f64 * 0.5 * (w[0].1 + w[1].1);
-    }
+    let mut particle_steps = particle_steps(&thermo, warmup);
     if particle_steps == 0.0 {
         particle_steps = timed.atoms as f64 * steps as f64;
     }
     Ok(Timing {
         seconds: timed.seconds,
         particle_steps,
-        before,
-        after,
+        before: snapshot(&thermo, warmup),
+        after: snapshot(&thermo, warmup + steps),
         builds: None,
         bytes_per_particle: None,
         cpu_seconds: None,
     })
+}
+
+/// The case's files and its timed script `in.bench` in `dir`.
+fn write_inputs(dir: &Path, case: &Case, warmup: u64, steps: u64) -> Result<(), BenchError> {
+    std::fs::create_dir_all(dir).map_err(BenchError::file(dir))?;
+    for (name, text) in &case.files {
+        std::fs::write(dir.join(name), text).map_err(BenchError::file(name))?;
+    }
+    let script = timed_script(&case.script, warmup, steps);
+    let path = dir.join("in.bench");
+    std::fs::write(&path, script).map_err(BenchError::file(&path))
+}
+
+/// LIGGGHTS serial, or under `mpirun -np procs`.
+fn command(exe: &Path, procs: usize) -> Result<Command, BenchError> {
+    if procs == 1 {
+        return Ok(Command::new(exe));
+    }
+    let mpirun = lg::find_on_path("mpirun").ok_or(BenchError::NoMpirun)?;
+    let mut c = Command::new(mpirun);
+    c.args(["--allow-run-as-root", "-np", &procs.to_string()])
+        .arg(exe);
+    Ok(c)
+}
+
+/// The state at `step` from the thermo rows (the last row of that step).
+fn snapshot(thermo: &[(u64, Vec<f64>)], step: u64) -> Snapshot {
+    thermo
+        .iter()
+        .rev()
+        .find(|(s, v)| *s == step && v.len() == 4)
+        .map(|(_, v)| Snapshot {
+            particles: v[0] as usize,
+            kinetic: v[1] + v[2],
+            coordination: v[3],
+        })
+        .unwrap_or_default()
+}
+
+/// Particle-steps from the thermo rows of the timed run (the count changes in a pour); 0
+/// without two rows.
+fn particle_steps(thermo: &[(u64, Vec<f64>)], warmup: u64) -> f64 {
+    let rows: Vec<(u64, f64)> = thermo
+        .iter()
+        .filter(|(s, v)| *s >= warmup && v.len() == 4)
+        .map(|(s, v)| (*s, v[0]))
+        .collect();
+    let mut sum = 0.0;
+    for w in rows.windows(2) {
+        sum += (w[1].0 - w[0].0) as f64 * 0.5 * (w[0].1 + w[1].1);
+    }
+    sum
 }

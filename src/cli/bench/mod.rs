@@ -9,11 +9,15 @@
 //!   memory per particle ([`growth`]);
 //! - `dem` (the default): all four.
 //!
+//! `BRIDGE_BENCH_SCENES=DIR` also writes each DEM case as a scene file `DIR/NAME.json`, to
+//! run it with `bridge run` (comparing two versions' outputs).
+//!
 //! `fluid`: seconds per fluid step against bridgeInterFoam ([`fluid`]); `coupled`: see
 //! `bench_fluid`.
 
 mod bed;
 mod cases;
+mod error;
 mod fluid;
 mod growth;
 mod liggghts;
@@ -25,6 +29,7 @@ use clap::{Args, Subcommand};
 use native_solver::dem::particles::ParticleInit;
 use native_solver::pipeline::DemModel;
 
+pub use error::BenchError;
 use report::CaseRuns;
 
 #[derive(Args, Debug)]
@@ -118,7 +123,7 @@ pub(crate) fn run_case(
     warmup: u64,
     steps: u64,
     opts: &DemOptions,
-) -> Result<CaseRuns, String> {
+) -> Result<CaseRuns, BenchError> {
     let mut runs = CaseRuns::default();
     for &t in &opts.threads {
         let timing = native::time(model, initial, warmup, steps, t)?;
@@ -148,7 +153,14 @@ pub(crate) fn run_case(
 fn scene_case(
     scene: &crate::scene::format::Scene,
     name: &str,
-) -> Result<(DemModel, Vec<ParticleInit>, liggghts::Case), String> {
+) -> Result<(DemModel, Vec<ParticleInit>, liggghts::Case), BenchError> {
+    if let Some(dir) = std::env::var_os("BRIDGE_BENCH_SCENES") {
+        // The case as a scene file, to run it with `bridge run` (results compared between
+        // versions).
+        let path = std::path::Path::new(&dir).join(format!("{name}.json"));
+        let text = serde_json::to_string_pretty(scene)?;
+        std::fs::write(&path, text).map_err(BenchError::file(&path))?;
+    }
     let (model, initial, _) = crate::scene::solver::build_model(scene);
     let inp = crate::run::external::input::build(scene)?;
     let mut files = vec![("particles.data".to_string(), inp.data)];
@@ -161,21 +173,21 @@ fn scene_case(
     Ok((model, initial, case))
 }
 
-fn pile(steps: u64, opts: &DemOptions) -> Result<(), String> {
+fn pile(steps: u64, opts: &DemOptions) -> Result<(), BenchError> {
     let scene = cases::pile()?;
     let (model, initial, case) = scene_case(&scene, "pile")?;
     println!("pile: 3000 spheres of 2 mm poured at 1500/s onto a 25 mm disc with a 2 mm baffle, E = 5 MPa, dt = 2e-5 s, {steps} steps");
     run_case(&model, &initial, Some(&case), 0, steps, opts).map(|_| ())
 }
 
-fn collapse(n: usize, steps: u64, opts: &DemOptions) -> Result<(), String> {
+fn collapse(n: usize, steps: u64, opts: &DemOptions) -> Result<(), BenchError> {
     let scene = cases::collapse(n)?;
     let (model, initial, case) = scene_case(&scene, &format!("collapse-{n}"))?;
     println!("collapse: {n} spheres of 2 mm, 10-layer lattice falling at 0.5 m/s into a box, E = 5 MPa, dt = 2e-6 s, {steps} steps");
     run_case(&model, &initial, Some(&case), 0, steps, opts).map(|_| ())
 }
 
-fn bed(n: usize, steps: u64, opts: &DemOptions) -> Result<(), String> {
+fn bed(n: usize, steps: u64, opts: &DemOptions) -> Result<(), BenchError> {
     let (model, initial, case, what) = bed::case(n)?;
     println!("{what}; {} warm-up + {steps} timed steps", bed::WARMUP);
     run_case(&model, &initial, Some(&case), bed::WARMUP, steps, opts).map(|_| ())

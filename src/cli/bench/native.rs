@@ -7,6 +7,8 @@ use std::time::Instant;
 use native_solver::dem::particles::ParticleInit;
 use native_solver::pipeline::{self, DemModel, DemState};
 
+use super::BenchError;
+
 /// The state of a run at one instant.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Snapshot {
@@ -68,11 +70,11 @@ pub fn time(
     warmup: u64,
     steps: u64,
     threads: usize,
-) -> Result<Timing, String> {
+) -> Result<Timing, BenchError> {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .map_err(|e| format!("cannot start {threads} threads: {e}"))?;
+        .map_err(|source| BenchError::Threads { threads, source })?;
     Ok(pool.install(|| {
         let mut s = DemState::new(model, initial);
         pipeline::initialise(model, &mut s);
