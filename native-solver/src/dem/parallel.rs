@@ -70,6 +70,18 @@ where
     combine(ra, rb)
 }
 
+/// True when [`run`] would run its piece whole, on this thread (one thread, or no
+/// `parallel` feature): a caller may then take a serial path that gives the same results.
+pub fn serial() -> bool {
+    #[cfg(feature = "parallel")]
+    {
+        if rayon::current_num_threads() > 1 {
+            return false;
+        }
+    }
+    true
+}
+
 /// Runs `f` on pieces of `piece`; no result.
 pub fn for_each<P: Piece, F: Fn(P) + Sync>(piece: P, f: &F) {
     run(piece, f, &|(), ()| ());
@@ -94,6 +106,34 @@ impl<T: Send> Piece for Slices<'_, T> {
             },
             Slices {
                 start: self.start + at,
+                data: b,
+            },
+        )
+    }
+}
+
+/// Per-particle output rows of `width` entries each, starting at particle `start`.
+pub struct Rows<'a, T> {
+    pub start: usize,
+    pub width: usize,
+    pub data: &'a mut [T],
+}
+
+impl<T: Send> Piece for Rows<'_, T> {
+    fn len(&self) -> usize {
+        self.data.len() / self.width.max(1)
+    }
+    fn split(self, at: usize) -> (Self, Self) {
+        let (a, b) = self.data.split_at_mut(at * self.width);
+        (
+            Rows {
+                start: self.start,
+                width: self.width,
+                data: a,
+            },
+            Rows {
+                start: self.start + at,
+                width: self.width,
                 data: b,
             },
         )

@@ -97,8 +97,11 @@ struct Scratch {
     /// Index at the previous build of each particle (NONE: inserted since).
     old_of: Vec<u32>,
     old_of_sorted: Vec<u32>,
-    upper: Vec<u32>,
-    lower: Vec<u32>,
+    #[cfg_attr(feature = "serde", serde(default))]
+    counts: Vec<u32>,
+    /// Near walls of each particle at a build, one bit each.
+    #[cfg_attr(feature = "serde", serde(default))]
+    wall_masks: Vec<u64>,
     from: Vec<u32>,
 }
 
@@ -177,8 +180,7 @@ impl NeighbourList {
         };
         search::pairs(
             &space,
-            &mut sc.upper,
-            &mut sc.lower,
+            &mut sc.counts,
             &mut l.row,
             &mut l.partner,
             &mut l.col,
@@ -197,7 +199,8 @@ impl NeighbourList {
             particles,
             walls,
             self.skin,
-            &mut sc.upper,
+            &mut sc.counts,
+            &mut sc.wall_masks,
             &mut l.wall_row,
             &mut l.wall,
         );
@@ -241,8 +244,8 @@ impl NeighbourList {
             + sc.cells.memory_bytes()
             + vec_bytes(&sc.old_of)
             + vec_bytes(&sc.old_of_sorted)
-            + vec_bytes(&sc.upper)
-            + vec_bytes(&sc.lower)
+            + vec_bytes(&sc.counts)
+            + vec_bytes(&sc.wall_masks)
             + vec_bytes(&sc.from)
             + vec_bytes(&self.pos_at_build)
             + vec_bytes(&self.ids_at_build)

@@ -1,14 +1,19 @@
-//! Finding the pairs within the cutoff, in two passes over the particles (both parallel):
-//! count the neighbours of each particle, then fill them in at offsets from the counts.
+//! Finding the pairs within the cutoff.
 //!
-//! Particles are in cell order, and the 27 cells around a particle are visited in
-//! ascending cell index, so neighbours come in ascending index without sorting. A pair is
-//! listed when |x_i - x_j| < r_i + r_j + skin, the same test from both particles (squares
-//! and sums are symmetric), so particle i finds itself in the row of every lower
-//! neighbour j exactly when it lists j.
+//! Particles are in cell order, so the neighbours j > i of particle i are the later
+//! particles of its own cell and those of the 13 neighbouring cells of higher index; these
+//! are visited in ascending cell index, so neighbours come in ascending index without
+//! sorting, and each pair is tested once, from its first particle. A pair is listed when
+//! |x_i - x_j| < r_i + r_j + skin. The rows (neighbours above each particle) are counted
+//! then filled in, both in parallel (one pass on one thread: the same lists); their
+//! transpose (the pairs in which each particle is the second one) follows by a counting
+//! sort over the pairs, so it holds each particle's pairs in ascending pair index.
+//!
+//! Walls are tested once per particle and build: a bit mask per particle keeps which
+//! walls are near, for the count and the fill.
 
 use super::cells::{CellGrid, CellOrder};
-use crate::dem::parallel::{self, Csr, Slices};
+use crate::dem::parallel::{self, Csr, Rows, Slices};
 use crate::dem::particles::Particles;
 use crate::dem::walls::Wall;
 
@@ -20,31 +25,44 @@ pub(super) struct Space<'a> {
     pub skin: f64,
 }
 
+/// Cell offsets (dx, dy, dz) of higher cell index than (0, 0, 0), in ascending index.
+const FORWARD: [(i64, i64, i64); 13] = [
+    (1, 0, 0),
+    (-1, 1, 0),
+    (0, 1, 0),
+    (1, 1, 0),
+    (-1, -1, 1),
+    (0, -1, 1),
+    (1, -1, 1),
+    (-1, 0, 1),
+    (0, 0, 1),
+    (1, 0, 1),
+    (-1, 1, 1),
+    (0, 1, 1),
+    (1, 1, 1),
+];
+
 impl Space<'_> {
-    /// Calls `f(j)` for every neighbour j != i, in ascending j.
+    /// Calls `f(j)` for every neighbour j > i, in ascending j.
     #[inline]
-    fn neighbours(&self, i: usize, mut f: impl FnMut(usize)) {
+    fn upper(&self, i: usize, mut f: impl FnMut(usize)) {
         let (pos, radius) = (&self.p.pos, &self.p.radius);
         let (pi, ri) = (pos[i], radius[i]);
-        let (cx, cy, cz) = self.grid.coords(self.cells.cell[i] as usize);
-        for dz in -1i64..=1 {
-            for dy in -1i64..=1 {
-                for dx in -1i64..=1 {
-                    let Some(c) = self.grid.index(cx + dx, cy + dy, cz + dz) else {
-                        continue;
-                    };
-                    let (s, e) = (
-                        self.cells.start[c] as usize,
-                        self.cells.start[c + 1] as usize,
-                    );
-                    for j in s..e {
-                        // The same test from both particles (a + b == b + a exactly).
-                        let cut = ri + radius[j] + self.skin;
-                        if j != i && (pos[j] - pi).norm_squared() < cut * cut {
-                            f(j);
-                        }
-                    }
+        let start = &self.cells.start;
+        let c = self.cells.cell[i] as usize;
+        let mut test = |s: usize, e: usize| {
+            for j in s..e {
+                let cut = ri + radius[j] + self.skin;
+                if (pos[j] - pi).norm_squared() < cut * cut {
+                    f(j);
                 }
+            }
+        };
+        test(i + 1, start[c + 1] as usize);
+        let (cx, cy, cz) = self.grid.coords(c);
+        for (dx, dy, dz) in FORWARD {
+            if let Some(c) = self.grid.index(cx + dx, cy + dy, cz + dz) {
+                test(start[c] as usize, start[c + 1] as usize);
             }
         }
     }
@@ -63,137 +81,157 @@ fn offsets(counts: &[u32], out: &mut Vec<u32>) {
 }
 
 /// The pair lists: `row`/`partner` (neighbours above each particle) and `col`/`col_pairs`
-/// (the pairs in which each particle is the second one). `upper` and `lower` are scratch.
-#[allow(clippy::too_many_arguments)]
+/// (the pairs in which each particle is the second one). `fill` is scratch.
 pub(super) fn pairs(
     space: &Space,
-    upper: &mut Vec<u32>,
-    lower: &mut Vec<u32>,
+    fill: &mut Vec<u32>,
     row: &mut Vec<u32>,
     partner: &mut Vec<u32>,
     col: &mut Vec<u32>,
     col_pairs: &mut Vec<u32>,
 ) {
     let n = space.p.len();
-    upper.clear();
-    upper.resize(n, 0);
-    lower.clear();
-    lower.resize(n, 0);
-    let counts = (
-        Slices {
-            start: 0,
-            data: upper.as_mut_slice(),
-        },
-        Slices {
-            start: 0,
-            data: lower.as_mut_slice(),
-        },
-    );
-    parallel::for_each(counts, &|(u, l): (Slices<u32>, Slices<u32>)| {
-        for k in 0..u.data.len() {
-            let i = u.start + k;
-            let (mut nu, mut nl) = (0, 0);
-            space.neighbours(i, |j| if j > i { nu += 1 } else { nl += 1 });
-            u.data[k] = nu;
-            l.data[k] = nl;
+    if parallel::serial() {
+        row.clear();
+        row.push(0);
+        partner.clear();
+        for i in 0..n {
+            space.upper(i, |j| partner.push(j as u32));
+            row.push(partner.len() as u32);
+        }
+    } else {
+        upper_rows(space, fill, row, partner);
+    }
+    transpose(n, row, partner, fill, col, col_pairs);
+}
+
+/// The rows in two parallel passes: count, then fill in at offsets from the counts.
+fn upper_rows(space: &Space, counts: &mut Vec<u32>, row: &mut Vec<u32>, partner: &mut Vec<u32>) {
+    let n = space.p.len();
+    counts.clear();
+    counts.resize(n, 0);
+    let piece = Slices {
+        start: 0,
+        data: counts.as_mut_slice(),
+    };
+    parallel::for_each(piece, &|u: Slices<u32>| {
+        for (k, c) in u.data.iter_mut().enumerate() {
+            let mut m = 0;
+            space.upper(u.start + k, |_| m += 1);
+            *c = m;
         }
     });
-    offsets(upper, row);
-    offsets(lower, col);
+    offsets(counts, row);
     partner.clear();
     partner.resize(row[n] as usize, 0);
-    // The lower neighbours' indices first, turned into pair indices below.
-    col_pairs.clear();
-    col_pairs.resize(col[n] as usize, 0);
-    let rows = (
-        Csr {
-            start: 0,
-            end: n,
-            row,
-            data: partner.as_mut_slice(),
-        },
-        Csr {
-            start: 0,
-            end: n,
-            row: col,
-            data: col_pairs.as_mut_slice(),
-        },
-    );
-    parallel::for_each(rows, &|(u, l): (Csr<u32>, Csr<u32>)| {
-        let (mut a, mut b) = (0, 0);
-        for i in u.start..u.end {
-            space.neighbours(i, |j| {
-                if j > i {
-                    u.data[a] = j as u32;
-                    a += 1;
-                } else {
-                    l.data[b] = j as u32;
-                    b += 1;
-                }
-            });
-        }
-    });
-    let (row, partner) = (&*row, &*partner);
-    let lower_rows = Csr {
+    let piece = Csr {
         start: 0,
         end: n,
-        row: col,
-        data: col_pairs.as_mut_slice(),
+        row,
+        data: partner.as_mut_slice(),
     };
-    parallel::for_each(lower_rows, &|mut l: Csr<u32>| {
-        for i in l.start..l.end {
-            for slot in l.of(i) {
-                let j = *slot as usize;
-                let (s, e) = (row[j] as usize, row[j + 1] as usize);
-                let at = partner[s..e]
-                    .binary_search(&(i as u32))
-                    .expect("the pair test is symmetric");
-                *slot = (s + at) as u32;
-            }
+    parallel::for_each(piece, &|u: Csr<u32>| {
+        let mut a = 0;
+        for i in u.start..u.end {
+            space.upper(i, |j| {
+                u.data[a] = j as u32;
+                a += 1;
+            });
         }
     });
 }
 
+/// `col`/`col_pairs` from `row`/`partner` by a counting sort (stable: each particle's pairs
+/// in ascending pair index). `fill` is scratch.
+fn transpose(
+    n: usize,
+    row: &[u32],
+    partner: &[u32],
+    fill: &mut Vec<u32>,
+    col: &mut Vec<u32>,
+    col_pairs: &mut Vec<u32>,
+) {
+    col.clear();
+    col.resize(n + 1, 0);
+    for &j in partner {
+        col[j as usize + 1] += 1;
+    }
+    for i in 0..n {
+        col[i + 1] += col[i];
+    }
+    fill.clear();
+    fill.extend_from_slice(&col[..n]);
+    col_pairs.clear();
+    col_pairs.resize(partner.len(), 0);
+    for i in 0..n {
+        for k in row[i] as usize..row[i + 1] as usize {
+            let f = &mut fill[partner[k] as usize];
+            col_pairs[*f as usize] = k as u32;
+            *f += 1;
+        }
+    }
+}
+
 /// Wall candidates of every particle: walls closer than radius + skin, in wall order.
+/// `masks` (scratch) holds the near walls of each particle, one bit each.
 pub(super) fn walls(
     p: &Particles,
     walls: &[Wall],
     skin: f64,
     counts: &mut Vec<u32>,
+    masks: &mut Vec<u64>,
     row: &mut Vec<u32>,
     wall: &mut Vec<u16>,
 ) {
-    let near = |i: usize, w: &Wall| {
-        let reach = p.radius[i] + skin;
-        matches!(w.distance(&p.pos[i], reach), Some((d, _)) if d < reach)
-    };
+    let n = p.len();
+    let words = walls.len().div_ceil(64);
     counts.clear();
-    counts.resize(p.len(), 0);
-    let piece = Slices {
-        start: 0,
-        data: counts.as_mut_slice(),
-    };
-    parallel::for_each(piece, &|c: Slices<u32>| {
-        for (k, n) in c.data.iter_mut().enumerate() {
-            *n = walls.iter().filter(|w| near(c.start + k, w)).count() as u32;
+    counts.resize(n, 0);
+    masks.clear();
+    masks.resize(n * words, 0);
+    let piece = (
+        Slices {
+            start: 0,
+            data: counts.as_mut_slice(),
+        },
+        Rows {
+            start: 0,
+            width: words,
+            data: masks.as_mut_slice(),
+        },
+    );
+    parallel::for_each(piece, &|(c, m): (Slices<u32>, Rows<u64>)| {
+        for (k, count) in c.data.iter_mut().enumerate() {
+            let i = c.start + k;
+            let reach = p.radius[i] + skin;
+            let bits = &mut m.data[k * words..(k + 1) * words];
+            for (w, x) in walls.iter().enumerate() {
+                if matches!(x.distance(&p.pos[i], reach), Some((d, _)) if d < reach) {
+                    bits[w / 64] |= 1 << (w % 64);
+                }
+            }
+            *count = bits.iter().map(|b| b.count_ones()).sum();
         }
     });
     offsets(counts, row);
     wall.clear();
-    wall.resize(row[p.len()] as usize, 0);
+    wall.resize(row[n] as usize, 0);
     let piece = Csr {
         start: 0,
-        end: p.len(),
+        end: n,
         row,
         data: wall.as_mut_slice(),
     };
+    let masks = &masks[..];
     parallel::for_each(piece, &|c: Csr<u16>| {
         let mut at = 0;
         for i in c.start..c.end {
-            for (w, x) in walls.iter().enumerate() {
-                if near(i, x) {
-                    c.data[at] = w as u16;
+            for (word, &bits) in masks[i * words..(i + 1) * words].iter().enumerate() {
+                let mut b = bits;
+                while b != 0 {
+                    c.data[at] = (word * 64 + b.trailing_zeros() as usize) as u16;
                     at += 1;
+                    b &= b - 1;
                 }
             }
         }
