@@ -1,7 +1,7 @@
 //! Pass 2 of the force evaluation: the pairs in which a particle is the second one, its
 //! wall contacts, and the optional closing half kick (see the parent module).
 
-use super::kernel::{kernel, Contact, History};
+use super::kernel::{kernel, share, Contact, History};
 use super::pairs::View;
 use super::{ForceBuffers, ForceContext, WallSlot};
 use crate::dem::contact::ContactLaw;
@@ -75,6 +75,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         inv_inertia,
         material,
         contacts,
+        uniform: None,
     };
     let (col, col_pairs, touching) = (&l.col[..], &l.col_pairs[..], &l.touching[..]);
     let (slots, wall, wrow) = (&out.pairs[..], &l.wall[..], &l.wall_row[..]);
@@ -221,7 +222,7 @@ impl WallSide<'_> {
             w_i: self.omega,
             w_j: Vec3::zeros(),
             inv_inertia_sum: v.inv_inertia[i],
-            share: 1.0 / v.contacts[i].max(1) as f64,
+            share: share(v.contacts[i]),
             params: ctx.table.get(v.material[i], wall.material),
         })
     }

@@ -41,6 +41,29 @@ pub struct Contact<'a> {
     pub params: &'a PairParams,
 }
 
+/// 1 / k for k < 64 (entry 0 unused), the same IEEE division as at run time.
+const RECIPROCALS: [f64; 64] = {
+    let mut t = [0.0; 64];
+    let mut k = 1;
+    while k < 64 {
+        t[k] = 1.0 / k as f64;
+        k += 1;
+    }
+    t
+};
+
+/// 1 / max(contacts, 1): a rolling torque's share among the contacts of the busier
+/// particle (a table for the usual counts, bit-identical to the division).
+#[inline(always)]
+pub fn share(contacts: u32) -> f64 {
+    let c = contacts.max(1) as usize;
+    if c < RECIPROCALS.len() {
+        RECIPROCALS[c]
+    } else {
+        1.0 / c as f64
+    }
+}
+
 #[inline(always)]
 pub fn kernel<L: ContactLaw, R: RollingLaw>(
     law: &L,

@@ -1,6 +1,6 @@
 //! Pass 1 of the force evaluation: each particle's half-list pairs (see the parent module).
 
-use super::kernel::{kernel, Contact, History};
+use super::kernel::{kernel, share, Contact, History};
 use super::{ForceBuffers, ForceContext, PairSlot};
 use crate::dem::contact::ContactLaw;
 use crate::dem::neighbours::Lists;
@@ -31,6 +31,16 @@ pub(super) struct View<'a> {
     pub material: &'a [u16],
     /// Contact counts of the last evaluation.
     pub contacts: &'a [u32],
+    /// (R*, m*) of every pair when all particles have one radius and one mass (computed
+    /// once, as the kernel would for each pair).
+    pub uniform: Option<(f64, f64)>,
+}
+
+/// (R*, m*) = (r r / (r + r), m m / (m + m)) when every particle has radius r and mass m.
+pub(super) fn uniform(radius: &[f64], mass: &[f64]) -> Option<(f64, f64)> {
+    let (&r, &m) = (radius.first()?, mass.first()?);
+    let same = radius.iter().all(|&x| x == r) && mass.iter().all(|&x| x == m);
+    same.then(|| (r * r / (r + r), m * m / (m + m)))
 }
 
 fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
@@ -75,6 +85,7 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         inv_inertia,
         material,
         contacts,
+        uniform: uniform(radius, mass),
     };
     let (row, partner) = (&l.row[..], &l.partner[..]);
     let roll = (!l.roll.is_empty()).then(|| csr(row, &mut l.roll));
@@ -155,18 +166,22 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         }
         let dist = dist2.sqrt();
         let mj = v.mass[j];
+        let (r_eff, m_eff) = match v.uniform {
+            Some(u) => u,
+            None => (ri * rj / r_sum, mi * mj / (mi + mj)),
+        };
         let c = Contact {
             n: d / dist,
             delta: r_sum - dist,
-            r_eff: ri * rj / r_sum,
-            m_eff: mi * mj / (mi + mj),
+            r_eff,
+            m_eff,
             arm_i: ri,
             arm_j: rj,
             rel_vel: v.vel[i] - v.vel[j],
             w_i: v.omega[i],
             w_j: v.omega[j],
             inv_inertia_sum: v.inv_inertia[i] + v.inv_inertia[j],
-            share: 1.0 / v.contacts[i].max(v.contacts[j]).max(1) as f64,
+            share: share(v.contacts[i].max(v.contacts[j])),
             params: ctx.table.get(v.material[i], v.material[j]),
         };
         let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);

@@ -21,8 +21,12 @@ impl RollingLaw for ConstantTorque {
 
     #[inline(always)]
     fn torque(&self, c: &RollingInput, _n: &Vec3, _history: &mut Vec3) -> Vec3 {
+        // mu_r first: no square root for a pair without rolling friction.
+        if c.mu_r == 0.0 {
+            return Vec3::zeros();
+        }
         let w = c.w_roll.norm();
-        if w == 0.0 || c.mu_r == 0.0 {
+        if w == 0.0 {
             return Vec3::zeros();
         }
         let full = c.mu_r * c.fn_mag * c.r_roll;
