@@ -21,10 +21,12 @@ pub trait Piece: Send + Sized {
 
 /// Fewest particles worth a piece of their own (below this a piece costs less than the
 /// synchronisation that would hand it to another thread).
+#[cfg(feature = "parallel")]
 const MIN_PIECE: usize = 256;
 
 /// Pieces per thread: pieces are cut for equal work, so two are enough to even out what
 /// the estimate misses (work stealing takes care of it) without many synchronisations.
+#[cfg(feature = "parallel")]
 const PIECES_PER_THREAD: usize = 2;
 
 /// Runs `f` on pieces of `piece` and combines their results with `combine`.

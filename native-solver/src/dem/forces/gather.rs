@@ -3,7 +3,7 @@
 
 use super::kernel::{kernel, share, Contact, History};
 use super::pairs::View;
-use super::{ForceBuffers, ForceContext, WallSlot};
+use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
 use crate::dem::contact::ContactLaw;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
@@ -93,14 +93,54 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
             (csr(wrow, &mut out.walls), roll),
         ),
     );
-    let h = 0.5 * ctx.dt;
-    let ctx = *ctx;
-    let (inv_mass, inv_inertia) = (&inv_mass[..], &inv_inertia[..]);
-    parallel::for_each(piece, &|piece: Out| {
-        // Local copies: the loops keep them in registers.
-        let (ctx, view, col, col_pairs, touching, slots) =
-            (ctx, view, col, col_pairs, touching, slots);
-        let (wall, inv_mass, inv_inertia) = (wall, inv_mass, inv_inertia);
+    let shared = Shared {
+        ctx: *ctx,
+        view,
+        col,
+        col_pairs,
+        touching,
+        slots,
+        wall,
+        inv_mass,
+        inv_inertia,
+        half_dt: 0.5 * ctx.dt,
+        kick,
+    };
+    parallel::for_each(piece, &|piece: Out| shared.piece(piece));
+}
+
+/// What every piece of pass 2 reads; copied into each, so the loops hold it in registers.
+struct Shared<'a, L, R> {
+    ctx: ForceContext<'a, L, R>,
+    view: View<'a>,
+    col: &'a [u32],
+    col_pairs: &'a [u32],
+    touching: &'a [u8],
+    slots: &'a [PairSlot],
+    wall: &'a [u16],
+    inv_mass: &'a [f64],
+    inv_inertia: &'a [f64],
+    half_dt: f64,
+    kick: bool,
+}
+
+impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
+    /// Pass 2 over one piece: each particle's pairs as the second one, its walls and the
+    /// closing half kick.
+    fn piece(&self, piece: Out) {
+        let Shared {
+            ctx,
+            view,
+            col,
+            col_pairs,
+            touching,
+            slots,
+            wall,
+            inv_mass,
+            inv_inertia,
+            half_dt: h,
+            kick,
+        } = *self;
         let (((f, t), (c, (v, w))), ((wt, ws), (wslots, wroll))) = piece;
         let mut wr = WallRows {
             touching: wt,
@@ -136,8 +176,16 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
                 w.data[k] += (h * inv_inertia[i]) * ti;
             }
         }
-    });
+    }
 }
+
+// Copied out in each piece (the references and numbers only).
+impl<L, R> Clone for Shared<'_, L, R> {
+    fn clone(&self) -> Self {
+        *self
+    }
+}
+impl<L, R> Copy for Shared<'_, L, R> {}
 
 /// One particle's side of its wall contacts.
 struct WallSide<'a> {
