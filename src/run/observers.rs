@@ -31,6 +31,12 @@ impl Recording {
             rec: Some(rec),
         }
     }
+
+    /// The count of messages a checkpoint's state of this observer says were written (the
+    /// next segment's `resumed.previous_messages`).
+    pub fn messages_of(state: &[u8]) -> Option<u64> {
+        crate::run::checkpoint::from_bytes(state).ok()
+    }
 }
 
 impl Observer for Recording {
@@ -53,6 +59,18 @@ impl Observer for Recording {
             r.exchange(x).map_err(RunError::output(&self.dir))?;
         }
         Ok(())
+    }
+
+    /// At a checkpoint: every message so far goes to the file (a run killed after it keeps
+    /// them), and their count is what a resumed run's segment takes over from.
+    fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        match &mut self.rec {
+            Some(r) => {
+                r.flush().map_err(RunError::output(&self.dir))?;
+                Ok(Some(crate::run::checkpoint::to_bytes(&r.messages())))
+            }
+            None => Ok(None),
+        }
     }
 
     fn finish(&mut self, _s: &mut Summary, _out: &Path) -> Result<(), RunError> {

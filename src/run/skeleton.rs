@@ -120,7 +120,7 @@ fn begin(
         files.as_deref(),
     )?));
     if let Some(r) = spec.record {
-        let info = record::run_info(
+        let mut info = record::run_info(
             scene,
             spec.source,
             engine.mode().name(),
@@ -128,6 +128,18 @@ fn begin(
             engine.materials(),
             r.fields,
         );
+        // A resumed run's segment says where it takes over (observer 2: Recording).
+        info.resumed = resume.as_ref().map(|c| record::ResumedInfo {
+            segment,
+            step: c.step,
+            time: c.time,
+            previous_messages: c
+                .observers
+                .get(2)
+                .and_then(|s| s.as_deref())
+                .and_then(Recording::messages_of),
+        });
+        record::remove_segments_after(out, segment).map_err(&io)?;
         let name = record::segment_name(segment);
         let rec = Recorder::create(&out.join(name), &info, &scene_json, r).map_err(&io)?;
         o.push(Box::new(Recording::new(rec, out)));

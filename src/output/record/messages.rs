@@ -74,6 +74,27 @@ pub struct RunInfo {
     pub probes: Vec<ProbeInfo>,
     /// "output", "exchange" or "none".
     pub fields: String,
+    /// In a segment written by `bridge resume` (run.1.mcap, ...): where it takes over from
+    /// the segment before. Absent in run.mcap.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub resumed: Option<ResumedInfo>,
+}
+
+/// Where a resumed run's recording segment takes over (docs/howto/resume.md): the earlier
+/// segment's first `previous_messages` messages are the run up to the checkpoint, and what
+/// it holds after them (the run went on a little past the checkpoint before it stopped)
+/// is replaced by this segment.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ResumedInfo {
+    /// This segment's number (1: run.1.mcap).
+    pub segment: u32,
+    /// The checkpoint's DEM step and time.
+    pub step: u64,
+    pub time: f64,
+    /// How many messages the earlier segment had written at the checkpoint (absent: cut
+    /// at the checkpoint's time instead).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub previous_messages: Option<u64>,
 }
 
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]

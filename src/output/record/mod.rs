@@ -151,6 +151,17 @@ pub fn segment_name(k: u32) -> String {
     }
 }
 
+/// Removes the segments after `segment` in `dir`, left by an earlier run in the same
+/// folder or by a resume from a later checkpoint: they are not part of this run.
+pub fn remove_segments_after(dir: &Path, segment: u32) -> std::io::Result<()> {
+    for k in reader::segments_in(dir)? {
+        if k > segment {
+            std::fs::remove_file(dir.join(segment_name(k)))?;
+        }
+    }
+    Ok(())
+}
+
 pub struct Recorder {
     out: Mcap,
     channels: BTreeMap<&'static str, u16>,
@@ -215,6 +226,17 @@ impl Recorder {
         };
         self.sequence += 1;
         self.out.write_to_known_channel(&header, &data).map_err(err)
+    }
+
+    /// How many messages were written so far.
+    pub fn messages(&self) -> u64 {
+        u64::from(self.sequence)
+    }
+
+    /// Closes the current chunk and hands it to the file, so that a run killed after this
+    /// keeps every message written so far (at a checkpoint).
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.out.flush().map_err(err)
     }
 
     /// Whether exchange frames should carry the fluid's cell fields.
@@ -377,5 +399,6 @@ pub fn run_info(
         }),
         probes,
         fields: fields.name().into(),
+        resumed: None,
     }
 }

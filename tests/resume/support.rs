@@ -1,24 +1,18 @@
-//! `bridge resume`: a native run killed (SIGKILL) or interrupted (SIGINT) and resumed from
-//! its checkpoint ends in the same state, bit for bit, as one that never stopped and wrote
-//! no checkpoints: the same final particles (positions, velocities), the same fluid fields
-//! (the VTK frames), every CSV byte for byte, the same summary figures (timings aside).
-//! The reference is the straight run of the same scene on the same thread count: the
-//! solver is deterministic, so any difference at all is a resume that lost or changed
-//! state (tolerance zero). A checkpoint cut half-way is skipped for the previous one.
-
-mod common;
+//! What the resume tests share: the scenes, the straight reference run, a run stopped by a
+//! signal once it has written a checkpoint, `bridge resume`, and the comparison of two run
+//! folders.
 
 use std::path::{Path, PathBuf};
-use std::process::Stdio;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::*;
+use crate::common::*;
 use serde_json::{json, Value};
 
 /// Dry: 60 spheres poured (random sizes and places from the pour's seed) into a box,
 /// with EPSD rolling resistance, so contact and rolling histories, neighbour rebuilds,
 /// insertions and the pour's random stream all carry across the checkpoint.
-fn dry_scene() -> Value {
+pub fn dry_scene() -> Value {
     json!({
         "name": "resume-dry",
         "gravity": [0, 0, -9.81],
@@ -40,7 +34,7 @@ fn dry_scene() -> Value {
 
 /// Wet: two spheres settling into water under air, with a pour above them, on a 5x5x10
 /// two-phase grid (VOF), with probes and the fluid VTK frames.
-fn wet_scene() -> Value {
+pub fn wet_scene() -> Value {
     json!({
         "name": "resume-wet",
         "gravity": [0, 0, -9.81],
@@ -72,26 +66,31 @@ fn wet_scene() -> Value {
 
 /// Checkpoints every this many DEM steps in the interrupted runs (the straight runs write
 /// none: checkpoints must not change the results).
-const EVERY: u64 = 1000;
+pub const EVERY: u64 = 1000;
 
 /// Stop after this step's checkpoint: the dry pour has landed and piles up by then
 /// (t = 0.24 s of 0.5 s); the wet particles are in the water (t = 0.07 s of 0.15 s).
-const DRY_AFTER: u64 = 12_000;
-const WET_AFTER: u64 = 7_000;
+pub const DRY_AFTER: u64 = 12_000;
+pub const WET_AFTER: u64 = 7_000;
 
-fn with_checkpoints(scene: &Value) -> Value {
+pub fn with_checkpoints(scene: &Value) -> Value {
     let mut s = scene.clone();
     s["checkpoint"] = json!({"every_steps": EVERY});
     s
 }
 
-fn write_scene(dir: &Path, name: &str, scene: &Value) -> PathBuf {
+pub fn write_scene(dir: &Path, name: &str, scene: &Value) -> PathBuf {
     let p = dir.join(name);
     std::fs::write(&p, scene.to_string()).unwrap();
     p
 }
 
-fn straight(dir: &Path, scene: &Value) -> PathBuf {
+pub fn straight(dir: &Path, scene: &Value) -> PathBuf {
+    straight_with(dir, scene, &["--no-record"])
+}
+
+/// The run of `scene` that never stops, with `extra` flags, in `dir/straight`.
+pub fn straight_with(dir: &Path, scene: &Value, extra: &[&str]) -> PathBuf {
     let file = write_scene(dir, "straight.json", scene);
     let out = dir.join("straight");
     let o = bridge()
@@ -99,50 +98,69 @@ fn straight(dir: &Path, scene: &Value) -> PathBuf {
         .arg(&file)
         .arg("--out")
         .arg(&out)
-        .args(["--no-record", "--progress", "off"])
+        .args(extra)
+        .args(["--progress", "off"])
         .output()
         .unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     out
 }
 
-/// The highest step of the checkpoints in a run folder (0: none yet).
-fn newest_checkpoint(out: &Path) -> u64 {
+/// The steps of the checkpoints in a run folder, in order.
+pub fn checkpoint_steps(out: &Path) -> Vec<u64> {
     let Ok(d) = std::fs::read_dir(out.join("checkpoint")) else {
-        return 0;
+        return Vec::new();
     };
-    d.filter_map(|e| e.ok())
+    let mut v: Vec<u64> = d
+        .filter_map(|e| e.ok())
         .filter_map(|e| {
             let n = e.file_name().to_string_lossy().to_string();
             n.strip_suffix(".ckpt")?.parse().ok()
         })
-        .max()
-        .unwrap_or(0)
+        .collect();
+    v.sort_unstable();
+    v
+}
+
+/// The highest step of the checkpoints in a run folder (0: none yet).
+pub fn newest_checkpoint(out: &Path) -> u64 {
+    checkpoint_steps(out).last().copied().unwrap_or(0)
 }
 
 /// Starts a checkpointed run and stops it with `signal` ("KILL" or "INT") once it has
 /// written the checkpoint of step `after` (past the first contacts, so contact histories
 /// are live) and before it ends; the run folder.
-fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool, after: u64) -> PathBuf {
+pub fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool, after: u64) -> PathBuf {
     let file = write_scene(dir, "stopped.json", &with_checkpoints(scene));
     let out = dir.join(format!("stopped-{signal}"));
-    let mut child = bridge()
-        .args(["--threads", "1", "run"])
+    let mut cmd = bridge();
+    cmd.args(["--threads", "1", "run"])
         .arg(&file)
         .arg("--out")
         .arg(&out)
         .arg(if record { "--record" } else { "--no-record" })
-        .args(["--progress", "off"])
+        .args(["--progress", "off"]);
+    stop_when(cmd, &out, signal, |o| newest_checkpoint(o) >= after);
+    out
+}
+
+/// Runs `cmd` (a run or a resume writing into `out`) and stops it with `signal` as soon as
+/// `ready(out)`, checking that it had not ended by then.
+pub fn stop_when(mut cmd: Command, out: &Path, signal: &str, ready: impl Fn(&Path) -> bool) {
+    let mut child = cmd
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
     let t0 = Instant::now();
-    while newest_checkpoint(&out) < after {
-        assert!(t0.elapsed() < Duration::from_secs(60), "no checkpoint");
+    while !ready(out) {
+        assert!(t0.elapsed() < Duration::from_secs(120), "no checkpoint");
+        if let Some(status) = child.try_wait().unwrap() {
+            panic!("the run ended ({status}) before it could be stopped");
+        }
         std::thread::sleep(Duration::from_millis(5));
     }
-    let _ = std::process::Command::new("kill")
+    let _ = Command::new("kill")
         .arg(format!("-{signal}"))
         .arg(child.id().to_string())
         .status()
@@ -160,10 +178,9 @@ fn stopped(dir: &Path, scene: &Value, signal: &str, record: bool, after: u64) ->
         s["status"], expected,
         "{signal}: the run was not stopped mid-way ({status:?}): {stderr}"
     );
-    out
 }
 
-fn resume(out: &Path) -> String {
+pub fn resume(out: &Path) -> String {
     let o = bridge()
         .arg("resume")
         .arg(out)
@@ -178,7 +195,7 @@ fn resume(out: &Path) -> String {
 /// Every output file of `a` is in `b` with the same bytes (checkpoints, recordings, the
 /// scene with its checkpoint field and summary.json aside), and the summary's figures
 /// agree except wall-clock timings.
-fn same_outputs(a: &Path, b: &Path) {
+pub fn same_outputs(a: &Path, b: &Path) {
     let mut compared = 0;
     for sub in ["", "vtk"] {
         for e in std::fs::read_dir(a.join(sub)).unwrap() {
@@ -226,115 +243,4 @@ fn same_outputs(a: &Path, b: &Path) {
             assert_eq!(v, &sb["metrics"][k], "metric {k}");
         }
     }
-}
-
-#[test]
-fn a_dry_pour_killed_and_resumed_ends_bit_identical() {
-    let d = tempfile::tempdir().unwrap();
-    let reference = straight(d.path(), &dry_scene());
-    let out = stopped(d.path(), &dry_scene(), "KILL", false, DRY_AFTER);
-    resume(&out);
-    same_outputs(&reference, &out);
-}
-
-#[test]
-fn a_wet_run_killed_and_resumed_ends_bit_identical_and_records_a_second_segment() {
-    let d = tempfile::tempdir().unwrap();
-    let reference = straight(d.path(), &wet_scene());
-    let out = stopped(d.path(), &wet_scene(), "KILL", true, WET_AFTER);
-    resume(&out);
-    same_outputs(&reference, &out);
-    assert!(
-        out.join("run.1.mcap").is_file(),
-        "no second recording segment"
-    );
-}
-
-#[test]
-fn a_wet_run_interrupted_and_resumed_ends_bit_identical() {
-    let d = tempfile::tempdir().unwrap();
-    let reference = straight(d.path(), &wet_scene());
-    let out = stopped(d.path(), &wet_scene(), "INT", false, WET_AFTER);
-    resume(&out);
-    same_outputs(&reference, &out);
-}
-
-#[test]
-fn a_checkpoint_cut_half_way_is_skipped_and_the_previous_one_used() {
-    let d = tempfile::tempdir().unwrap();
-    let reference = straight(d.path(), &dry_scene());
-    let out = stopped(d.path(), &dry_scene(), "INT", false, DRY_AFTER);
-    // The interruption wrote the newest checkpoint; wait for the one before it if needed.
-    let mut files: Vec<PathBuf> = std::fs::read_dir(out.join("checkpoint"))
-        .unwrap()
-        .map(|e| e.unwrap().path())
-        .filter(|p| p.extension().is_some_and(|x| x == "ckpt"))
-        .collect();
-    files.sort();
-    assert_eq!(files.len(), 2, "{files:?}");
-    let newest = files.last().unwrap();
-    let bytes = std::fs::read(newest).unwrap();
-    std::fs::write(newest, &bytes[..bytes.len() / 2]).unwrap();
-    let stderr = resume(&out);
-    assert!(stderr.contains("skipping checkpoint"), "{stderr}");
-    same_outputs(&reference, &out);
-}
-
-#[test]
-fn resume_without_a_checkpoint_says_why() {
-    let d = tempfile::tempdir().unwrap();
-    let o = bridge().arg("resume").arg(d.path()).output().unwrap();
-    assert_eq!(o.status.code(), Some(1));
-    let e = String::from_utf8_lossy(&o.stderr);
-    assert!(e.contains("no whole checkpoint"), "{e}");
-}
-
-/// The engine itself, stopped at chosen steps (an exchange step before its exchange, the
-/// step after, steps between exchanges, an output step), saved, restored into a fresh
-/// engine and advanced: the particles, the neighbour lists with their histories, the pour
-/// and the fluid are the same bytes as the engine's that never stopped.
-fn engine_resumes_at(scene: &Value, stops: &[u64], end: u64) {
-    use bridge::run::checkpoint::to_bytes;
-    use bridge::run::engine::{Engine, Observers};
-    use bridge::run::native::NativeEngine;
-    let d = tempfile::tempdir().unwrap();
-    let file = write_scene(d.path(), "scene.json", scene);
-    let (s, _) = bridge::scene::prepare(&file.to_string_lossy(), &[]).unwrap();
-    let mut sink = Observers::default();
-    let mut straight = NativeEngine::new(&s);
-    straight.start(d.path(), &mut sink).unwrap();
-    straight.advance(end, &mut sink).unwrap();
-    let key = |e: &NativeEngine| {
-        let st = e.state();
-        let d = &st.dem;
-        (
-            to_bytes(&(&d.particles, &d.neighbours, &d.pour, d.steps, d.time)),
-            to_bytes(&(&st.fluid, &st.void_fraction, &st.forces, st.exchanges)),
-        )
-    };
-    let want = key(&straight);
-    for &stop in stops {
-        let mut a = NativeEngine::new(&s);
-        a.start(d.path(), &mut sink).unwrap();
-        a.advance(stop, &mut sink).unwrap();
-        let saved = a.save().unwrap();
-        let mut b = NativeEngine::new(&s);
-        b.restore(&saved).unwrap();
-        b.start(d.path(), &mut sink).unwrap();
-        b.advance(end, &mut sink).unwrap();
-        let got = key(&b);
-        assert!(got.0 == want.0, "stopped at {stop}: the particles differ");
-        assert!(got.1 == want.1, "stopped at {stop}: the fluid differs");
-    }
-}
-
-#[test]
-fn the_wet_engine_resumed_at_any_step_goes_on_bit_identical() {
-    // Exchanges every 10 steps: 6140 stops before the exchange of step 6140.
-    engine_resumes_at(&wet_scene(), &[6140, 6141, 6144, 6500], 7000);
-}
-
-#[test]
-fn the_dry_engine_resumed_at_any_step_goes_on_bit_identical() {
-    engine_resumes_at(&dry_scene(), &[12_001, 12_345], 13_000);
 }
