@@ -425,13 +425,15 @@ fn an_external_run_is_recorded_on_the_native_channels() {
             "/exchange/scalars" => {
                 first_exchange.get_or_insert(v["exchange"].as_u64().unwrap());
                 // OpenFOAM's solver figures are not read back: absent, not zero.
-                for k in [
-                    "courant",
-                    "pressure_iterations",
-                    "balance_error",
-                    "substeps",
-                ] {
+                for k in ["courant", "pressure_iterations", "substeps"] {
                     assert!(v.get(k).is_none(), "{k} published: {v}");
+                }
+                // The momentum balance is bridge's own sums (shared coupling code): from
+                // the second exchange on (the first steps no fluid), round-off as natively
+                // (docs/extremes.md: the two sums hold the same terms in another order).
+                if v["exchange"].as_u64().unwrap() > 1 {
+                    let b = v["balance_error"].as_f64().expect("balance_error");
+                    assert!(b <= 1e-9, "balance_error {b}");
                 }
                 // What bridge computes from the fields is there.
                 assert!(v["fluid_kinetic_energy"].as_f64().unwrap() >= 0.0);

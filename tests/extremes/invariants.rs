@@ -66,7 +66,10 @@ impl Measured {
         }
         let balanced = self.balance <= BALANCE_TOL;
         if self.balance.is_nan() {
-            v.push("exchange balance not reported (external mode does not measure it)".into());
+            v.push(
+                "exchange balance not reported (exchange_balance_error missing from summary.json)"
+                    .into(),
+            );
         } else if !balanced {
             v.push(format!("exchange balance error {:.3e}", self.balance));
         }

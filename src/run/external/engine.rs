@@ -223,6 +223,7 @@ impl ExternalEngine {
                 particle_kinetic_energy: ke,
                 fluid_kinetic_energy: totals.kinetic_energy,
                 water_volume: totals.water_volume,
+                balance_error: f.balance.map(|b| b.relative_error()),
                 seconds_dem: self.seconds_liggghts,
                 seconds_fluid: f.seconds_openfoam,
                 seconds_exchange: f.seconds_exchange,
@@ -374,6 +375,12 @@ impl Engine for ExternalEngine {
             "fluid_dt".into(),
             json!(f.fc.coupling.interval as f64 * self.scene.time.dt),
         );
+        if f.balance.is_some() {
+            m.insert(
+                "exchange_balance_error".into(),
+                json!(f.worst_balance_error),
+            );
+        }
         m.insert("seconds_openfoam".into(), json!(f.seconds_openfoam));
         m.insert("seconds_exchange".into(), json!(f.seconds_exchange));
     }

@@ -15,7 +15,7 @@ use std::path::Path;
 use std::time::Instant;
 
 use native_solver::cfd::FluidState;
-use native_solver::coupling::exchange::{self, CellFields, ParticleForces, ParticleView};
+use native_solver::coupling::exchange::{self, Balance, CellFields, ParticleForces, ParticleView};
 use native_solver::coupling::void_fraction::{self, VoidFraction};
 use native_solver::coupling::DragTreatment;
 use native_solver::pipeline::coupled::FluidCoupling;
@@ -74,6 +74,11 @@ pub struct FluidSide {
     pub last_vf: Option<VoidFraction>,
     /// The forces handed to the particles at the last exchange.
     pub handed: ParticleForces,
+    /// The momentum balance of the last exchange's cell sources against the particle
+    /// forces (native_solver::coupling::exchange::balance, as the native solver), and the
+    /// worst relative error so far (summary.json `exchange_balance_error`, both modes).
+    pub balance: Option<Balance>,
+    pub worst_balance_error: f64,
     pub cfd_steps: u64,
     pub seconds_openfoam: f64,
     pub seconds_exchange: f64,
@@ -91,6 +96,8 @@ impl FluidSide {
             fluid_eps: vec![1.0; n],
             last_vf: None,
             handed: ParticleForces::default(),
+            balance: None,
+            worst_balance_error: 0.0,
             cfd_steps: 0,
             seconds_openfoam: 0.0,
             seconds_exchange: 0.0,
@@ -160,6 +167,12 @@ impl FluidSide {
         let te = Instant::now();
         let (c, m) = (&self.fc.coupling, &self.fc.fluid);
         let src = exchange::cell_sources(c, m, vf, before, vel);
+        if c.two_way {
+            // Against the fields the sources act on (before this step), as natively.
+            let b = exchange::balance(m, &self.fields, &src, before);
+            self.worst_balance_error = self.worst_balance_error.max(b.relative_error());
+            self.balance = Some(b);
+        }
         let n = m.grid.cells();
         let ksl = if src.k.is_empty() {
             vec![0.0; n]
