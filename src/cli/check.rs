@@ -245,7 +245,7 @@ fn wall_time(sc: &crate::scene::format::Scene, origin: &str, external: bool) {
 fn external_walls(sc: &crate::scene::format::Scene) -> Result<(), String> {
     use crate::run::external::{input, wall_mesh};
     input::build(sc)?;
-    let meshes = wall_mesh::build(sc)?;
+    let meshes = wall_mesh::build(sc).map_err(|e| e.to_string())?;
     let r_min = wall_mesh::smallest_radius(sc);
     println!(
         "external mode: {} of {} walls go to LIGGGHTS as triangle meshes, N segments round with N the smallest count (at least {}) that keeps the mesh within {}% of the smallest particle radius{} of the exact surface; the others are exact LIGGGHTS primitives",

@@ -49,7 +49,7 @@ pub struct Estimate {
 
 /// The engines of external mode for `scene`, or why they cannot be had.
 pub fn external_engines(scene: &Scene) -> Result<Engines, String> {
-    let liggghts = run::external::liggghts_or_hint()?;
+    let liggghts = run::external::liggghts_or_hint().map_err(|e| e.to_string())?;
     let openfoam = match &scene.fluid {
         Some(_) => Some(
             run::external::openfoam::find_setup()

@@ -11,9 +11,9 @@ pub enum RunError {
         source: std::io::Error,
     },
     /// LIGGGHTS or OpenFOAM failed, hung or could not be started; the message names the
-    /// engine and quotes its log.
-    #[error("{0}")]
-    Engine(String),
+    /// engine (and the rank) and quotes its log.
+    #[error(transparent)]
+    Engine(#[from] super::external::EngineError),
     /// The run became unstable: a non-finite value or a growing energy, with where.
     #[error("{0}")]
     Unstable(String),
@@ -29,12 +29,5 @@ impl RunError {
             dir: dir.to_path_buf(),
             source,
         }
-    }
-}
-
-impl From<String> for RunError {
-    /// The drivers' messages (they name the engine).
-    fn from(s: String) -> Self {
-        RunError::Engine(s)
     }
 }

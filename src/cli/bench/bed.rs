@@ -412,7 +412,8 @@ pub fn case(n: usize) -> Result<(DemModel, Vec<ParticleInit>, Case, String), Str
             ("DT", stiff.dt.to_string()),
             ("RADIUS", radius.to_string()),
         ],
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     let top = bed.iter().map(|p| p.position.z).fold(0.0, f64::max) + 0.5 * D;
     let what = format!(
         "settled bed: {} spheres of 2 mm, E = 70 GPa, dt = 5e-7 s, skin 0.5 mm, rolling cdt 0.1, bed top {:.1} mm",

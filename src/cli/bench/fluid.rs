@@ -158,22 +158,25 @@ fn foam(setup: &FoamSetup, c: &Case) -> Result<(f64, f64), String> {
     let dir = tempfile::tempdir().map_err(|e| e.to_string())?;
     let case = dir.path().join("case");
     std::fs::create_dir_all(&case).map_err(|e| e.to_string())?;
-    openfoam::make_case(setup, &c.scene, &c.fc, &case)?;
+    openfoam::make_case(setup, &c.scene, &c.fc, &case).map_err(|e| e.to_string())?;
     write_alpha(&case, initial(c).alpha.as_ref().expect("alpha"))?;
     let n = c.fc.fluid.grid.cells();
     let (eps, zero, zv) = (vec![1.0; n], vec![0.0; n], vec![Vec3::zeros(); n]);
-    let mut d = FoamDriver::start(setup, &case, &dir.path().join("foam.log"), &eps, 1, None)?;
-    d.step(1, &eps, &zero, &zv, &zv)?;
+    let mut d = FoamDriver::start(setup, &case, &dir.path().join("foam.log"), &eps, 1, None)
+        .map_err(|e| e.to_string())?;
+    d.step(1, &eps, &zero, &zv, &zv)
+        .map_err(|e| e.to_string())?;
     let pid = d.pid().to_string();
     let cpu = cpu_of(&pid);
     let t = Instant::now();
     for k in 0..c.steps {
-        d.step(k as u64 + 2, &eps, &zero, &zv, &zv)?;
+        d.step(k as u64 + 2, &eps, &zero, &zv, &zv)
+            .map_err(|e| e.to_string())?;
     }
     let n = c.steps as f64;
     let per = t.elapsed().as_secs_f64() / n;
     let cpu = cpu_of(&pid).zip(cpu).map_or(f64::NAN, |(b, a)| (b - a) / n);
-    d.finish()?;
+    d.finish().map_err(|e| e.to_string())?;
     Ok((per, cpu))
 }
 

@@ -21,6 +21,7 @@ use native_solver::Vec3;
 
 use super::driver::Driver;
 use super::dump::Atoms;
+use super::error::EngineError;
 use super::input::{Input, ID_OFFSET};
 use crate::scene::format::Scene;
 
@@ -56,7 +57,7 @@ pub fn final_contacts(
     scene: &Scene,
     inp: &Input,
     atoms: &Atoms,
-) -> Result<Vec<ContactRecord>, String> {
+) -> Result<Vec<ContactRecord>, EngineError> {
     lg.command(&dump_commands(inp), "@bridge contacts")?;
     // Position and radius by id.
     let by_id: HashMap<u64, Sphere> = (0..atoms.len())
@@ -68,9 +69,9 @@ pub fn final_contacts(
             (atoms.id[k], s)
         })
         .collect();
-    let read = |name: &str| -> Result<Vec<Vec<f64>>, String> {
+    let read = |name: &str| -> Result<Vec<Vec<f64>>, EngineError> {
         let p = work.join(name);
-        let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
+        let text = std::fs::read_to_string(&p).map_err(EngineError::file(&p))?;
         let _ = std::fs::remove_file(&p);
         Ok(numbers(&text))
     };

@@ -6,13 +6,14 @@
 
 use super::driver::Driver;
 use super::dump::Atoms;
+use super::error::EngineError;
 use crate::scene::format::Scene;
 
 /// The LIGGGHTS variable holding the number the pour inserted.
 pub const INSERTED: &str = "bridge_inserted";
 
 /// The number the pour inserted so far (None without a pour).
-pub fn inserted(lg: &mut Driver, scene: &Scene) -> Result<Option<u64>, String> {
+pub fn inserted(lg: &mut Driver, scene: &Scene) -> Result<Option<u64>, EngineError> {
     if scene.pour.is_none() {
         return Ok(None);
     }
@@ -26,7 +27,10 @@ pub fn inserted(lg: &mut Driver, scene: &Scene) -> Result<Option<u64>, String> {
         .filter_map(|l| l.trim().strip_prefix(tag))
         .find_map(|v| v.trim().parse::<f64>().ok())
         .map(|v| Some(v.round() as u64))
-        .ok_or_else(|| format!("LIGGGHTS did not print the inserted count: {lines:?}"))
+        .ok_or(EngineError::NoAnswer {
+            what: "the inserted count",
+            lines,
+        })
 }
 
 /// (removed, inserted) for the summary: `inserted` from LIGGGHTS where it answered, else

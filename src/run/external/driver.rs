@@ -20,6 +20,7 @@ use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader, Lines};
 use tokio::process::{Child, ChildStderr, ChildStdin, ChildStdout};
 use tokio::runtime::Runtime;
 
+use super::error::{Engine, EngineError, Failure, Fault};
 use super::liggghts::tail_lines;
 
 pub struct Driver {
@@ -49,12 +50,12 @@ pub fn default_timeout() -> Duration {
 }
 
 /// The runtime of one engine driver: one thread (the caller's), timers and child processes.
-pub fn runtime() -> Result<Runtime, String> {
+pub fn runtime() -> Result<Runtime, EngineError> {
     tokio::runtime::Builder::new_current_thread()
         .enable_io()
         .enable_time()
         .build()
-        .map_err(|e| format!("cannot start the engine driver's runtime: {e}"))
+        .map_err(EngineError::Runtime)
 }
 
 /// What one wait on the streams ended with.
@@ -102,7 +103,7 @@ impl Driver {
         log: &Path,
         ranks: usize,
         hostfile: Option<&Path>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, EngineError> {
         let mut cmd = match super::liggghts::find_on_path("stdbuf") {
             Some(stdbuf) => {
                 let mut c = super::mpi::command(&stdbuf, ranks, hostfile, &[]);
@@ -122,9 +123,13 @@ impl Driver {
         let mut cmd = tokio::process::Command::from(cmd);
         cmd.process_group(0);
         let rt = runtime()?;
-        let mut child = rt
-            .block_on(async { cmd.spawn() })
-            .map_err(|e| format!("cannot start LIGGGHTS ({}): {e}", exe.display()))?;
+        let mut child =
+            rt.block_on(async { cmd.spawn() })
+                .map_err(|source| EngineError::Spawn {
+                    engine: Engine::Liggghts,
+                    exe: exe.to_path_buf(),
+                    source,
+                })?;
         let out = BufReader::new(child.stdout.take().expect("piped stdout")).lines();
         let err = BufReader::new(child.stderr.take().expect("piped stderr")).lines();
         Ok(Self {
@@ -145,9 +150,9 @@ impl Driver {
         self.pid
     }
 
-    /// The error text: what went wrong (and which rank, when mpirun or /proc says), then
+    /// The error: what went wrong (and which rank, when mpirun or /proc says), then
     /// LIGGGHTS' last lines.
-    fn fail(&mut self, what: String) -> String {
+    fn fail(&mut self, fault: Fault) -> EngineError {
         // Give an aborting LIGGGHTS a moment to finish its log.
         let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
         let mut late = Vec::new();
@@ -159,19 +164,23 @@ impl Driver {
         for l in late {
             self.remember(l);
         }
-        let hang = super::mpi::hang_note(self.pid);
+        let stopped = super::mpi::stopped_ranks(self.pid);
         self.kill();
         let mut tail = tail_lines(&self.log, 6);
         if tail.is_empty() {
             tail = self.recent.join("\n");
         }
-        let rank = super::mpi::rank_note(self.recent.iter().map(String::as_str))
-            .map(|n| format!(" ({n})"))
-            .unwrap_or_default();
-        format!(
-            "LIGGGHTS {what}{hang}{rank}; last lines of {}:\n{tail}",
-            self.log.display()
-        )
+        let (rank, ranks) =
+            super::mpi::failed_ranks(&stopped, self.recent.iter().map(String::as_str));
+        Failure {
+            engine: Engine::Liggghts,
+            fault,
+            rank,
+            ranks,
+            log: self.log.clone(),
+            tail,
+        }
+        .into()
     }
 
     fn remember(&mut self, l: String) {
@@ -182,12 +191,16 @@ impl Driver {
     }
 
     /// Sends commands and waits until LIGGGHTS prints `marker` as a line of its own.
-    pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), String> {
+    pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), EngineError> {
         self.command_output(commands, marker).map(|_| ())
     }
 
     /// [`Driver::command`], returning the lines LIGGGHTS printed before the marker.
-    pub fn command_output(&mut self, commands: &str, marker: &str) -> Result<Vec<String>, String> {
+    pub fn command_output(
+        &mut self,
+        commands: &str,
+        marker: &str,
+    ) -> Result<Vec<String>, EngineError> {
         let text = format!("{commands}\nprint \"{marker}\"\n");
         let stdin = self.stdin.as_mut();
         let sent = self.rt.block_on(async {
@@ -201,10 +214,10 @@ impl Driver {
         });
         if let Err(e) = sent {
             let status = self.child.try_wait().ok().flatten();
-            return Err(self.fail(format!(
-                "stopped taking commands ({e}{})",
+            return Err(self.fail(Fault::StoppedTakingCommands(format!(
+                "{e}{}",
                 status.map(|s| format!(", {s}")).unwrap_or_default()
-            )));
+            ))));
         }
         let mut printed = Vec::new();
         loop {
@@ -219,24 +232,20 @@ impl Driver {
                     printed.push(l.clone());
                     self.remember(l.clone());
                     if error {
-                        return Err(self.fail(format!("reported an error: {}", l.trim())));
+                        return Err(self.fail(Fault::Reported(l.trim().to_string())));
                     }
                 }
                 Next::Closed => {
                     let child = &mut self.child;
                     let status = self.rt.block_on(child.wait()).ok();
-                    return Err(self.fail(format!(
-                        "exited unexpectedly ({})",
+                    return Err(self.fail(Fault::Exited(
                         status
                             .map(|s| s.to_string())
-                            .unwrap_or_else(|| "unknown status".into())
+                            .unwrap_or_else(|| "unknown status".into()),
                     )));
                 }
                 Next::Silent => {
-                    return Err(self.fail(format!(
-                        "was silent for {:.0} s (timeout; set BRIDGE_EXTERNAL_TIMEOUT to change it) and was stopped",
-                        self.timeout.as_secs_f64()
-                    )));
+                    return Err(self.fail(Fault::Silent(self.timeout.as_secs_f64())));
                 }
             }
         }

@@ -6,6 +6,7 @@ use std::path::Path;
 
 use native_solver::Vec3;
 
+use super::error::{DumpError, EngineError};
 use super::input::ID_OFFSET;
 use crate::output::frame::ParticlesView;
 
@@ -54,12 +55,15 @@ impl Atoms {
 }
 
 /// Reads a dump of `materials` materials: the timestep and the atoms.
-pub fn read(path: &Path, materials: usize) -> Result<(u64, Atoms), String> {
-    let text = std::fs::read_to_string(path).map_err(|e| format!("{}: {e}", path.display()))?;
-    parse(&text, materials).map_err(|e| format!("dump {}: {e}", path.display()))
+pub fn read(path: &Path, materials: usize) -> Result<(u64, Atoms), EngineError> {
+    let text = std::fs::read_to_string(path).map_err(EngineError::file(path))?;
+    parse(&text, materials).map_err(|reason| EngineError::Dump {
+        path: path.to_path_buf(),
+        reason,
+    })
 }
 
-fn parse(text: &str, materials: usize) -> Result<(u64, Atoms), String> {
+fn parse(text: &str, materials: usize) -> Result<(u64, Atoms), DumpError> {
     let mut lines = text.lines();
     let mut step = 0;
     let mut a = Atoms::default();
@@ -69,16 +73,19 @@ fn parse(text: &str, materials: usize) -> Result<(u64, Atoms), String> {
             step = lines
                 .next()
                 .and_then(|s| s.trim().parse().ok())
-                .ok_or("bad timestep")?;
+                .ok_or(DumpError::Timestep)?;
         } else if l.starts_with("ITEM: ATOMS") {
             for row in lines.by_ref() {
                 let v: Vec<f64> = row
                     .split_whitespace()
                     .map(|x| x.parse::<f64>())
                     .collect::<Result<_, _>>()
-                    .map_err(|e| format!("{e} in '{row}'"))?;
+                    .map_err(|source| DumpError::Number {
+                        row: row.to_string(),
+                        source,
+                    })?;
                 if v.len() != 12 || v[1] < 1.0 {
-                    return Err(format!("bad row '{row}'"));
+                    return Err(DumpError::Row(row.to_string()));
                 }
                 a.id.push((v[0] as u64).saturating_sub(ID_OFFSET));
                 a.material.push(((v[1] as usize - 1) % m) as u16);

@@ -14,6 +14,7 @@ use native_solver::pipeline::ContactRecord;
 
 use super::driver::Driver;
 use super::dump::{self, Atoms};
+use super::error::{Engine as ErrEngine, EngineError};
 use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
 use super::mpi::Ranks;
@@ -94,7 +95,7 @@ impl ExternalEngine {
         let lg = self
             .lg
             .as_mut()
-            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
         let t = std::time::Instant::now();
         let r = lg.command(
             &format!("{commands}\n{}", dump::write_dump_command(&file)),
@@ -186,7 +187,7 @@ impl ExternalEngine {
         let lg = self
             .lg
             .as_mut()
-            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
         let t = std::time::Instant::now();
         let r = lg.command(
             &format!("next {}", COUPLING_VARS.join(" ")),

@@ -22,6 +22,7 @@ use native_solver::pipeline::coupled::FluidCoupling;
 use native_solver::Vec3;
 
 use super::dump::Atoms;
+use super::error::{Engine, EngineError};
 use super::input;
 use super::openfoam::FoamDriver;
 use crate::output::fluid::native_cells;
@@ -117,7 +118,7 @@ impl FluidSide {
     /// One exchange at the particles' state `a` (`k` = exchanges so far): the fluid steps
     /// unless this is the first exchange, and the forces for the next interval are written
     /// for LIGGGHTS into `work`/coupling.
-    pub fn exchange(&mut self, k: u64, a: &Atoms, work: &Path) -> Result<(), String> {
+    pub fn exchange(&mut self, k: u64, a: &Atoms, work: &Path) -> Result<(), EngineError> {
         let te = Instant::now();
         let view = ParticleView {
             pos: &a.pos,
@@ -142,7 +143,10 @@ impl FluidSide {
             }
         };
         self.write_forces(&a.id, work)
-            .map_err(|e| format!("writing the LIGGGHTS coupling files: {e}"))?;
+            .map_err(|source| EngineError::Write {
+                what: "LIGGGHTS coupling files",
+                source,
+            })?;
         self.last_vf = Some(vf);
         self.seconds_exchange += te.elapsed().as_secs_f64();
         Ok(())
@@ -156,7 +160,7 @@ impl FluidSide {
         eps: Vec<f64>,
         before: &ParticleForces,
         vel: &[Vec3],
-    ) -> Result<(), String> {
+    ) -> Result<(), EngineError> {
         let te = Instant::now();
         let (c, m) = (&self.fc.coupling, &self.fc.fluid);
         let src = exchange::cell_sources(c, m, vf, before, vel);
@@ -183,7 +187,10 @@ impl FluidSide {
         self.fluid_eps = eps;
         self.seconds_exchange += te.elapsed().as_secs_f64();
         let tf = Instant::now();
-        let foam = self.foam.as_mut().ok_or("OpenFOAM is not running")?;
+        let foam = self
+            .foam
+            .as_mut()
+            .ok_or(EngineError::NotRunning(Engine::OpenFoam))?;
         self.fields = foam.step(k, &self.fluid_eps, &ksl, &us, &f_exp)?;
         self.seconds_openfoam += tf.elapsed().as_secs_f64();
         self.cfd_steps += 1;

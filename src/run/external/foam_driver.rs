@@ -24,6 +24,7 @@ use tokio::runtime::Runtime;
 use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
 
+use super::error::{Engine, EngineError, Failure, Fault};
 use super::liggghts::tail_lines;
 use super::mpi::Decomposition;
 use super::openfoam::{run_tool, FoamSetup};
@@ -60,15 +61,14 @@ fn write_f64(path: &Path, values: impl Iterator<Item = f64>) -> std::io::Result<
     std::fs::rename(tmp, path)
 }
 
-fn read_f64(path: &Path, n: usize) -> Result<Vec<f64>, String> {
-    let bytes = std::fs::read(path).map_err(|e| format!("{}: {e}", path.display()))?;
+fn read_f64(path: &Path, n: usize) -> Result<Vec<f64>, EngineError> {
+    let bytes = std::fs::read(path).map_err(EngineError::file(path))?;
     if bytes.len() != 8 * n {
-        return Err(format!(
-            "{} has {} bytes, expected {}",
-            path.display(),
-            bytes.len(),
-            8 * n
-        ));
+        return Err(EngineError::FieldSize {
+            path: path.to_path_buf(),
+            got: bytes.len(),
+            expected: 8 * n,
+        });
     }
     Ok(bytes
         .chunks_exact(8)
@@ -101,14 +101,14 @@ fn flat(v: &[Vec3]) -> Vec<f64> {
 }
 
 /// The exchange folder with both FIFOs made afresh.
-fn make_fifos(case: &Path) -> Result<PathBuf, String> {
+fn make_fifos(case: &Path) -> Result<PathBuf, EngineError> {
     let exchange = case.join("exchange");
-    std::fs::create_dir_all(&exchange).map_err(|e| e.to_string())?;
+    std::fs::create_dir_all(&exchange).map_err(EngineError::file(&exchange))?;
     for fifo in ["to_foam", "from_foam"] {
         let p = exchange.join(fifo);
         let _ = std::fs::remove_file(&p);
         nix::unistd::mkfifo(&p, nix::sys::stat::Mode::S_IRWXU)
-            .map_err(|e| format!("mkfifo {}: {e}", p.display()))?;
+            .map_err(|source| EngineError::Fifo { path: p, source })?;
     }
     Ok(exchange)
 }
@@ -116,7 +116,7 @@ fn make_fifos(case: &Path) -> Result<PathBuf, String> {
 /// What one wait for the solver ended with.
 enum Answer {
     Line(String),
-    Exited(String),
+    Gone(Fault),
     Silent,
 }
 
@@ -130,7 +130,7 @@ impl FoamDriver {
         eps0: &[f64],
         ranks: usize,
         hostfile: Option<&Path>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, EngineError> {
         let exchange = make_fifos(case)?;
         let decomposition = match ranks {
             0 | 1 => None,
@@ -143,8 +143,12 @@ impl FoamDriver {
             eps0,
             1,
         )
-        .map_err(|e| format!("writing the exchange files: {e}"))?;
-        let logf = std::fs::File::create(log).map_err(|e| format!("{}: {e}", log.display()))?;
+        .map_err(|source| EngineError::Write {
+            what: "exchange files",
+            source,
+        })?;
+        let logf = std::fs::File::create(log).map_err(EngineError::file(log))?;
+        let log_too = logf.try_clone().map_err(EngineError::file(log))?;
         let names: Vec<&str> = setup.env.iter().map(|(k, _)| k.as_str()).collect();
         let mut cmd = super::mpi::command(&setup.solver, ranks, hostfile, &names);
         cmd.arg("-case")
@@ -156,14 +160,18 @@ impl FoamDriver {
         }
         cmd.envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
             .stdin(Stdio::null())
-            .stdout(Stdio::from(logf.try_clone().map_err(|e| e.to_string())?))
+            .stdout(Stdio::from(log_too))
             .stderr(Stdio::from(logf));
         let mut cmd = tokio::process::Command::from(cmd);
         cmd.process_group(0);
         let rt = super::driver::runtime()?;
         let child = rt
             .block_on(async { cmd.spawn() })
-            .map_err(|e| format!("cannot start OpenFOAM ({}): {e}", setup.solver.display()))?;
+            .map_err(|source| EngineError::Spawn {
+                engine: Engine::OpenFoam,
+                exe: setup.solver.clone(),
+                source,
+            })?;
         let mut d = Self {
             pid: child.id().unwrap_or(0),
             rt,
@@ -187,7 +195,7 @@ impl FoamDriver {
     /// Opens to_foam once the solver reads it (an open for writing fails with ENXIO until
     /// then), watching the child meanwhile, then from_foam (read-write, so that it never
     /// reads as ended before the solver opens it; the child's exit tells of a crash).
-    fn open_pipes(&mut self) -> Result<(), String> {
+    fn open_pipes(&mut self) -> Result<(), EngineError> {
         let to = self.exchange.join("to_foam");
         let start = Instant::now();
         let (rt, child) = (&self.rt, &mut self.child);
@@ -196,13 +204,13 @@ impl FoamDriver {
                 match pipe::OpenOptions::new().open_sender(&to) {
                     Ok(s) => return Ok(s),
                     Err(e) if e.raw_os_error() == Some(nix::libc::ENXIO) => {}
-                    Err(e) => return Err(format!("opening to_foam: {e}")),
+                    Err(e) => return Err(Fault::OpenPipe(e)),
                 }
                 if let Ok(Some(s)) = child.try_wait() {
-                    return Err(format!("exited while starting ({s})"));
+                    return Err(Fault::ExitedStarting(s.to_string()));
                 }
                 if start.elapsed() > self.timeout {
-                    return Err("did not open its exchange pipe (timeout)".into());
+                    return Err(Fault::NoPipe);
                 }
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
@@ -214,7 +222,7 @@ impl FoamDriver {
             pipe::OpenOptions::new()
                 .read_write(true)
                 .open_receiver(&from)
-                .map_err(|e| format!("opening from_foam: {e}"))?
+                .map_err(EngineError::AnswerPipe)?
         };
         self.to_foam = Some(sender);
         self.from_foam = Some(BufReader::new(receiver).lines());
@@ -225,28 +233,30 @@ impl FoamDriver {
         self.pid
     }
 
-    fn fail(&mut self, what: String) -> String {
+    fn fail(&mut self, fault: Fault) -> EngineError {
         std::thread::sleep(Duration::from_millis(100));
-        let hang = super::mpi::hang_note(self.pid);
+        let stopped = super::mpi::stopped_ranks(self.pid);
         self.failed = true;
         self.kill();
         let log = std::fs::read_to_string(&self.log).unwrap_or_default();
-        let rank = super::mpi::rank_note(log.lines())
-            .map(|n| format!(" ({n})"))
-            .unwrap_or_default();
-        format!(
-            "OpenFOAM (bridgeInterFoam) {what}{hang}{rank}; last lines of {}:\n{}",
-            self.log.display(),
-            tail_lines(&self.log, 8)
-        )
+        let (rank, ranks) = super::mpi::failed_ranks(&stopped, log.lines());
+        Failure {
+            engine: Engine::OpenFoam,
+            fault,
+            rank,
+            ranks,
+            log: self.log.clone(),
+            tail: tail_lines(&self.log, 8),
+        }
+        .into()
     }
 
     /// Sends `line` and waits for the answer `done K`.
-    fn send_and_wait(&mut self, k: u64) -> Result<(), String> {
+    fn send_and_wait(&mut self, k: u64) -> Result<(), EngineError> {
         let (rt, child) = (&self.rt, &mut self.child);
         let (to, from) = (self.to_foam.as_mut(), self.from_foam.as_mut());
         let (Some(to), Some(from)) = (to, from) else {
-            return Err(self.fail("is not running".into()));
+            return Err(self.fail(Fault::NotRunning));
         };
         let line = format!("step {k}\n");
         let timeout = self.timeout;
@@ -254,10 +264,10 @@ impl FoamDriver {
             if to.write_all(line.as_bytes()).await.is_err() {
                 // A solver that died between two steps closed its end of the FIFO.
                 let why = match child.wait().await {
-                    Ok(s) => format!("exited unexpectedly ({s})"),
-                    Err(_) => "stopped taking steps".into(),
+                    Ok(s) => Fault::Exited(s.to_string()),
+                    Err(e) => Fault::StoppedTakingCommands(e.to_string()),
                 };
-                return Answer::Exited(why);
+                return Answer::Gone(why);
             }
             let deadline = tokio::time::sleep(timeout);
             tokio::pin!(deadline);
@@ -267,10 +277,9 @@ impl FoamDriver {
                     l = from.next_line() => match l {
                         Ok(Some(l)) if l.trim().is_empty() => continue,
                         Ok(Some(l)) => return Answer::Line(l),
-                        _ => return Answer::Exited("closed its answer pipe".into()),
+                        _ => return Answer::Gone(Fault::ClosedPipe),
                     },
-                    s = child.wait() => return Answer::Exited(format!(
-                        "exited unexpectedly ({})",
+                    s = child.wait() => return Answer::Gone(Fault::Exited(
                         s.map(|s| s.to_string()).unwrap_or_else(|_| "unknown status".into())
                     )),
                     _ = &mut deadline => return Answer::Silent,
@@ -280,14 +289,14 @@ impl FoamDriver {
         match answer {
             Answer::Line(l) if l.trim() == format!("done {k}") => Ok(()),
             Answer::Line(l) => match l.trim().strip_prefix("error") {
-                Some(e) => Err(self.fail(format!("reported an error:{e}"))),
-                None => Err(self.fail(format!("answered '{}' to step {k}", l.trim()))),
+                Some(e) => Err(self.fail(Fault::Reported(e.trim().to_string()))),
+                None => Err(self.fail(Fault::Answered {
+                    line: l.trim().to_string(),
+                    step: k,
+                })),
             },
-            Answer::Exited(why) => Err(self.fail(why)),
-            Answer::Silent => Err(self.fail(format!(
-                "was silent for {:.0} s (timeout; set BRIDGE_EXTERNAL_TIMEOUT to change it) and was stopped",
-                self.timeout.as_secs_f64()
-            ))),
+            Answer::Gone(why) => Err(self.fail(why)),
+            Answer::Silent => Err(self.fail(Fault::Silent(self.timeout.as_secs_f64()))),
         }
     }
 
@@ -299,8 +308,11 @@ impl FoamDriver {
         ksl: &[f64],
         us: &[Vec3],
         f_exp: &[Vec3],
-    ) -> Result<CellFields, String> {
-        let io = |e: std::io::Error| format!("writing the exchange files: {e}");
+    ) -> Result<CellFields, EngineError> {
+        let io = |source| EngineError::Write {
+            what: "exchange files",
+            source,
+        };
         let t = Instant::now();
         self.put("voidfraction.bin", eps, 1).map_err(io)?;
         self.put("Ksl.bin", ksl, 1).map_err(io)?;
@@ -333,11 +345,11 @@ impl FoamDriver {
     }
 
     /// Reads a global field of `width` values per cell, joining the ranks' parts.
-    fn get(&self, name: &str, width: usize) -> Result<Vec<f64>, String> {
+    fn get(&self, name: &str, width: usize) -> Result<Vec<f64>, EngineError> {
         let Some(d) = &self.decomposition else {
             return read_f64(&self.exchange.join(name), width * self.cells);
         };
-        let parts: Result<Vec<Vec<f64>>, String> = d
+        let parts: Result<Vec<Vec<f64>>, EngineError> = d
             .cells
             .iter()
             .enumerate()
@@ -352,7 +364,7 @@ impl FoamDriver {
     /// Ends the solver (`stop`), killing it if it does not exit within 10 s. A decomposed
     /// case is then reconstructed (reconstructPar, the fields of the last time in
     /// `case`/TIME as a serial run writes them); Err says why that failed.
-    pub fn finish(mut self) -> Result<(), String> {
+    pub fn finish(mut self) -> Result<(), EngineError> {
         let (to, child) = (self.to_foam.take(), &mut self.child);
         let exited = self.rt.block_on(async {
             if let Some(mut f) = to {

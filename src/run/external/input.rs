@@ -362,7 +362,7 @@ fn walls_section(
     };
     // Bounded walls and oblique planes go as meshes; planes normal to x, y or z and the
     // domain's faces stay exact primitives.
-    let meshes = super::wall_mesh::build(scene)?;
+    let meshes = super::wall_mesh::build(scene).map_err(|e| e.to_string())?;
     for (k, w) in scene.walls.iter().enumerate() {
         let t = wtype(w.material());
         match w {
@@ -462,7 +462,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         mesh_walls,
         files,
     } = walls_section(scene, &ty, &wall_model, &settings)?;
-    let pour = super::pour::pour_section(scene, &ty)?;
+    let pour = super::pour::pour_section(scene, &ty).map_err(|e| e.to_string())?;
     let loads = loads_section(scene);
     let (mats, ptype) = (&ty.mats, |name: &str| ty.ptype(name));
     let nt = 2 * ty.m;
@@ -488,7 +488,8 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("THERMO", "1000".into()),
             ("SOFT", soft_particles(mats)),
         ],
-    )?;
+    )
+    .map_err(|e| e.to_string())?;
     // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
     // to provoke a LIGGGHTS error).
     let mut script = script;

@@ -6,6 +6,8 @@ use std::path::{Path, PathBuf};
 
 use native_solver::Vec3;
 
+use super::error::SceneError;
+
 /// How to get LIGGGHTS when it is missing.
 pub const INSTALL_HINT: &str = "LIGGGHTS is not installed: run `bridge setup external` \
 (when available) or, on Debian/Ubuntu, `apt-get install liggghts` (as root)";
@@ -27,18 +29,18 @@ pub fn find_on_path(name: &str) -> Option<PathBuf> {
 }
 
 /// Fills `{{KEY}}` placeholders; every placeholder must be given, every key must be used.
-pub fn render(template: &str, values: &[(&str, String)]) -> Result<String, String> {
+pub fn render(template: &str, values: &[(&str, String)]) -> Result<String, SceneError> {
     let mut out = template.to_string();
     for (k, v) in values {
         let key = format!("{{{{{k}}}}}");
         if !out.contains(&key) {
-            return Err(format!("template has no placeholder {key}"));
+            return Err(SceneError::UnusedKey(key));
         }
         out = out.replace(&key, v);
     }
     if let Some(at) = out.find("{{") {
         let rest: String = out[at..].chars().take(40).collect();
-        return Err(format!("template placeholder left unfilled: {rest}"));
+        return Err(SceneError::Unfilled(rest));
     }
     Ok(out)
 }

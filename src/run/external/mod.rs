@@ -4,6 +4,7 @@
 //! - [`accepts`]: what external mode can run, checked before either engine starts;
 //! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene;
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
+//! - [`error`]: why an engine failed, naming the engine, the rank and quoting its log;
 //! - [`dump`]: its particle state read back;
 //! - [`exchange`]: the coupling step between the two engines, with the native coupling code;
 //! - [`openfoam`]: the OpenFOAM case (decomposed for MPI), and [`foam_driver`], the FIFO
@@ -21,6 +22,7 @@ pub mod counts;
 pub mod driver;
 pub mod dump;
 pub mod engine;
+pub mod error;
 pub mod exchange;
 pub mod foam_driver;
 pub mod input;
@@ -33,13 +35,14 @@ pub mod pour_sizes;
 pub mod wall_mesh;
 
 pub use engine::ExternalEngine;
+pub use error::EngineError;
 
 use crate::scene::format::Scene;
 use crate::scene::solver::build_model;
 
 /// The `liggghts` binary for external mode, or the message saying how to install it.
-pub fn liggghts_or_hint() -> Result<std::path::PathBuf, String> {
-    liggghts::find_liggghts().ok_or_else(|| liggghts::INSTALL_HINT.to_string())
+pub fn liggghts_or_hint() -> Result<std::path::PathBuf, EngineError> {
+    liggghts::find_liggghts().ok_or(EngineError::Missing(liggghts::INSTALL_HINT))
 }
 
 /// The DEM models that run in LIGGGHTS: the native list of the same scene, with the engine

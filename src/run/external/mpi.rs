@@ -13,6 +13,8 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use super::error::{AddressingError, EngineError};
+
 /// Ranks per engine and the hosts they run on.
 #[derive(Clone, Debug, PartialEq, Eq)]
 pub struct Ranks {
@@ -134,22 +136,26 @@ pub struct Decomposition {
 impl Decomposition {
     /// Reads `case`/processor*/constant/polyMesh/cellProcAddressing for `n` ranks of a mesh
     /// of `total` cells, and checks that every cell belongs to exactly one rank.
-    pub fn read(case: &Path, n: usize, total: usize) -> Result<Self, String> {
+    pub fn read(case: &Path, n: usize, total: usize) -> Result<Self, EngineError> {
         let mut cells = Vec::with_capacity(n);
         let mut seen = vec![false; total];
         for r in 0..n {
             let p = case.join(format!("processor{r}/constant/polyMesh/cellProcAddressing"));
-            let text = std::fs::read_to_string(&p).map_err(|e| format!("{}: {e}", p.display()))?;
-            let list = parse_label_list(&text).map_err(|e| format!("{}: {e}", p.display()))?;
+            let text = std::fs::read_to_string(&p).map_err(EngineError::file(&p))?;
+            let bad = |reason| EngineError::Addressing {
+                path: p.clone(),
+                reason,
+            };
+            let list = parse_label_list(&text).map_err(bad)?;
             for &c in &list {
                 if c >= total || std::mem::replace(&mut seen[c], true) {
-                    return Err(format!("{}: cell {c} out of range or twice", p.display()));
+                    return Err(bad(AddressingError::Cell(c)));
                 }
             }
             cells.push(list);
         }
         if let Some(c) = seen.iter().position(|s| !s) {
-            return Err(format!("decomposePar gave cell {c} to no rank"));
+            return Err(EngineError::Unassigned(c));
         }
         Ok(Self { cells })
     }
@@ -188,6 +194,37 @@ pub fn rank_note<'a>(lines: impl Iterator<Item = &'a str>) -> Option<String> {
         .last()
 }
 
+/// The rank a [`rank_note`] names.
+fn rank_of_note(note: &str) -> Option<u32> {
+    let after = note.split("process rank").nth(1)?;
+    after.split_whitespace().next()?.parse().ok()
+}
+
+/// The failed rank and what an error message adds about the ranks: the `stopped` ranks
+/// (found before the engine was killed), then mpirun's note among `lines`.
+pub fn failed_ranks<'a>(
+    stopped: &[(u32, u32)],
+    lines: impl Iterator<Item = &'a str>,
+) -> (Option<u32>, String) {
+    let note = rank_note(lines);
+    let rank = stopped
+        .first()
+        .map(|(r, _)| *r)
+        .or_else(|| note.as_deref().and_then(rank_of_note));
+    let mut text = String::new();
+    if !stopped.is_empty() {
+        let list: Vec<String> = stopped
+            .iter()
+            .map(|(r, p)| format!("rank {r} (pid {p})"))
+            .collect();
+        text = format!("; stopped: {}", list.join(", "));
+    }
+    if let Some(n) = note {
+        text.push_str(&format!(" ({n})"));
+    }
+    (rank, text)
+}
+
 /// The MPI ranks (rank, pid) below the process `top` (an engine's `mpirun`) that are stopped
 /// (a rank that hangs on a signal): the processes in state T, their rank from Open MPI's
 /// `OMPI_COMM_WORLD_RANK`.
@@ -215,23 +252,10 @@ pub fn stopped_ranks(top: u32) -> Vec<(u32, u32)> {
     found
 }
 
-/// What a timeout message adds about the ranks below `top`.
-pub fn hang_note(top: u32) -> String {
-    let stopped = stopped_ranks(top);
-    if stopped.is_empty() {
-        return String::new();
-    }
-    let list: Vec<String> = stopped
-        .iter()
-        .map(|(r, p)| format!("rank {r} (pid {p})"))
-        .collect();
-    format!("; stopped: {}", list.join(", "))
-}
-
 /// An ASCII OpenFOAM labelList: `N ( a b c ... )` after the FoamFile header.
-fn parse_label_list(text: &str) -> Result<Vec<usize>, String> {
+fn parse_label_list(text: &str) -> Result<Vec<usize>, AddressingError> {
     let body = match text.find("FoamFile") {
-        Some(i) => &text[i + text[i..].find('}').ok_or("FoamFile header not closed")? + 1..],
+        Some(i) => &text[i + text[i..].find('}').ok_or(AddressingError::Header)? + 1..],
         None => text,
     };
     let body: String = body
@@ -239,20 +263,23 @@ fn parse_label_list(text: &str) -> Result<Vec<usize>, String> {
         .map(|l| l.split("//").next().unwrap_or(""))
         .collect::<Vec<_>>()
         .join("\n");
-    let open = body.find('(').ok_or("no '(' (a binary labelList?)")?;
+    let open = body.find('(').ok_or(AddressingError::NoOpen)?;
     let n: usize = body[..open]
         .split_whitespace()
         .last()
         .and_then(|w| w.parse().ok())
-        .ok_or("no count before '('")?;
-    let close = body.rfind(')').ok_or("no ')'")?;
+        .ok_or(AddressingError::NoCount)?;
+    let close = body.rfind(')').ok_or(AddressingError::NoClose)?;
     let list: Result<Vec<usize>, _> = body[open + 1..close]
         .split_whitespace()
         .map(str::parse)
         .collect();
-    let list = list.map_err(|e| format!("a label that is not a number: {e}"))?;
+    let list = list.map_err(AddressingError::Label)?;
     if list.len() != n {
-        return Err(format!("{} labels, the count says {n}", list.len()));
+        return Err(AddressingError::Count {
+            got: list.len(),
+            count: n,
+        });
     }
     Ok(list)
 }
@@ -293,5 +320,19 @@ mod tests {
         let parts = d.scatter(&g, 2);
         assert_eq!(parts[0], vec![4.0, 5.0, 0.0, 1.0, 8.0, 9.0]);
         assert_eq!(d.gather(&parts, 2), g);
+    }
+
+    #[test]
+    fn the_failed_rank_from_proc_or_mpirun() {
+        let line = "mpirun noticed that process rank 1 with PID 4242 on node x exited on signal 9 (Killed).";
+        let (r, text) = failed_ranks(&[], [line, "other"].into_iter());
+        assert_eq!(r, Some(1));
+        assert_eq!(text, format!(" ({line})"));
+        let (r, text) = failed_ranks(&[(3, 77)], std::iter::empty());
+        assert_eq!((r, text.as_str()), (Some(3), "; stopped: rank 3 (pid 77)"));
+        assert_eq!(
+            failed_ranks(&[], ["no rank here"].into_iter()),
+            (None, String::new())
+        );
     }
 }

@@ -9,6 +9,7 @@ use std::process::{Command, Stdio};
 use native_solver::cfd::grid::Boundary;
 use native_solver::pipeline::coupled::FluidCoupling;
 
+use super::error::EngineError;
 pub use super::foam_driver::FoamDriver;
 use super::liggghts::tail_lines;
 use crate::scene::format::Scene;
@@ -182,7 +183,7 @@ pub fn make_case(
     scene: &Scene,
     fc: &FluidCoupling,
     dir: &Path,
-) -> Result<(), String> {
+) -> Result<(), EngineError> {
     let f = &fc.fluid;
     let dt_f = fc.coupling.interval as f64 * scene.time.dt;
     let water = f.water.or(f.air).expect("a phase");
@@ -224,11 +225,11 @@ pub fn make_case(
         ("EPS_CONT_CORR", "yes".into()),
     ];
     for (path, text) in CASE_FILES {
-        let filled =
-            render_at(text, &values).map_err(|e| format!("OpenFOAM template {path}: {e}"))?;
+        let filled = render_at(path, text, &values)?;
         let p = dir.join(path);
-        std::fs::create_dir_all(p.parent().expect("a folder")).map_err(|e| e.to_string())?;
-        std::fs::write(&p, filled).map_err(|e| format!("{}: {e}", p.display()))?;
+        let folder = p.parent().expect("a folder");
+        std::fs::create_dir_all(folder).map_err(EngineError::file(folder))?;
+        std::fs::write(&p, filled).map_err(EngineError::file(&p))?;
     }
     for tool in ["blockMesh", "setAlphaField"] {
         run_tool(setup, dir, tool, &[])?;
@@ -236,8 +237,12 @@ pub fn make_case(
     Ok(())
 }
 
-/// `@NAME@` substitution; every placeholder must be known.
-fn render_at(text: &str, values: &[(&str, String)]) -> Result<String, String> {
+/// `@NAME@` substitution of the template `path`; every placeholder must be known.
+fn render_at(
+    path: &'static str,
+    text: &str,
+    values: &[(&str, String)],
+) -> Result<String, EngineError> {
     let mut out = text.to_string();
     for (k, v) in values {
         out = out.replace(&format!("@{k}@"), v);
@@ -247,7 +252,10 @@ fn render_at(text: &str, values: &[(&str, String)]) -> Result<String, String> {
         if let Some(j) = rest.find('@') {
             let name = &rest[..j];
             if !name.is_empty() && name.chars().all(|c| c.is_ascii_uppercase() || c == '_') {
-                return Err(format!("placeholder @{name}@ has no value"));
+                return Err(EngineError::Placeholder {
+                    path,
+                    name: name.to_string(),
+                });
             }
         }
     }
@@ -261,10 +269,10 @@ pub fn decompose(
     dir: &Path,
     cells: [usize; 3],
     ranks: usize,
-) -> Result<(), String> {
+) -> Result<(), EngineError> {
     let dict = dir.join("system/decomposeParDict");
     std::fs::write(&dict, super::mpi::decompose_par_dict(ranks, cells))
-        .map_err(|e| format!("{}: {e}", dict.display()))?;
+        .map_err(EngineError::file(&dict))?;
     run_tool(setup, dir, "decomposePar", &["-force"])
 }
 
@@ -274,28 +282,29 @@ pub(super) fn run_tool(
     dir: &Path,
     tool: &str,
     args: &[&str],
-) -> Result<(), String> {
+) -> Result<(), EngineError> {
     let log = dir.join(format!("log.{tool}"));
+    let out = File::create(&log).map_err(EngineError::file(&log))?;
+    let err = out.try_clone().map_err(EngineError::file(&log))?;
     let status = Command::new(tool)
         .arg("-case")
         .arg(dir)
         .args(args)
         .envs(setup.env.iter().map(|(k, v)| (k.as_str(), v.as_str())))
-        .stdout(File::create(&log).map_err(|e| e.to_string())?)
-        .stderr(Stdio::from(
-            File::options()
-                .append(true)
-                .open(&log)
-                .map_err(|e| e.to_string())?,
-        ))
+        .stdout(out)
+        .stderr(Stdio::from(err))
         .status()
-        .map_err(|e| format!("cannot run OpenFOAM's {tool}: {e}"))?;
+        .map_err(|source| EngineError::ToolSpawn {
+            tool: tool.to_string(),
+            source,
+        })?;
     if !status.success() {
-        return Err(format!(
-            "OpenFOAM's {tool} failed ({status}); last lines of {}:\n{}",
-            log.display(),
-            tail_lines(&log, 8)
-        ));
+        return Err(EngineError::Tool {
+            tool: tool.to_string(),
+            status,
+            tail: tail_lines(&log, 8),
+            log,
+        });
     }
     Ok(())
 }

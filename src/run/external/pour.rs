@@ -3,11 +3,12 @@
 
 use std::fmt::Write as _;
 
+use super::error::SceneError;
 use super::input::{axis_of, next_prime, Types, AXES};
 use crate::scene::format::*;
 
 /// The pour: its region, size templates and insertion fixes ("# none" without one).
-pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, String> {
+pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, SceneError> {
     let (ptype, mats) = (|name: &str| ty.ptype(name), &ty.mats);
     let mut pour = String::new();
     if let Some(p) = &scene.pour {
@@ -23,9 +24,7 @@ pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, String> 
                 radius,
                 height,
             } => {
-                let (ax, sign) = axis_of(axis).ok_or_else(|| {
-                    "pour.region: external mode supports cylinders along x, y or z only".to_string()
-                })?;
+                let (ax, sign) = axis_of(axis).ok_or(SceneError::PourAxis)?;
                 let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
                 let (a, b) = (a.min(b), a.max(b));
                 let (lo, hi) = if sign > 0.0 {
@@ -41,7 +40,7 @@ pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, String> 
         };
         let every = ((p.interval / scene.time.dt).round() as u64).max(1);
         if p.start > 0.0 {
-            return Err("external mode does not support pour.start > 0 yet".into());
+            return Err(SceneError::PourStart);
         }
         let v = &p.velocity;
         // LIGGGHTS wants prime seeds above 10000; each pour.seed gives its own three.

@@ -34,6 +34,7 @@ use std::fmt::Write as _;
 use native_solver::dem::walls::{Axisymmetric, Plane, WallGeometry};
 use native_solver::Vec3;
 
+use super::error::SceneError;
 use crate::scene::format::{Scene, WallSpec};
 
 /// Largest distance between a mesh and its exact surface, as a fraction of the smallest
@@ -146,7 +147,7 @@ pub fn segments(r_max: f64, slant: f64, r_min: Option<f64>) -> usize {
 }
 
 /// The meshes of the scene's walls that go to LIGGGHTS as meshes, in scene order.
-pub fn build(scene: &Scene) -> Result<Vec<MeshWall>, String> {
+pub fn build(scene: &Scene) -> Result<Vec<MeshWall>, SceneError> {
     let r_min = smallest_radius(scene);
     let lo = v3(&scene.domain.min);
     let hi = v3(&scene.domain.max);
@@ -278,7 +279,7 @@ fn plane_mesh(
     normal: Vec3,
     lo: Vec3,
     hi: Vec3,
-) -> Result<MeshWall, String> {
+) -> Result<MeshWall, SceneError> {
     let n = normal.normalize();
     let f = |p: Vec3| (p - point).dot(&n);
     let corner = |i: usize| {
@@ -313,9 +314,7 @@ fn plane_mesh(
         }
     }
     if poly.len() < 3 {
-        return Err(format!(
-            "walls[{source}]: the plane does not cross the domain: remove it or move it into the domain"
-        ));
+        return Err(SceneError::PlaneOutside(source));
     }
     let c = poly.iter().fold(Vec3::zeros(), |s, p| s + p) / poly.len() as f64;
     let (u, w) = basis(n);
@@ -339,14 +338,15 @@ fn plane_mesh(
 
 /// A mesh LIGGGHTS takes: inside the domain box (it drops elements outside its box and stops),
 /// no triangle thinner than [`MIN_ANGLE_DEG`], at most [`MAX_TRIANGLES`].
-fn check_mesh(m: &MeshWall, lo: Vec3, hi: Vec3) -> Result<(), String> {
-    let k = m.source;
+fn check_mesh(m: &MeshWall, lo: Vec3, hi: Vec3) -> Result<(), SceneError> {
+    let (wall, kind) = (m.source, m.kind);
     if m.triangles.len() > MAX_TRIANGLES {
-        return Err(format!(
-            "walls[{k}] ({}): its mesh for LIGGGHTS would need {} triangles (at most {MAX_TRIANGLES}): the wall is too long for its radius",
-            m.kind,
-            m.triangles.len()
-        ));
+        return Err(SceneError::TooManyTriangles {
+            wall,
+            kind,
+            triangles: m.triangles.len(),
+            max: MAX_TRIANGLES,
+        });
     }
     let tol = 1e-9 * (hi - lo).norm();
     for ax in 0..3 {
@@ -356,10 +356,15 @@ fn check_mesh(m: &MeshWall, lo: Vec3, hi: Vec3) -> Result<(), String> {
             b = b.max(p[ax]);
         }
         if a < lo[ax] - tol || b > hi[ax] + tol {
-            return Err(format!(
-                "walls[{k}] ({}): reaches {} from {a:e} to {b:e} m, outside the domain ({:e} to {:e} m): external mode sends it to LIGGGHTS as a mesh, which must lie inside the domain; shorten the wall or enlarge the domain",
-                m.kind, ["x", "y", "z"][ax], lo[ax], hi[ax]
-            ));
+            return Err(SceneError::MeshOutside {
+                wall,
+                kind,
+                axis: ["x", "y", "z"][ax],
+                from: a,
+                to: b,
+                lo: lo[ax],
+                hi: hi[ax],
+            });
         }
     }
     let min_cos = (MIN_ANGLE_DEG.to_radians()).cos();
@@ -368,10 +373,11 @@ fn check_mesh(m: &MeshWall, lo: Vec3, hi: Vec3) -> Result<(), String> {
             let (a, b, c) = (t[i], t[(i + 1) % 3], t[(i + 2) % 3]);
             let cos = (b - a).normalize().dot(&(c - a).normalize());
             if cos > min_cos {
-                return Err(format!(
-                    "walls[{k}] ({}): its mesh for LIGGGHTS has a triangle with an angle under {MIN_ANGLE_DEG} degree, which LIGGGHTS rejects (a very long thin wall or a plane grazing a corner of the domain)",
-                    m.kind
-                ));
+                return Err(SceneError::ThinTriangle {
+                    wall,
+                    kind,
+                    min_deg: MIN_ANGLE_DEG,
+                });
             }
         }
     }
