@@ -91,21 +91,19 @@ impl ExternalEngine {
 
     /// Sends `commands` and reads the dump they end with into the state.
     fn run_chunk(&mut self, commands: &str) -> Result<(), RunError> {
-        let file = format!("dump.{}.txt", self.chunk);
+        let files = dump::DumpFiles::new(self.chunk, self.ranks.dem);
         let lg = self
             .lg
             .as_mut()
             .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
         let t = std::time::Instant::now();
         let r = lg.command(
-            &format!("{commands}\n{}", dump::write_dump_command(&file)),
+            &format!("{commands}\n{}", files.command()),
             &format!("@bridge {}", self.chunk),
         );
         self.seconds_liggghts += t.elapsed().as_secs_f64();
         r.inspect_err(|_| self.failed = true)?;
-        let path = self.work.join(&file);
-        let (step, atoms) = dump::read(&path, self.names.len())?;
-        let _ = std::fs::remove_file(&path);
+        let (step, atoms) = files.take(&self.work, self.names.len())?;
         self.atoms = atoms;
         self.atoms.steps = step;
         self.atoms.time = step as f64 * self.scene.time.dt;

@@ -226,11 +226,9 @@ pub enum DumpError {
     },
     #[error("bad row '{0}'")]
     Row(String),
-    /// The per-rank files of one dump disagree (timestep), or one is missing.
+    /// The per-rank files of one dump are at different steps.
     #[error("rank {rank}'s file is at step {step}, rank 0's at {first}")]
     Steps { rank: usize, step: u64, first: u64 },
-    #[error("no file of rank 0 (pattern {0})")]
-    NoFiles(String),
 }
 
 /// An ASCII labelList bridge cannot read.
