@@ -18,45 +18,79 @@ pub mod watchdog;
 pub use error::RunError;
 
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
-use std::sync::{Arc, OnceLock};
+use std::sync::atomic::{AtomicBool, AtomicI32, Ordering};
 
 /// Set to stop a run as an interruption from inside the process; runs poll it (and the
 /// signals of [`catch_signals`]) and stop with status "interrupted".
 pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 
 /// The number of the signal that asked the run to stop (0: none).
-static SIGNALLED: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
+static SIGNALLED: AtomicI32 = AtomicI32::new(0);
 
 /// SIGINT and SIGTERM stop the run at the next poll, with every output flushed, the
 /// summary "interrupted" and the engines stopped; a second one ends the process at once
-/// (exit 128 + the signal).
+/// (exit 128 + the signal). tokio::signal on a thread of its own with a current-thread
+/// runtime: the native solver, the run skeleton and the external engine (between chunks)
+/// stay synchronous and poll [`interrupted`]. Returns once both handlers are installed.
 pub fn catch_signals() {
-    use signal_hook::consts::{SIGINT, SIGTERM};
-    let which = SIGNALLED
-        .get_or_init(|| Arc::new(AtomicUsize::new(0)))
-        .clone();
-    let again = Arc::new(AtomicBool::new(false));
-    for sig in [SIGINT, SIGTERM] {
-        // Registered in this order, the shutdown sees the flag of an earlier signal only.
-        let _ = signal_hook::flag::register_conditional_shutdown(sig, 128 + sig, again.clone());
-        let _ = signal_hook::flag::register(sig, again.clone());
-        let _ = signal_hook::flag::register_usize(sig, which.clone(), sig as usize);
-    }
+    static ONCE: std::sync::Once = std::sync::Once::new();
+    ONCE.call_once(|| {
+        let (ready, installed) = std::sync::mpsc::channel();
+        let spawned = std::thread::Builder::new()
+            .name("bridge-signals".into())
+            .spawn(move || wait_for_signals(ready));
+        if spawned.is_ok() {
+            // The handlers are in place before the run starts (false: they could not be).
+            let _ = installed.recv();
+        }
+    });
+}
+
+fn wait_for_signals(ready: std::sync::mpsc::Sender<bool>) {
+    use tokio::signal::unix::{signal, SignalKind};
+    let rt = tokio::runtime::Builder::new_current_thread()
+        .enable_io()
+        .build();
+    let Ok(rt) = rt else {
+        let _ = ready.send(false);
+        return;
+    };
+    rt.block_on(async {
+        let (Ok(mut int), Ok(mut term)) = (
+            signal(SignalKind::interrupt()),
+            signal(SignalKind::terminate()),
+        ) else {
+            let _ = ready.send(false);
+            return;
+        };
+        let _ = ready.send(true);
+        loop {
+            let sig = tokio::select! {
+                _ = int.recv() => nix::libc::SIGINT,
+                _ = term.recv() => nix::libc::SIGTERM,
+            };
+            if SIGNALLED
+                .compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst)
+                .is_err()
+            {
+                std::process::exit(128 + sig);
+            }
+        }
+    });
 }
 
 /// The signal that interrupted the run, if one did.
 pub fn signal() -> Option<i32> {
-    match SIGNALLED.get().map_or(0, |s| s.load(Ordering::Relaxed)) {
+    match SIGNALLED.load(Ordering::Relaxed) {
         0 => None,
-        s => Some(s as i32),
+        s => Some(s),
     }
 }
 
 /// The exit status of an interrupted run: 128 + the signal (130 for SIGINT, 143 for
 /// SIGTERM), as a shell reports a process the signal killed.
 pub fn interrupted_exit_code() -> i32 {
-    128 + signal().unwrap_or(signal_hook::consts::SIGINT)
+    128 + signal().unwrap_or(nix::libc::SIGINT)
 }
 
 pub fn interrupted() -> bool {

@@ -1,7 +1,7 @@
 //! The stock `liggghts` binary as a child process, driven over its stdin.
 //!
-//! A tokio::process child with its stdout and stderr read as two line streams, on a
-//! current-thread runtime the driver owns: each command batch is one `block_on` that writes
+//! A tokio::process child with its stdout and stderr read as two line streams, on the
+//! current-thread runtime both engine drivers share ([`runtime`]): each command batch is one `block_on` that writes
 //! the batch and selects over both streams and a tokio::time deadline until the marker line
 //! it ends with. LIGGGHTS prints only while it works on a batch, so reading during the batch
 //! drains both pipes and it never blocks on a full one. Any line starting with `ERROR`, the
@@ -9,8 +9,8 @@
 //! an error; dropping the driver kills the child's process group and every process below it
 //! (mpirun's ranks, which Open MPI 4 puts in groups of their own) and reaps the child, so
 //! none is left behind. Being its own group, LIGGGHTS does not get the terminal's Ctrl-C:
-//! bridge stops it after the current chunk and writes its outputs (the signal-hook flags of
-//! src/run; the run skeleton itself stays synchronous).
+//! bridge stops it after the current chunk and writes its outputs (the flags that
+//! tokio::signal sets in src/run; the run skeleton itself stays synchronous).
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -24,7 +24,7 @@ use super::error::{Engine, EngineError, Failure, Fault};
 use super::liggghts::tail_lines;
 
 pub struct Driver {
-    rt: Runtime,
+    rt: &'static Runtime,
     child: Child,
     pid: u32,
     stdin: Option<ChildStdin>,
@@ -49,13 +49,19 @@ pub fn default_timeout() -> Duration {
     Duration::from_secs_f64(secs)
 }
 
-/// The runtime of one engine driver: one thread (the caller's), timers and child processes.
-pub fn runtime() -> Result<Runtime, EngineError> {
-    tokio::runtime::Builder::new_current_thread()
+/// The runtime both engine drivers share: current-thread (each wait runs on the caller's
+/// thread, inside `block_on`), with timers and child processes; made at its first use.
+pub fn runtime() -> Result<&'static Runtime, EngineError> {
+    static RT: std::sync::OnceLock<Runtime> = std::sync::OnceLock::new();
+    if let Some(rt) = RT.get() {
+        return Ok(rt);
+    }
+    let rt = tokio::runtime::Builder::new_current_thread()
         .enable_io()
         .enable_time()
         .build()
-        .map_err(EngineError::Runtime)
+        .map_err(EngineError::Runtime)?;
+    Ok(RT.get_or_init(|| rt))
 }
 
 /// What one wait on the streams ended with.

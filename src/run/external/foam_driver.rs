@@ -1,7 +1,7 @@
 //! bridgeInterFoam as a child process stepped through two FIFOs with raw float64 files (the
 //! protocol of openfoam-case-templates/PROTOCOL.md), serial or on MPI ranks.
 //!
-//! tokio on a current-thread runtime the driver owns: the solver is a tokio::process child
+//! tokio on the current-thread runtime both engine drivers share: the solver is a tokio::process child
 //! in a process group of its own, the FIFOs are tokio pipes (created with nix's mkfifo), and
 //! each wait selects over the answer line, the child's exit and a tokio::time deadline. A
 //! crash, an `error` line, or silence beyond the timeout ends the exchange with an error
@@ -31,7 +31,7 @@ use super::openfoam::{run_tool, FoamSetup};
 
 /// bridgeInterFoam running on a case, one fluid step per exchange.
 pub struct FoamDriver {
-    rt: Runtime,
+    rt: &'static Runtime,
     child: Child,
     pid: u32,
     to_foam: Option<pipe::Sender>,
