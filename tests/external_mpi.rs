@@ -45,6 +45,9 @@ fn run(scene: &str, np: &str, sets: &[&str], out: &Path) -> Value {
         "--out",
     ])
     .arg(out);
+    // More ranks than cores (3 and 4 on this 2-core machine): Open MPI refuses them unless
+    // told to oversubscribe; no effect on 2 ranks or fewer here.
+    c.env("OMPI_MCA_rmaps_base_oversubscribe", "1");
     for s in sets {
         c.args(["--set", s]);
     }
@@ -225,6 +228,120 @@ fn consolidation_on_two_ranks_matches_one_rank() {
     assert!(dz < 1e-10, "positions differ by {dz} m");
     assert!(dv < 1e-7, "velocities differ by {dv} m/s");
     assert!(du < 1e-7, "fluid speeds differ by {du} m/s");
+}
+
+/// The dry bed on `np` ranks against one rank: the largest differences of the final
+/// positions and velocities.
+fn dry_bed_differences(dir: &Path, np: &str) -> (f64, f64) {
+    let scene = dir.join("bed.json");
+    std::fs::write(&scene, dry_bed().to_string()).unwrap();
+    let scene = scene.to_str().unwrap();
+    if !dir.join("1/particles_final.csv").is_file() {
+        run(scene, "1", &[], &dir.join("1"));
+    }
+    let s = run(scene, np, &[], &dir.join(np));
+    assert_eq!(s["metrics"]["ranks_liggghts"].to_string(), np);
+    let log = std::fs::read_to_string(dir.join(np).join("liggghts.log")).unwrap();
+    assert!(log.contains(&format!("on {np} procs")), "{np} ranks");
+    let f = "particles_final.csv";
+    let d = max_differences(&dir.join("1").join(f), &dir.join(np).join(f));
+    (
+        column_max(&d, &["x", "y", "z"]),
+        column_max(&d, &["vx", "vy", "vz"]),
+    )
+}
+
+/// Beyond two ranks, oversubscribed on this 2-core machine (Open MPI is told to start more
+/// ranks than cores): 3 ranks cut the bed's box into 3 x 1 x 1 (every rank holds a slice
+/// 3.3 mm wide, three spheres across) and 4 ranks into 4 x 1 x 1 (2.5 mm), so that more
+/// spheres sit on a cut and each rank's particles come back in a file of its own.
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn a_dry_bed_on_three_and_four_ranks_matches_one_rank() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let dir = tempfile::tempdir().unwrap();
+    for (np, grid) in [("3", "processors 3 1 1"), ("4", "processors 4 1 1")] {
+        let (dx, dv) = dry_bed_differences(dir.path(), np);
+        let input = std::fs::read_to_string(dir.path().join(np).join("liggghts/in.liggghts"));
+        assert!(input.unwrap().contains(grid), "{np} ranks: {grid}");
+        println!("dry bed, {np} ranks against 1: max |dx| = {dx:e} m, max |dv| = {dv:e} m/s");
+        // As for 2 ranks: the same trajectories up to the order of the force sums, which
+        // the cuts change. Measured after 10,000 steps: 3 ranks 0 m and 0 m/s (bit for bit),
+        // 4 ranks max |dx| = 1.8e-16 m, max |dv| = 1.0e-12 m/s (the 2-rank figures). A lost
+        // or doubled contact force at a cut would move a sphere by its overlap (~1e-6 m),
+        // far above the bound.
+        assert!(dx < 1e-9, "{np} ranks: positions differ by {dx} m");
+        assert!(dv < 1e-6, "{np} ranks: velocities differ by {dv} m/s");
+    }
+}
+
+/// The mean of a column of particles_final.csv.
+fn column_mean(path: &Path, name: &str) -> f64 {
+    let t = Csv::read(path);
+    let k = t.header.iter().position(|h| h == name).unwrap();
+    let v: Vec<f64> = t.rows.iter().map(|r| r[k].parse().unwrap()).collect();
+    v.iter().sum::<f64>() / v.len() as f64
+}
+
+/// A pour on 1 and 2 ranks: LIGGGHTS inserts the same number of particles with the same ids
+/// and sizes, but not at the same places: each rank draws the positions in its own part of
+/// the insertion region (measured: final positions up to 6.2 mm apart, for a region 8 mm
+/// wide). Both are uniform draws over the same region, so their means agree within their
+/// sampling error. Measured: means (x, y, z) 0.31, 0.47, 7.32 mm on 1 rank and -0.38,
+/// 0.32, 7.26 mm on 2.
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn a_pour_on_two_ranks_inserts_the_same_particles_elsewhere() {
+    if !two_ranks_possible() {
+        return;
+    }
+    let scene = json!({
+        "name": "pour-ranks",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [-0.005, -0.005, 0], "max": [0.005, 0.005, 0.01]},
+        "time": {"dt": 1e-5, "end": 0.01, "output_interval": 0.005},
+        "materials": {"m": {"density": 2500, "youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                            "restitution": 0.5, "friction": 0.3}},
+        "contact": {"model": "hertz"},
+        "walls": [{"type": "domain", "material": "m"}],
+        "pour": {"region": {"type": "box", "min": [-0.004, -0.004, 0.006], "max": [0.004, 0.004, 0.009]},
+                 "count": 20, "rate": 4000, "interval": 0.001, "diameter": 0.001, "material": "m"},
+        "output": {"vtk": false}
+    });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("pour.json");
+    std::fs::write(&path, scene.to_string()).unwrap();
+    let path = path.to_str().unwrap();
+    let s1 = run(path, "1", &[], &dir.path().join("1"));
+    let s2 = run(path, "2", &[], &dir.path().join("2"));
+    assert_eq!(s1["metrics"]["inserted"], 20, "{s1}");
+    assert_eq!(s2["metrics"]["inserted"], 20, "{s2}");
+    assert_eq!(s1["particles"], s2["particles"]);
+    let f = |np: &str| dir.path().join(np).join("particles_final.csv");
+    let (a, b) = (Csv::read(&f("1")), Csv::read(&f("2")));
+    let ids = |t: &Csv| t.rows.iter().map(|r| r[0].clone()).collect::<Vec<_>>();
+    assert_eq!(ids(&a), ids(&b), "the same ids");
+    let d = max_differences(&f("1"), &f("2"));
+    let dx = column_max(&d, &["x", "y", "z"]);
+    println!("pour, 2 ranks against 1: max |dx| = {dx:e} m");
+    // The centres are uniform over the region less a radius (7 mm across in x and y, 2 mm
+    // in z): a mean of 20 has a standard deviation of 7e-3 / sqrt(12 * 20) = 0.45 mm in x
+    // and y and 0.13 mm in z at insertion (the fall, 0.5 g t^2 < 0.5 mm, is the same
+    // schedule on both), the difference of two means sqrt(2) times that; the bounds are 4
+    // standard deviations.
+    for (col, bound) in [("x", 2.6e-3), ("y", 2.6e-3), ("z", 0.75e-3)] {
+        let (m1, m2) = (column_mean(&f("1"), col), column_mean(&f("2"), col));
+        println!("pour: mean {col} {m1:e} m on 1 rank, {m2:e} m on 2");
+        assert!((m1 - m2).abs() < bound, "mean {col}: {m1} against {m2}");
+    }
 }
 
 /// The processes whose command line or working folder mentions `dir`, after giving exiting
