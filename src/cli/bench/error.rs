@@ -31,6 +31,9 @@ pub enum BenchError {
     /// The external mode's inputs or drivers failed; their messages name the engine.
     #[error("{0}")]
     Engine(String),
+    /// An engine of external mode failed (the message names it and quotes its log).
+    #[error(transparent)]
+    External(#[from] crate::run::external::EngineError),
     #[error("mpirun not found (apt-get install openmpi-bin)")]
     NoMpirun,
     /// LIGGGHTS (or mpirun) could not be started.

@@ -1,7 +1,7 @@
 //! The stock `liggghts` binary as a child process, driven over its stdin.
 //!
-//! A tokio::process child with its stdout and stderr read as two line streams, on a
-//! current-thread runtime the driver owns: each command batch is one `block_on` that writes
+//! A tokio::process child with its stdout and stderr read as two line streams, on the
+//! current-thread runtime both engine drivers share ([`runtime`]): each command batch is one `block_on` that writes
 //! the batch and selects over both streams and a tokio::time deadline until the marker line
 //! it ends with. LIGGGHTS prints only while it works on a batch, so reading during the batch
 //! drains both pipes and it never blocks on a full one. Any line starting with `ERROR`, the
@@ -9,8 +9,8 @@
 //! an error; dropping the driver kills the child's process group and every process below it
 //! (mpirun's ranks, which Open MPI 4 puts in groups of their own) and reaps the child, so
 //! none is left behind. Being its own group, LIGGGHTS does not get the terminal's Ctrl-C:
-//! bridge stops it after the current chunk and writes its outputs (the signal-hook flags of
-//! src/run; the run skeleton itself stays synchronous).
+//! bridge stops it after the current chunk and writes its outputs (the flags that
+//! tokio::signal sets in src/run; the run skeleton itself stays synchronous).
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -20,10 +20,11 @@ use tokio::io::{AsyncBufReadExt, AsyncWriteExt, BufReader, Lines};
 use tokio::process::{Child, ChildStderr, ChildStdin, ChildStdout};
 use tokio::runtime::Runtime;
 
+use super::error::{Engine, EngineError, Failure, Fault};
 use super::liggghts::tail_lines;
 
 pub struct Driver {
-    rt: Runtime,
+    rt: &'static Runtime,
     child: Child,
     pid: u32,
     stdin: Option<ChildStdin>,
@@ -48,13 +49,19 @@ pub fn default_timeout() -> Duration {
     Duration::from_secs_f64(secs)
 }
 
-/// The runtime of one engine driver: one thread (the caller's), timers and child processes.
-pub fn runtime() -> Result<Runtime, String> {
-    tokio::runtime::Builder::new_current_thread()
+/// The runtime both engine drivers share: current-thread (each wait runs on the caller's
+/// thread, inside `block_on`), with timers and child processes; made at its first use.
+pub fn runtime() -> Result<&'static Runtime, EngineError> {
+    static RT: std::sync::OnceLock<Runtime> = std::sync::OnceLock::new();
+    if let Some(rt) = RT.get() {
+        return Ok(rt);
+    }
+    let rt = tokio::runtime::Builder::new_current_thread()
         .enable_io()
         .enable_time()
         .build()
-        .map_err(|e| format!("cannot start the engine driver's runtime: {e}"))
+        .map_err(EngineError::Runtime)?;
+    Ok(RT.get_or_init(|| rt))
 }
 
 /// What one wait on the streams ended with.
@@ -102,7 +109,7 @@ impl Driver {
         log: &Path,
         ranks: usize,
         hostfile: Option<&Path>,
-    ) -> Result<Self, String> {
+    ) -> Result<Self, EngineError> {
         let mut cmd = match super::liggghts::find_on_path("stdbuf") {
             Some(stdbuf) => {
                 let mut c = super::mpi::command(&stdbuf, ranks, hostfile, &[]);
@@ -122,9 +129,13 @@ impl Driver {
         let mut cmd = tokio::process::Command::from(cmd);
         cmd.process_group(0);
         let rt = runtime()?;
-        let mut child = rt
-            .block_on(async { cmd.spawn() })
-            .map_err(|e| format!("cannot start LIGGGHTS ({}): {e}", exe.display()))?;
+        let mut child =
+            rt.block_on(async { cmd.spawn() })
+                .map_err(|source| EngineError::Spawn {
+                    engine: Engine::Liggghts,
+                    exe: exe.to_path_buf(),
+                    source,
+                })?;
         let out = BufReader::new(child.stdout.take().expect("piped stdout")).lines();
         let err = BufReader::new(child.stderr.take().expect("piped stderr")).lines();
         Ok(Self {
@@ -145,9 +156,9 @@ impl Driver {
         self.pid
     }
 
-    /// The error text: what went wrong (and which rank, when mpirun or /proc says), then
+    /// The error: what went wrong (and which rank, when mpirun or /proc says), then
     /// LIGGGHTS' last lines.
-    fn fail(&mut self, what: String) -> String {
+    fn fail(&mut self, fault: Fault) -> EngineError {
         // Give an aborting LIGGGHTS a moment to finish its log.
         let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
         let mut late = Vec::new();
@@ -159,19 +170,23 @@ impl Driver {
         for l in late {
             self.remember(l);
         }
-        let hang = super::mpi::hang_note(self.pid);
+        let stopped = super::mpi::stopped_ranks(self.pid);
         self.kill();
         let mut tail = tail_lines(&self.log, 6);
         if tail.is_empty() {
             tail = self.recent.join("\n");
         }
-        let rank = super::mpi::rank_note(self.recent.iter().map(String::as_str))
-            .map(|n| format!(" ({n})"))
-            .unwrap_or_default();
-        format!(
-            "LIGGGHTS {what}{hang}{rank}; last lines of {}:\n{tail}",
-            self.log.display()
-        )
+        let (rank, ranks) =
+            super::mpi::failed_ranks(&stopped, self.recent.iter().map(String::as_str));
+        Failure {
+            engine: Engine::Liggghts,
+            fault,
+            rank,
+            ranks,
+            log: self.log.clone(),
+            tail,
+        }
+        .into()
     }
 
     fn remember(&mut self, l: String) {
@@ -182,12 +197,16 @@ impl Driver {
     }
 
     /// Sends commands and waits until LIGGGHTS prints `marker` as a line of its own.
-    pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), String> {
+    pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), EngineError> {
         self.command_output(commands, marker).map(|_| ())
     }
 
     /// [`Driver::command`], returning the lines LIGGGHTS printed before the marker.
-    pub fn command_output(&mut self, commands: &str, marker: &str) -> Result<Vec<String>, String> {
+    pub fn command_output(
+        &mut self,
+        commands: &str,
+        marker: &str,
+    ) -> Result<Vec<String>, EngineError> {
         let text = format!("{commands}\nprint \"{marker}\"\n");
         let stdin = self.stdin.as_mut();
         let sent = self.rt.block_on(async {
@@ -201,10 +220,10 @@ impl Driver {
         });
         if let Err(e) = sent {
             let status = self.child.try_wait().ok().flatten();
-            return Err(self.fail(format!(
-                "stopped taking commands ({e}{})",
+            return Err(self.fail(Fault::StoppedTakingCommands(format!(
+                "{e}{}",
                 status.map(|s| format!(", {s}")).unwrap_or_default()
-            )));
+            ))));
         }
         let mut printed = Vec::new();
         loop {
@@ -219,24 +238,20 @@ impl Driver {
                     printed.push(l.clone());
                     self.remember(l.clone());
                     if error {
-                        return Err(self.fail(format!("reported an error: {}", l.trim())));
+                        return Err(self.fail(Fault::Reported(l.trim().to_string())));
                     }
                 }
                 Next::Closed => {
                     let child = &mut self.child;
                     let status = self.rt.block_on(child.wait()).ok();
-                    return Err(self.fail(format!(
-                        "exited unexpectedly ({})",
+                    return Err(self.fail(Fault::Exited(
                         status
                             .map(|s| s.to_string())
-                            .unwrap_or_else(|| "unknown status".into())
+                            .unwrap_or_else(|| "unknown status".into()),
                     )));
                 }
                 Next::Silent => {
-                    return Err(self.fail(format!(
-                        "was silent for {:.0} s (timeout; set BRIDGE_EXTERNAL_TIMEOUT to change it) and was stopped",
-                        self.timeout.as_secs_f64()
-                    )));
+                    return Err(self.fail(Fault::Silent(self.timeout.as_secs_f64())));
                 }
             }
         }

@@ -14,6 +14,7 @@ use native_solver::pipeline::ContactRecord;
 
 use super::driver::Driver;
 use super::dump::{self, Atoms};
+use super::error::{Engine as ErrEngine, EngineError};
 use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
 use super::mpi::Ranks;
@@ -90,21 +91,19 @@ impl ExternalEngine {
 
     /// Sends `commands` and reads the dump they end with into the state.
     fn run_chunk(&mut self, commands: &str) -> Result<(), RunError> {
-        let file = format!("dump.{}.txt", self.chunk);
+        let files = dump::DumpFiles::new(self.chunk, self.ranks.dem);
         let lg = self
             .lg
             .as_mut()
-            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
         let t = std::time::Instant::now();
         let r = lg.command(
-            &format!("{commands}\n{}", dump::write_dump_command(&file)),
+            &format!("{commands}\n{}", files.command()),
             &format!("@bridge {}", self.chunk),
         );
         self.seconds_liggghts += t.elapsed().as_secs_f64();
         r.inspect_err(|_| self.failed = true)?;
-        let path = self.work.join(&file);
-        let (step, atoms) = dump::read(&path, self.names.len())?;
-        let _ = std::fs::remove_file(&path);
+        let (step, atoms) = files.take(&self.work, self.names.len())?;
         self.atoms = atoms;
         self.atoms.steps = step;
         self.atoms.time = step as f64 * self.scene.time.dt;
@@ -186,7 +185,7 @@ impl ExternalEngine {
         let lg = self
             .lg
             .as_mut()
-            .ok_or_else(|| RunError::Engine("LIGGGHTS is not running".into()))?;
+            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
         let t = std::time::Instant::now();
         let r = lg.command(
             &format!("next {}", COUPLING_VARS.join(" ")),
