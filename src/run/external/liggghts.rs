@@ -118,7 +118,9 @@ pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
         .collect()
 }
 
-/// Thermo rows under a header starting with `Step`: (step, the other columns).
+/// Thermo rows under a header starting with `Step`: (step, the other columns). A block
+/// ends at its `Loop time` line; other lines inside it (the `INFO:` lines of a pour's
+/// insertions, warnings) are skipped, not taken as its end.
 pub fn parse_thermo(log: &str) -> Vec<(u64, Vec<f64>)> {
     let mut rows = Vec::new();
     let mut columns = 0;
@@ -133,10 +135,11 @@ pub fn parse_thermo(log: &str) -> Vec<(u64, Vec<f64>)> {
             let vals: Result<Vec<f64>, _> = w[1..].iter().map(|x| x.parse::<f64>()).collect();
             if let (Ok(s), Ok(v)) = (step, vals) {
                 rows.push((s, v));
-                continue;
             }
         }
-        columns = 0;
+        if l.trim_start().starts_with("Loop time") {
+            columns = 0;
+        }
     }
     rows
 }
@@ -236,6 +239,26 @@ mod tests {
         assert_eq!(th.len(), 2);
         assert_eq!(th[1].0, 2000);
         assert_eq!(th[1].1[1], 4.5998021e-08);
+    }
+
+    #[test]
+    fn thermo_rows_go_on_past_a_pours_info_lines() {
+        // As LIGGGHTS 3.8 prints a run during `fix insert/rate/region`: INFO lines between
+        // the thermo rows; a line after `Loop time` with as many numbers is no row.
+        let log = "Step Atoms KinEng
+                   0 0 0
+                   INFO: Particle insertion ins: 41.666667 particles every 2000 steps
+                   INFO: Particle insertion ins: inserted 41 particle templates (mass 1.7e-05) at step 1
+                   1000 41 2.5e-06
+                   INFO: Particle insertion ins: inserted 42 particle templates (mass 1.8e-05) at step 2001
+                   2000 83 4.0e-06
+                   Loop time of 0.5 on 1 procs for 2000 steps with 83 atoms
+                   3 4 5
+";
+        let th = parse_thermo(log);
+        let steps: Vec<u64> = th.iter().map(|r| r.0).collect();
+        assert_eq!(steps, [0, 1000, 2000]);
+        assert_eq!(th[2].1, [83.0, 4.0e-6]);
     }
 
     #[test]
