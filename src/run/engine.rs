@@ -78,6 +78,13 @@ pub trait Engine {
     fn metrics(&mut self, m: &mut Map<String, Value>);
     /// Stops the engine's processes (a no-op natively); called once, whatever happened.
     fn close(&mut self);
+    /// Writes the engine's own restart files for a checkpoint at the current step into the
+    /// checkpoint folder `dir` ([`super::checkpoint::file::companion`]), just before
+    /// [`Engine::save`]: external mode's LIGGGHTS restart file and OpenFOAM time folder.
+    /// Nothing by default (the native state is all in [`Engine::save`]).
+    fn write_restart(&mut self, _dir: &Path) -> Result<(), RunError> {
+        Ok(())
+    }
     /// The whole state, for a checkpoint ([`super::checkpoint`]); None when this engine
     /// does not checkpoint. Reads only: the run goes on exactly as without it.
     fn save(&self) -> Option<Vec<u8>> {

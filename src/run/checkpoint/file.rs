@@ -1,4 +1,5 @@
-//! Checkpoint files on disk: `RUN/checkpoint/STEP.ckpt`, the newest two kept.
+//! Checkpoint files on disk: `RUN/checkpoint/STEP.ckpt`, the newest two kept, with their
+//! companions `STEP.*` (an engine's own restart files, [`companion`]).
 //!
 //! A file is a 24-byte header and a payload: the magic `BRIDGECK`, the format version
 //! (u32 LE), the payload length (u64 LE) and the payload's CRC-32 (u32 LE). It is written to
@@ -26,6 +27,38 @@ fn name(step: u64) -> String {
     format!("{step:012}.ckpt")
 }
 
+/// A companion of the checkpoint at `step` in the checkpoint folder `dir`: an engine's own
+/// restart file or folder (`STEP.what`), removed with the checkpoint.
+pub fn companion(dir: &Path, step: u64, what: &str) -> PathBuf {
+    dir.join(format!("{step:012}.{what}"))
+}
+
+/// The step of a checkpoint folder entry named `STEP.anything` (a checkpoint or a
+/// companion; None for other names).
+fn step_of(name: &str) -> Option<u64> {
+    let (step, _) = name.split_once('.')?;
+    (step.len() == 12).then(|| step.parse().ok()).flatten()
+}
+
+/// Removes the companions whose checkpoint is not among `kept` (those of removed
+/// checkpoints, and those of one that was never completed).
+fn prune_companions(d: &Path, kept: &[u64]) {
+    for e in fs::read_dir(d).into_iter().flatten().flatten() {
+        let n = e.file_name().to_string_lossy().to_string();
+        match step_of(&n) {
+            Some(s) if !n.ends_with(".ckpt") && !kept.contains(&s) => {
+                let p = e.path();
+                let _ = if p.is_dir() {
+                    fs::remove_dir_all(&p)
+                } else {
+                    fs::remove_file(&p)
+                };
+            }
+            _ => {}
+        }
+    }
+}
+
 /// Writes the payload of the checkpoint at `step` atomically, then removes all but the
 /// newest [`KEEP`].
 pub fn write(run: &Path, step: u64, payload: &[u8]) -> std::io::Result<PathBuf> {
@@ -42,9 +75,12 @@ pub fn write(run: &Path, step: u64, payload: &[u8]) -> std::io::Result<PathBuf> 
     fs::rename(&tmp, &path)?;
     // The rename itself is durable once the folder is synced.
     fs::File::open(&d)?.sync_all()?;
-    for (_, old) in list(run)?.into_iter().skip(KEEP) {
+    let all = list(run)?;
+    for (_, old) in all.iter().skip(KEEP) {
         let _ = fs::remove_file(old);
     }
+    let kept: Vec<u64> = all.iter().take(KEEP).map(|x| x.0).collect();
+    prune_companions(&d, &kept);
     Ok(path)
 }
 
@@ -147,5 +183,33 @@ mod tests {
         let mut skipped = Vec::new();
         assert_eq!(newest(d.path(), &mut skipped).unwrap().0, 20);
         assert!(skipped[0].contains("checksum"), "{skipped:?}");
+    }
+
+    #[test]
+    fn companions_go_with_their_checkpoint() {
+        let d = tempfile::tempdir().unwrap();
+        let c = dir(d.path());
+        for step in [10u64, 20, 30] {
+            fs::create_dir_all(companion(&c, step, "openfoam")).unwrap();
+            fs::write(companion(&c, step, "liggghts"), b"x").unwrap();
+            write(d.path(), step, b"payload").unwrap();
+        }
+        // One never completed: its restart file, no checkpoint.
+        fs::write(companion(&c, 40, "liggghts"), b"x").unwrap();
+        write(d.path(), 50, b"payload").unwrap();
+        let mut left: Vec<String> = fs::read_dir(&c)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        left.sort();
+        assert_eq!(
+            left,
+            [
+                "000000000030.ckpt",
+                "000000000030.liggghts",
+                "000000000030.openfoam",
+                "000000000050.ckpt"
+            ]
+        );
     }
 }

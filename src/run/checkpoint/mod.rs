@@ -10,7 +10,10 @@
 //! run's results do not depend on when (or whether) checkpoints are taken.
 //!
 //! The payload is CBOR (serde): f64 values round-trip bit for bit, NaN and infinities
-//! included. [`file`] writes it atomically behind a length and checksum header.
+//! included. [`file`] writes it atomically behind a length and checksum header. An engine
+//! that keeps its state in files of its own (external mode: LIGGGHTS' restart file,
+//! OpenFOAM's time folder) writes them first ([`super::engine::Engine::write_restart`]) as
+//! companions of the checkpoint, `checkpoint/STEP.*`, kept and removed with it.
 
 pub mod file;
 
@@ -23,6 +26,36 @@ use super::engine::{Engine, Observers};
 use super::error::RunError;
 use crate::output::record::{FieldsEvery, RecordOptions};
 use crate::scene::Scene;
+
+/// Why a checkpoint setting, file or payload is refused.
+#[derive(Debug, thiserror::Error)]
+pub enum CheckpointError {
+    /// A scene field or the flag: the field and what would be valid.
+    #[error("{field}: {reason}")]
+    Setting { field: String, reason: String },
+    /// The run folder holds no whole checkpoint.
+    #[error("{} holds no whole checkpoint (checkpoint/*.ckpt); a run writes them with `checkpoint` in its scene, --checkpoint-every, or at an interruption", dir.display())]
+    None { dir: PathBuf },
+    /// A payload (or a part of one) that does not read.
+    #[error("{0}")]
+    Decode(String),
+    /// A checkpoint file whose payload does not read.
+    #[error("{}: {reason}", path.display())]
+    File { path: PathBuf, reason: String },
+    /// The checkpoint folder could not be listed.
+    #[error("{}: {source}", dir.display())]
+    Io {
+        dir: PathBuf,
+        source: std::io::Error,
+    },
+}
+
+/// For the observers and analyses whose restore reports text.
+impl From<CheckpointError> for String {
+    fn from(e: CheckpointError) -> String {
+        e.to_string()
+    }
+}
 
 /// One checkpoint's payload.
 #[derive(Clone, Debug, Serialize, Deserialize)]
@@ -54,8 +87,8 @@ pub fn to_bytes<T: Serialize>(v: &T) -> Vec<u8> {
 }
 
 /// A value from CBOR bytes; the error says what did not read.
-pub fn from_bytes<T: for<'de> Deserialize<'de>>(b: &[u8]) -> Result<T, String> {
-    ciborium::from_reader(b).map_err(|e| e.to_string())
+pub fn from_bytes<T: for<'de> Deserialize<'de>>(b: &[u8]) -> Result<T, CheckpointError> {
+    ciborium::from_reader(b).map_err(|e| CheckpointError::Decode(e.to_string()))
 }
 
 /// The recording setting as a checkpoint stores it.
@@ -125,18 +158,22 @@ impl Schedule {
 }
 
 /// Checks the scene's `checkpoint` fields.
-pub fn validate(scene: &Scene) -> Result<(), String> {
+pub fn validate(scene: &Scene) -> Result<(), CheckpointError> {
     let Some(c) = &scene.checkpoint else {
         return Ok(());
     };
     if c.every_steps == Some(0) {
-        return Err("checkpoint.every_steps: must be at least 1 (DEM steps)".into());
+        return Err(CheckpointError::Setting {
+            field: "checkpoint.every_steps".into(),
+            reason: "must be at least 1 (DEM steps)".into(),
+        });
     }
     if let Some(s) = c.every_wall_s {
         if !(s.is_finite() && s > 0.0) {
-            return Err(format!(
-                "checkpoint.every_wall_s: {s} is not a positive number of seconds"
-            ));
+            return Err(CheckpointError::Setting {
+                field: "checkpoint.every_wall_s".into(),
+                reason: format!("{s} is not a positive number of seconds"),
+            });
         }
     }
     Ok(())
@@ -144,9 +181,10 @@ pub fn validate(scene: &Scene) -> Result<(), String> {
 
 /// `--checkpoint-every N` (steps) or `--checkpoint-every 30s` (wall seconds) into the
 /// scene's `checkpoint`.
-pub fn apply_flag(scene: &mut Scene, flag: &str) -> Result<(), String> {
-    let bad = || {
-        format!("--checkpoint-every {flag}: give DEM steps (e.g. 1000) or wall seconds (e.g. 30s)")
+pub fn apply_flag(scene: &mut Scene, flag: &str) -> Result<(), CheckpointError> {
+    let bad = || CheckpointError::Setting {
+        field: format!("--checkpoint-every {flag}"),
+        reason: "give DEM steps (e.g. 1000) or wall seconds (e.g. 30s)".into(),
     };
     let c = scene
         .checkpoint
@@ -165,20 +203,23 @@ pub fn apply_flag(scene: &mut Scene, flag: &str) -> Result<(), String> {
 
 /// The checkpoint a run folder resumes from: the newest whole one. The damaged ones met on
 /// the way are named on stderr.
-pub fn load(run: &Path) -> Result<Checkpoint, String> {
+pub fn load(run: &Path) -> Result<Checkpoint, CheckpointError> {
     let mut skipped = Vec::new();
     let found = file::newest(run, &mut skipped);
     for s in &skipped {
         eprintln!("warning: skipping checkpoint {s}");
     }
     let Some((_, path, payload)) = found else {
-        return Err(format!(
-            "{} holds no whole checkpoint (checkpoint/*.ckpt); a run writes them with `checkpoint` in its scene, --checkpoint-every, or at an interruption",
-            run.display()
-        ));
+        return Err(CheckpointError::None {
+            dir: run.to_path_buf(),
+        });
     };
     // Newer files are damaged ones: the resumed run writes its own from here.
-    for (_, p) in file::list(run).map_err(|e| e.to_string())? {
+    let listed = file::list(run).map_err(|source| CheckpointError::Io {
+        dir: file::dir(run),
+        source,
+    })?;
+    for (_, p) in listed {
         if p != path
             && skipped
                 .iter()
@@ -187,7 +228,10 @@ pub fn load(run: &Path) -> Result<Checkpoint, String> {
             let _ = std::fs::remove_file(&p);
         }
     }
-    from_bytes(&payload).map_err(|e| format!("{}: {e}", path.display()))
+    from_bytes(&payload).map_err(|e| CheckpointError::File {
+        path,
+        reason: e.to_string(),
+    })
 }
 
 /// Writes a run's checkpoints: when the [`Schedule`] says and at an interruption.
@@ -243,7 +287,10 @@ impl Writer {
     }
 
     /// Writes a checkpoint of the run now (nothing when the engine cannot checkpoint).
-    pub fn write(&mut self, engine: &dyn Engine, obs: &mut Observers) -> Result<(), RunError> {
+    pub fn write(&mut self, engine: &mut dyn Engine, obs: &mut Observers) -> Result<(), RunError> {
+        let dir = file::dir(&self.out);
+        std::fs::create_dir_all(&dir).map_err(RunError::output(&self.out))?;
+        engine.write_restart(&dir)?;
         let Some(state) = engine.save() else {
             if std::mem::take(&mut self.asked) {
                 eprintln!(
@@ -297,9 +344,11 @@ mod tests {
         assert_eq!((c.every_steps, c.every_wall_s), (Some(500), Some(2.5)));
         assert!(apply_flag(&mut scene, "0")
             .unwrap_err()
+            .to_string()
             .contains("every_steps"));
         assert!(apply_flag(&mut scene, "soon")
             .unwrap_err()
+            .to_string()
             .contains("--checkpoint-every"));
     }
 }

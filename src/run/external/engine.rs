@@ -115,7 +115,7 @@ impl ExternalEngine {
     /// The LIGGGHTS working folder: input, data file, meshes, and the coupling atomfiles.
     fn write_inputs(&mut self, out: &Path) -> Result<(), RunError> {
         let io = RunError::output(out);
-        let inp = input::build(&self.scene).map_err(RunError::Unsupported)?;
+        let inp = input::build(&self.scene).map_err(|e| RunError::Unsupported(e.to_string()))?;
         self.names = inp.names.clone();
         self.density = self
             .names

@@ -1,9 +1,7 @@
 //! A dry scene as a LIGGGHTS 3.8 input (`liggghts-templates/dry.in`), its data file and the
 //! STL meshes of its cones, discs and rings (the pour's commands in [`super::pour`]).
 //!
-//! About 520 lines, over the ~400 of the project: the sections (types, materials, contact
-//! model, walls, loads) are each a function under 80 lines; moving the walls section into a
-//! module of its own is left to do.
+//! The walls section is in [`super::walls_input`].
 //!
 //! Atom types: the scene's materials (those of particles first, then by name) are types
 //! 1..M for particles and M+1..2M for walls (`Input::names` gives the order). Pair coefficients follow the native mixing rules
@@ -18,7 +16,37 @@ use native_solver::dem::material::{damping_beta, Material};
 use native_solver::Vec3;
 
 use super::liggghts::{data_file, render, DataAtom};
+use super::walls_input::{walls_section, Walls};
 use crate::scene::format::*;
+
+/// Why a scene does not go into a LIGGGHTS input.
+#[derive(Debug, thiserror::Error)]
+pub enum InputError {
+    /// A particle behind a one-sided plane: the native solver lets it pass, LIGGGHTS'
+    /// two-sided walls would stop it.
+    #[error("walls[{wall}]: particle {particle} lies behind this one-sided plane ({distance:e} m from it); the native solver lets it pass, but LIGGGHTS' walls are two-sided and would stop it: move the particle in front of the plane or remove the plane")]
+    BehindOneSidedPlane {
+        wall: usize,
+        particle: u64,
+        distance: f64,
+    },
+    /// A wall that does not go as a LIGGGHTS mesh (the reason from wall_mesh).
+    #[error("{0}")]
+    Walls(String),
+    /// A pour LIGGGHTS cannot express (the reason from the pour's section).
+    #[error("{0}")]
+    Pour(String),
+    /// The input template did not fill (a bridge bug: a placeholder left or unknown).
+    #[error("liggghts-templates/dry.in: {0}")]
+    Template(String),
+}
+
+/// The callers that report errors as text (`bridge check`, the bench).
+impl From<InputError> for String {
+    fn from(e: InputError) -> String {
+        e.to_string()
+    }
+}
 
 /// LIGGGHTS atom ids start at 1; scene ids may start at 0. Atom id = scene id + ID_OFFSET.
 pub const ID_OFFSET: u64 = 1;
@@ -38,9 +66,12 @@ pub struct Input {
     pub meshes: Vec<(String, String)>,
     /// Material names in type order (type k+1 is `names[k]`).
     pub names: Vec<String>,
+    /// The pour's commands as they stand in `script` ("# none" without a pour), which a
+    /// resumed run replaces once the pour is complete ([`super::restart`]).
+    pub pour: String,
 }
 
-fn v3(a: &V3) -> Vec3 {
+pub(super) fn v3(a: &V3) -> Vec3 {
     Vec3::new(a[0], a[1], a[2])
 }
 
@@ -62,27 +93,6 @@ pub(super) fn next_prime(n: u64) -> u64 {
     (n..)
         .find(|&m| prime(m))
         .expect("a prime follows every number")
-}
-
-/// A particle behind a one-sided plane by more than its radius passes it in the native
-/// solver; LIGGGHTS' planes and meshes are two-sided and would stop it: refuse.
-fn one_sided_plane_is_in_front(
-    scene: &Scene,
-    k: usize,
-    point: &V3,
-    normal: &V3,
-) -> Result<(), String> {
-    let n = v3(normal).normalize();
-    for p in &scene.particles {
-        let d = (v3(&p.position) - v3(point)).dot(&n);
-        if d < -0.5 * p.diameter {
-            return Err(format!(
-                "walls[{k}]: particle {} lies behind this one-sided plane ({d:e} m from it); the native solver lets it pass, but LIGGGHTS' walls are two-sided and would stop it: move the particle in front of the plane or remove the plane",
-                p.id
-            ));
-        }
-    }
-    Ok(())
 }
 
 /// LIGGGHTS 3.8 refuses a Young's modulus below this in SI units unless `soft_particles yes`
@@ -141,7 +151,7 @@ impl<'a> Types<'a> {
         self.index[name] + 1
     }
 
-    fn wtype(&self, name: &str) -> usize {
+    pub(super) fn wtype(&self, name: &str) -> usize {
         self.index[name] + 1 + self.m
     }
 
@@ -330,101 +340,6 @@ fn gravity_line(scene: &Scene) -> String {
     }
 }
 
-/// The wall fixes: primitives for planes normal to an axis and the domain's faces, one mesh
-/// fix for every other wall.
-struct Walls {
-    text: String,
-    wall_fixes: Vec<(String, Vec<usize>)>,
-    mesh_walls: Vec<usize>,
-    files: Vec<(String, String)>,
-}
-
-fn walls_section(
-    scene: &Scene,
-    ty: &Types,
-    wall_model: &str,
-    settings: &str,
-) -> Result<Walls, String> {
-    let domain_lo = v3(&scene.domain.min);
-    let domain_hi = v3(&scene.domain.max);
-    let wtype = |name: &str| ty.wtype(name);
-    let mut walls = String::new();
-    let mut n_wall = 0;
-    let mut wall_fixes: Vec<(String, Vec<usize>)> = Vec::new();
-    // `store_force yes`: the wall force on each atom, for contacts_final.csv.
-    let mut primitive = |walls: &mut String, t: usize, what: String, source: usize| {
-        n_wall += 1;
-        let _ = writeln!(
-            walls,
-            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what} store_force yes{settings}"
-        );
-        wall_fixes.push((format!("wall{n_wall}"), vec![source]));
-    };
-    // Bounded walls and oblique planes go as meshes; planes normal to x, y or z and the
-    // domain's faces stay exact primitives.
-    let meshes = super::wall_mesh::build(scene)?;
-    for (k, w) in scene.walls.iter().enumerate() {
-        let t = wtype(w.material());
-        match w {
-            WallSpec::Plane { point, normal, .. } => {
-                one_sided_plane_is_in_front(scene, k, point, normal)?;
-                if let Some((ax, _)) = axis_of(normal) {
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], point[ax]),
-                        k,
-                    );
-                }
-            }
-            WallSpec::Domain { .. } => {
-                for ax in 0..3 {
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], domain_lo[ax]),
-                        k,
-                    );
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], domain_hi[ax]),
-                        k,
-                    );
-                }
-            }
-            _ => {}
-        }
-    }
-    // LIGGGHTS takes all mesh walls in one fix wall/gran; `compute wall/gran/local` (after
-    // it, see below) names the mesh of each contact for contacts_final.csv.
-    let mut files = Vec::new();
-    let mut mesh_ids = Vec::new();
-    let mesh_walls: Vec<usize> = meshes.iter().map(|m| m.source).collect();
-    for m in &meshes {
-        let k = m.source;
-        let file = format!("wall{k}.stl");
-        let t = wtype(scene.walls[k].material());
-        let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
-        mesh_ids.push(format!("mesh{k}"));
-        files.push((file, m.stl()));
-    }
-    if !mesh_ids.is_empty() {
-        let _ = writeln!(
-            walls,
-            "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {}{settings}",
-            mesh_ids.len(),
-            mesh_ids.join(" ")
-        );
-    }
-    Ok(Walls {
-        text: walls,
-        wall_fixes,
-        mesh_walls,
-        files,
-    })
-}
-
 /// The particle loads as addforce fixes from their start step.
 fn loads_section(scene: &Scene) -> String {
     let mut loads = String::new();
@@ -446,7 +361,7 @@ fn loads_section(scene: &Scene) -> String {
 }
 
 /// The input for a dry scene; Err names what external mode cannot express yet.
-pub fn build(scene: &Scene) -> Result<Input, String> {
+pub fn build(scene: &Scene) -> Result<Input, InputError> {
     let ty = Types::of(scene);
     let rep_mass = representative_masses(scene, &ty);
     let (mut materials, rolling) = material_fixes(scene, &ty);
@@ -462,7 +377,7 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         mesh_walls,
         files,
     } = walls_section(scene, &ty, &wall_model, &settings)?;
-    let pour = super::pour::pour_section(scene, &ty)?;
+    let pour = super::pour::pour_section(scene, &ty).map_err(InputError::Pour)?;
     let loads = loads_section(scene);
     let (mats, ptype) = (&ty.mats, |name: &str| ty.ptype(name));
     let nt = 2 * ty.m;
@@ -488,7 +403,8 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
             ("THERMO", "1000".into()),
             ("SOFT", soft_particles(mats)),
         ],
-    )?;
+    )
+    .map_err(InputError::Template)?;
     // Extra commands for LIGGGHTS, appended as given (tuning and debugging; the tests use it
     // to provoke a LIGGGHTS error).
     let mut script = script;
@@ -522,5 +438,6 @@ pub fn build(scene: &Scene) -> Result<Input, String> {
         data: data_file(domain_lo, domain_hi, nt, &atoms),
         meshes: files,
         names: ty.names.clone(),
+        pour: pour.trim_end().to_string(),
     })
 }

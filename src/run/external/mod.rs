@@ -2,7 +2,8 @@
 //! fluid, with bridge exchanging void fractions and forces between them ([`engine`]).
 //!
 //! - [`accepts`]: what external mode can run, checked before either engine starts;
-//! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene;
+//! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene (its
+//!   walls section in [`walls_input`]);
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
 //! - [`dump`]: its particle state read back;
 //! - [`exchange`]: the coupling step between the two engines, with the native coupling code;
@@ -31,6 +32,7 @@ pub mod openfoam;
 pub mod pour;
 pub mod pour_sizes;
 pub mod wall_mesh;
+mod walls_input;
 
 pub use engine::ExternalEngine;
 
