@@ -1,6 +1,7 @@
-//! `bridge resume RUN_DIR`: continues a native run from the newest whole checkpoint in its
-//! folder, with the scene it stored (scene.json) and its thread count, so that it ends
-//! exactly as the run would have without stopping (docs/howto/resume.md).
+//! `bridge resume RUN_DIR`: continues a run from the newest whole checkpoint in its folder,
+//! with the scene it stored (scene.json) and its thread count: a native run ends exactly as
+//! it would have without stopping, an external one restarts LIGGGHTS and OpenFOAM from their
+//! own restart files and ends within the engines' tolerances (docs/howto/resume.md).
 
 use std::path::PathBuf;
 
@@ -29,19 +30,28 @@ pub fn main(a: ResumeArgs, threads: Option<usize>) -> i32 {
             return 1;
         }
     };
-    if ck.mode != run::Mode::Native.name() {
-        eprintln!(
-            "error: {}: a {} run; bridge resume continues native runs only (docs/howto/resume.md)",
-            dir.display(),
-            ck.mode
-        );
-        return 1;
-    }
     let scene_file = dir.join("scene.json");
     let (scene, _) = match scene::prepare(&scene_file.to_string_lossy(), &[]) {
         Ok(s) => s,
         Err(e) => {
             eprint!("error: {}: {e}", scene_file.display());
+            return 1;
+        }
+    };
+    let engines = match ck.mode.as_str() {
+        m if m == run::Mode::Native.name() => None,
+        m if m == run::Mode::External.name() => match external_engines(&scene) {
+            Ok(e) => Some(e),
+            Err(e) => {
+                eprintln!("error: {}: an external run: {e}", dir.display());
+                return 1;
+            }
+        },
+        m => {
+            eprintln!(
+                "error: {}: a checkpoint of mode `{m}`, which this bridge does not know",
+                dir.display()
+            );
             return 1;
         }
     };
@@ -70,6 +80,24 @@ pub fn main(a: ResumeArgs, threads: Option<usize>) -> i32 {
         out: dir.clone(),
         progress: a.progress.mode(),
     };
-    let summary = run::resume(&scene, &opts, ck);
+    let summary = run::resume(&scene, &opts, ck, engines.as_ref());
     super::run::exit(&summary, &scene, &dir)
+}
+
+/// LIGGGHTS, and OpenFOAM for a scene with a fluid, serial (external checkpoints are written
+/// by serial engines only); Err says how to install what is missing.
+fn external_engines(scene: &scene::Scene) -> Result<run::Engines, String> {
+    let liggghts = run::external::liggghts_or_hint()?;
+    let openfoam = match scene.fluid {
+        Some(_) => Some(
+            run::external::openfoam::find_setup()
+                .ok_or_else(|| run::external::openfoam::INSTALL_HINT.to_string())?,
+        ),
+        None => None,
+    };
+    Ok(run::Engines {
+        liggghts,
+        openfoam,
+        ranks: run::external::mpi::Ranks::default(),
+    })
 }

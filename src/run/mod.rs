@@ -132,16 +132,18 @@ pub fn run(
     run_from(scene, source, opts, engines, record, None)
 }
 
-/// Continues a native run from a checkpoint of its folder `opts.out` (`bridge resume`):
-/// the outputs go on from the checkpoint's rows as if the run had never stopped.
+/// Continues a run from a checkpoint of its folder `opts.out` (`bridge resume`), natively
+/// or with `engines` for an external run: the outputs go on from the checkpoint's rows as if
+/// the run had never stopped.
 pub fn resume(
     scene: &crate::scene::Scene,
     opts: &RunOptions,
     from: checkpoint::Checkpoint,
+    engines: Option<&Engines>,
 ) -> crate::output::summary::Summary {
     let record = checkpoint::record_of(from.record.as_deref());
     let source = from.source.clone();
-    run_from(scene, &source, opts, None, record, Some(from))
+    run_from(scene, &source, opts, engines, record, Some(from))
 }
 
 fn run_from(

@@ -45,16 +45,18 @@ fn step_of(name: &str) -> Option<u64> {
 fn prune_companions(d: &Path, kept: &[u64]) {
     for e in fs::read_dir(d).into_iter().flatten().flatten() {
         let n = e.file_name().to_string_lossy().to_string();
-        match step_of(&n) {
-            Some(s) if !n.ends_with(".ckpt") && !kept.contains(&s) => {
-                let p = e.path();
-                let _ = if p.is_dir() {
-                    fs::remove_dir_all(&p)
-                } else {
-                    fs::remove_file(&p)
-                };
-            }
-            _ => {}
+        let stale = match step_of(&n) {
+            Some(s) => !n.ends_with(".ckpt") && !kept.contains(&s),
+            // What a killed run left half-written.
+            None => n.starts_with(".writing."),
+        };
+        if stale {
+            let p = e.path();
+            let _ = if p.is_dir() {
+                fs::remove_dir_all(&p)
+            } else {
+                fs::remove_file(&p)
+            };
         }
     }
 }
@@ -194,8 +196,9 @@ mod tests {
             fs::write(companion(&c, step, "liggghts"), b"x").unwrap();
             write(d.path(), step, b"payload").unwrap();
         }
-        // One never completed: its restart file, no checkpoint.
+        // One never completed: its restart file, no checkpoint, and one cut half-way.
         fs::write(companion(&c, 40, "liggghts"), b"x").unwrap();
+        fs::write(c.join(".writing.45.liggghts"), b"x").unwrap();
         write(d.path(), 50, b"payload").unwrap();
         let mut left: Vec<String> = fs::read_dir(&c)
             .unwrap()

@@ -3,7 +3,8 @@
 //! an input generated from the scene ([`input`]): `run N pre no post no` up to the next
 //! output or exchange, `write_dump ... sort id` for the state ([`dump`]). With a fluid, the
 //! exchange of [`FluidSide`] follows every chunk that ends on a coupling step (so an output
-//! at such a step shows the fluid after that exchange).
+//! at such a step shows the fluid after that exchange). Checkpoints and resume go through the
+//! engines' own restart files ([`restart`]); with them the file is a little over 400 lines.
 
 use std::path::{Path, PathBuf};
 
@@ -18,8 +19,10 @@ use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
 use super::mpi::Ranks;
 use super::openfoam::{self, FoamDriver, FoamSetup};
+use super::restart::{self, FluidSaved, Saved};
 use crate::output::fluid::totals_of_cells;
 use crate::output::frame::{EnergyRow, ExchangeFrame, ExchangeScalars, FluidFrame, Frame};
+use crate::run::checkpoint::{self, file::companion};
 use crate::run::engine::{Advance, Counts, Engine, ExchangeSink};
 use crate::run::error::RunError;
 use crate::run::{interrupted, Mode};
@@ -49,6 +52,14 @@ pub struct ExternalEngine {
     failed: bool,
     /// MPI ranks of each engine.
     ranks: Ranks,
+    /// The run folder (canonical), once started.
+    out: PathBuf,
+    /// The ids the forces of the last exchange belong to.
+    handed_ids: Vec<u64>,
+    /// The checkpoint state of [`Engine::write_restart`], for [`Engine::save`].
+    saved: Option<Saved>,
+    /// The checkpoint [`Engine::start`] continues.
+    resume: Option<Saved>,
 }
 
 impl ExternalEngine {
@@ -74,6 +85,10 @@ impl ExternalEngine {
             lig_inserted: None,
             failed: false,
             ranks: Ranks::default(),
+            out: PathBuf::new(),
+            handed_ids: Vec::new(),
+            saved: None,
+            resume: None,
         }
     }
 
@@ -122,7 +137,8 @@ impl ExternalEngine {
             .iter()
             .map(|n| self.scene.materials[n].density)
             .collect();
-        self.work = std::fs::canonicalize(out).map_err(&io)?.join("liggghts");
+        self.out = std::fs::canonicalize(out).map_err(&io)?;
+        self.work = self.out.join("liggghts");
         std::fs::create_dir_all(&self.work).map_err(&io)?;
         let mut script = inp.script.clone();
         let (lo, hi) = (self.scene.domain.min, self.scene.domain.max);
@@ -182,6 +198,7 @@ impl ExternalEngine {
         };
         f.exchange(self.exchanges, &self.atoms, &self.work)
             .inspect_err(|_| self.failed = true)?;
+        self.handed_ids.clone_from(&self.atoms.id);
         self.exchanges += 1;
         let lg = self
             .lg
@@ -240,6 +257,93 @@ impl ExternalEngine {
     fn interval(&self) -> Option<u64> {
         self.fluid.as_ref().map(|f| f.fc.coupling.interval.max(1))
     }
+
+    fn start_liggghts(&mut self, commands: &str) -> Result<(), RunError> {
+        let log = self.out.join("liggghts.log");
+        let hosts = self.ranks.hostfile.as_deref();
+        let d = Driver::start(&self.exe, &self.work, &log, self.ranks.dem, hosts)?;
+        self.lg = Some(d);
+        self.run_chunk(commands)
+    }
+
+    /// bridgeInterFoam stopped (it writes its current time folder) and started again from
+    /// that folder, whose name is returned: the state a resumed run reads.
+    fn restart_fluid(&mut self) -> Result<String, RunError> {
+        let (Some(f), Some(setup)) = (&mut self.fluid, &self.foam_setup) else {
+            return Err(RunError::Engine("OpenFOAM is not running".into()));
+        };
+        if let Some(foam) = f.foam.take() {
+            foam.finish()?;
+        }
+        let case = self.out.join("openfoam");
+        let name = restart::latest_time(&case)?;
+        restart::start_from(&case, &name)?;
+        let log = self.out.join("openfoam.log");
+        restart::keep_log(&log);
+        let foam = FoamDriver::start(setup, &case, &log, &f.fluid_eps, 1, None);
+        f.foam = Some(foam.inspect_err(|_| self.failed = true)?);
+        Ok(name)
+    }
+
+    /// [`Engine::start`] of a resumed run: LIGGGHTS from its restart file, OpenFOAM from
+    /// the saved time folder, the exchange bookkeeping from the payload; no exchange.
+    fn start_resumed(&mut self, out: &Path, s: Saved) -> Result<(), RunError> {
+        self.write_inputs(out)?;
+        let ck = checkpoint::file::dir(&self.out);
+        let file = companion(&ck, s.step, restart::LIGGGHTS);
+        if !file.is_file() {
+            return Err(RunError::Unsupported(format!(
+                "the checkpoint of step {} lacks its LIGGGHTS restart file {}",
+                s.step,
+                file.display()
+            )));
+        }
+        let count = self.scene.pour.as_ref().map(|p| p.count as u64);
+        let complete = s.inserted.filter(|&n| count.is_some_and(|c| n >= c));
+        let inp = self.inp.as_ref().expect("inputs written");
+        let io = RunError::output(out);
+        let script_path = self.work.join("in.liggghts");
+        let script = std::fs::read_to_string(&script_path).map_err(&io)?;
+        let script = restart::restart_script(&script, &inp.pour, &file, complete)?;
+        std::fs::write(&script_path, script).map_err(&io)?;
+        if let (Some(f), Some(fs)) = (&mut self.fluid, &s.fluid) {
+            fs.apply(f)?;
+            // The atomfiles start at the forces of the last exchange.
+            let coupling = self.work.join("coupling");
+            std::fs::remove_dir_all(&coupling).map_err(&io)?;
+            std::fs::create_dir_all(&coupling).map_err(&io)?;
+            f.write_forces(&fs.handed_ids, &self.work).map_err(&io)?;
+            self.handed_ids.clone_from(&fs.handed_ids);
+        }
+        restart::keep_log(&self.out.join("liggghts.log"));
+        self.start_liggghts("include in.liggghts\nrun 0")?;
+        if self.atoms.steps != s.step {
+            return Err(RunError::Engine(format!(
+                "LIGGGHTS' restart file is at step {}, the checkpoint at {}",
+                self.atoms.steps, s.step
+            )));
+        }
+        (self.exchanges, self.chunk) = (s.exchanges, self.chunk.max(s.chunk));
+        self.seconds_liggghts += s.seconds_liggghts;
+        let (Some(f), Some(fs), Some(setup)) = (&mut self.fluid, &s.fluid, &self.foam_setup) else {
+            return Ok(());
+        };
+        let case = self.out.join("openfoam");
+        std::fs::create_dir_all(&case).map_err(&io)?;
+        openfoam::make_case(setup, &self.scene, &f.fc, &case)?;
+        restart::restore_time_folder(&case, &ck, s.step, &fs.time_name)?;
+        let log = self.out.join("openfoam.log");
+        restart::keep_log(&log);
+        f.foam = Some(FoamDriver::start(
+            setup,
+            &case,
+            &log,
+            &f.fluid_eps,
+            1,
+            None,
+        )?);
+        Ok(())
+    }
 }
 
 impl Engine for ExternalEngine {
@@ -270,19 +374,11 @@ impl Engine for ExternalEngine {
     }
 
     fn start(&mut self, out: &Path, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
+        if let Some(s) = self.resume.take() {
+            return self.start_resumed(out, s);
+        }
         self.write_inputs(out)?;
-        let log = std::fs::canonicalize(out)
-            .map_err(RunError::output(out))?
-            .join("liggghts.log");
-        let hosts = self.ranks.hostfile.as_deref();
-        self.lg = Some(Driver::start(
-            &self.exe,
-            &self.work,
-            &log,
-            self.ranks.dem,
-            hosts,
-        )?);
-        self.run_chunk("include in.liggghts\nrun 0")?;
+        self.start_liggghts("include in.liggghts\nrun 0")?;
         self.start_fluid(out)?;
         self.exchange(sink)
     }
@@ -376,6 +472,57 @@ impl Engine for ExternalEngine {
         );
         m.insert("seconds_openfoam".into(), json!(f.seconds_openfoam));
         m.insert("seconds_exchange".into(), json!(f.seconds_exchange));
+    }
+
+    fn write_restart(&mut self, dir: &Path) -> Result<(), RunError> {
+        self.saved = None;
+        let serial = self.ranks.dem <= 1 && self.ranks.cfd <= 1;
+        let Some(lg) = self.lg.as_mut().filter(|_| serial && !self.failed) else {
+            return Ok(());
+        };
+        // LIGGGHTS works in its own folder: the path must not be relative.
+        let dir = &std::fs::canonicalize(dir).map_err(RunError::output(dir))?;
+        let step = self.atoms.steps;
+        restart::write_liggghts(lg, dir, step)?;
+        let inserted = super::counts::inserted(lg, &self.scene)?;
+        let fluid = match self.fluid.is_some() {
+            true => {
+                let name = self.restart_fluid()?;
+                restart::save_time_folder(&self.out.join("openfoam"), dir, step, &name)?;
+                let f = self.fluid.as_ref().expect("a fluid");
+                Some(FluidSaved::of(f, &self.handed_ids, name))
+            }
+            false => None,
+        };
+        self.saved = Some(Saved {
+            step,
+            exchanges: self.exchanges,
+            chunk: self.chunk,
+            seconds_liggghts: self.seconds_liggghts,
+            inserted,
+            fluid,
+        });
+        Ok(())
+    }
+
+    fn save(&self) -> Option<Vec<u8>> {
+        let s = self.saved.as_ref().filter(|s| s.step == self.atoms.steps)?;
+        Some(checkpoint::to_bytes(s))
+    }
+
+    fn restore(&mut self, state: &[u8]) -> Result<(), RunError> {
+        let s: Saved = checkpoint::from_bytes(state).map_err(|e| {
+            RunError::Unsupported(format!(
+                "the checkpoint's external state does not read: {e}"
+            ))
+        })?;
+        if s.fluid.is_some() != self.fluid.is_some() {
+            return Err(RunError::Unsupported(
+                "the checkpoint's engine state does not fit the scene in scene.json".into(),
+            ));
+        }
+        self.resume = Some(s);
+        Ok(())
     }
 
     fn close(&mut self) {

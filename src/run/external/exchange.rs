@@ -191,7 +191,7 @@ impl FluidSide {
     }
 
     /// The handed forces as the seven atomfile sets.
-    fn write_forces(&self, ids: &[u64], work: &Path) -> std::io::Result<()> {
+    pub fn write_forces(&self, ids: &[u64], work: &Path) -> std::io::Result<()> {
         let h = &self.handed;
         let semi = self.fc.coupling.treatment == DragTreatment::SemiImplicit;
         let nb = h.beta.len();

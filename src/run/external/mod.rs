@@ -2,6 +2,7 @@
 //! fluid, with bridge exchanging void fractions and forces between them ([`engine`]).
 //!
 //! - [`accepts`]: what external mode can run, checked before either engine starts;
+//! - [`restart`]: checkpoints of an external run from the engines' own restart files;
 //! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene (its
 //!   walls section in [`walls_input`]);
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
@@ -31,6 +32,7 @@ pub mod mpi;
 pub mod openfoam;
 pub mod pour;
 pub mod pour_sizes;
+pub mod restart;
 pub mod wall_mesh;
 mod walls_input;
 

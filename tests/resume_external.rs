@@ -1,0 +1,231 @@
+//! `bridge resume` of external runs: LIGGGHTS restarted from its `write_restart` file and
+//! bridgeInterFoam from the time folder saved with the checkpoint, against the same scene
+//! run straight through (docs/howto/resume.md, "External runs").
+//!
+//! These need `bridge setup external`. They are ignored (and counted so in the summary)
+//! when build.rs found external mode not set up; tests/external_setup.rs fails then if
+//! `BRIDGE_REQUIRE_EXTERNAL=1`.
+
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::Stdio;
+use std::time::{Duration, Instant};
+
+use common::*;
+use serde_json::{json, Value};
+
+/// Dry: 60 spheres poured into a box (Hertz, friction, EPSD rolling), complete by step 5000
+/// of 10,000, so the checkpoint of step 7000 is taken on a bed in contact with the floor.
+fn dry_scene() -> Value {
+    json!({
+        "name": "resume-external-dry",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [0, 0, 0], "max": [0.02, 0.02, 0.04]},
+        "time": {"dt": 2e-5, "end": 0.2, "output_interval": 0.01},
+        "materials": {"sand": material(2650.0, 5e6, 0.3, 0.5, 0.5, 0.1)},
+        "contact": {"model": "hertz", "rolling": "epsd"},
+        "walls": [{"type": "domain", "material": "sand"}],
+        "pour": {
+            "region": {"type": "box", "min": [0.002, 0.002, 0.025], "max": [0.018, 0.018, 0.038]},
+            "count": 60, "rate": 600, "interval": 0.01,
+            "size_distribution": [[0.0015, 0.0], [0.0025, 1.0]], "material": "sand",
+            "velocity": [0, 0, -0.1], "seed": 7
+        }
+    })
+}
+
+/// Coupled: two spheres settling through water under air (5x5x10 two-phase grid, an
+/// exchange every 10 DEM steps, 500 fluid steps), with a probe.
+fn wet_scene() -> Value {
+    json!({
+        "name": "resume-external-wet",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [0, 0, 0], "max": [0.01, 0.01, 0.02]},
+        "time": {"dt": 1e-5, "end": 0.05, "output_interval": 0.005},
+        "materials": {"sand": material(2650.0, 5e6, 0.3, 0.5, 0.5, 0.0)},
+        "contact": {"model": "hertz"},
+        "walls": [{"type": "domain", "material": "sand"}],
+        "particles": [
+            {"id": 1, "position": [0.005, 0.005, 0.015], "diameter": 0.001, "material": "sand"},
+            {"id": 2, "position": [0.005, 0.005, 0.010], "diameter": 0.001, "material": "sand"}
+        ],
+        "fluid": {
+            "cells": [5, 5, 10],
+            "phases": {"water": {"density": 998.2, "viscosity": 1e-3}, "air": {"density": 1.2, "viscosity": 1.8e-5}},
+            "water_level": 0.012,
+            "probes": [{"name": "mid", "position": [0.005, 0.005, 0.005]}]
+        },
+        "coupling": {"interval": 10}
+    })
+}
+
+fn write_scene(dir: &Path, name: &str, scene: &Value) -> PathBuf {
+    let p = dir.join(name);
+    std::fs::write(&p, scene.to_string()).unwrap();
+    p
+}
+
+fn external(dir: &Path, name: &str, scene: &Value) -> std::process::Command {
+    let file = write_scene(dir, &format!("{name}.json"), scene);
+    let mut c = bridge();
+    c.args(["run", "--external"])
+        .arg(&file)
+        .arg("--out")
+        .arg(dir.join(name))
+        .args(["--no-record", "--progress", "off"]);
+    c
+}
+
+fn straight(dir: &Path, name: &str, scene: &Value) -> PathBuf {
+    let o = external(dir, name, scene).output().unwrap();
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    dir.join(name)
+}
+
+fn with_checkpoints(scene: &Value) -> Value {
+    let mut s = scene.clone();
+    s["checkpoint"] = json!({"every_steps": 1000});
+    s
+}
+
+/// A checkpointed run stopped with `signal` once the checkpoint of step `after` is written.
+fn stopped(dir: &Path, scene: &Value, signal: &str, after: u64) -> PathBuf {
+    let name = format!("stopped-{signal}");
+    let out = dir.join(&name);
+    let mut child = external(dir, &name, &with_checkpoints(scene))
+        .stdout(Stdio::null())
+        .stderr(Stdio::piped())
+        .spawn()
+        .unwrap();
+    let ckpt = out.join(format!("checkpoint/{after:012}.ckpt"));
+    let t0 = Instant::now();
+    while !ckpt.exists() {
+        assert!(t0.elapsed() < Duration::from_secs(300), "no checkpoint");
+        assert!(child.try_wait().unwrap().is_none(), "the run ended early");
+        std::thread::sleep(Duration::from_millis(5));
+    }
+    std::process::Command::new("kill")
+        .arg(format!("-{signal}"))
+        .arg(child.id().to_string())
+        .status()
+        .unwrap();
+    child.wait().unwrap();
+    out
+}
+
+fn resume(out: &Path) {
+    let o = bridge()
+        .arg("resume")
+        .arg(out)
+        .args(["--progress", "off"])
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "resume failed: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+}
+
+fn summary(d: &Path) -> Value {
+    serde_json::from_str(&std::fs::read_to_string(d.join("summary.json")).unwrap()).unwrap()
+}
+
+/// A column of a CSV file, as text.
+fn column(c: &Csv, name: &str) -> Vec<String> {
+    let k = c.col(name);
+    c.rows.iter().map(|r| r[k].clone()).collect()
+}
+
+/// The largest distance between a particle's final positions in two runs (the same ids).
+fn largest_position_difference(a: &Path, b: &Path) -> f64 {
+    let (a, b) = (
+        Csv::read(&a.join("particles_final.csv")),
+        Csv::read(&b.join("particles_final.csv")),
+    );
+    assert_eq!(column(&a, "id"), column(&b, "id"), "not the same particles");
+    let mut d: f64 = 0.0;
+    for c in ["x", "y", "z"] {
+        for k in 0..a.rows.len() {
+            d = d.max((a.f(k, c) - b.f(k, c)).abs());
+        }
+    }
+    d
+}
+
+/// The CSV `name` of the resumed run has the straight run's rows: the same times in the
+/// same order, none missing or repeated.
+fn same_rows(a: &Path, b: &Path, name: &str) {
+    let (a, b) = (Csv::read(&a.join(name)), Csv::read(&b.join(name)));
+    assert_eq!(a.header, b.header, "{name}");
+    let t = a.header[0].clone();
+    assert_eq!(column(&a, &t), column(&b, &t), "{name}: rows differ");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn a_coupled_run_killed_and_resumed_ends_within_the_engines_tolerance() {
+    let d = tempfile::tempdir().unwrap();
+    let reference = straight(d.path(), "straight", &wet_scene());
+    // Checkpoints themselves restart bridgeInterFoam from its time folder: a run that
+    // writes them ends bit for bit as one that does not (17-digit ascii fields
+    // round-trip every double; measured: 0 difference in particles and probes).
+    let ticked = straight(d.path(), "ticked", &with_checkpoints(&wet_scene()));
+    assert_eq!(largest_position_difference(&reference, &ticked), 0.0);
+    let out = stopped(d.path(), &wet_scene(), "KILL", 3000);
+    assert_eq!(summary(&out)["status"], "running");
+    resume(&out);
+    assert_eq!(summary(&out)["status"], "completed");
+    for f in ["energy.csv", "probes.csv", "fluid.csv"] {
+        same_rows(&reference, &out, f);
+    }
+    // Measured 2.1e-9 m after 2000 steps: at a checkpoint on an exchange step the
+    // restarted LIGGGHTS recomputes the step's forces with the new exchange's set where
+    // the straight run kept those of the interval before (one half-step of a force
+    // difference, docs/howto/resume.md). 1e-7 m is 1e-4 of the diameter: a resume that
+    // lost the fluid state (velocity, void fraction) moves the spheres by millimetres.
+    let dx = largest_position_difference(&reference, &out);
+    assert!(dx < 1e-7, "final positions differ by {dx:e} m");
+    let (a, b) = (summary(&reference), summary(&out));
+    for k in [
+        "dem_steps",
+        "cfd_steps",
+        "exchanges",
+        "particles",
+        "removed",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn a_dry_pour_interrupted_after_it_is_complete_resumes_without_inserting_again() {
+    let d = tempfile::tempdir().unwrap();
+    let reference = straight(d.path(), "straight", &dry_scene());
+    let out = stopped(d.path(), &dry_scene(), "INT", 7000);
+    assert_eq!(summary(&out)["status"], "interrupted");
+    resume(&out);
+    let s = summary(&out);
+    assert_eq!(s["status"], "completed");
+    // The pour counts: 60 inserted, none again after the restart (LIGGGHTS would refuse
+    // the finished insertion fix, or with it pending insert a second time).
+    assert_eq!(s["metrics"]["inserted"], 60);
+    assert_eq!(s["particles"], summary(&reference)["particles"]);
+    same_rows(&reference, &out, "energy.csv");
+    // Measured 7.0e-4 m over the 3000 steps after the restart, the same as LIGGGHTS'
+    // own read_restart of this input without bridge: the particles resting on the floor
+    // get a different first step (1.8e-4 m/s on 3 of 60; LIGGGHTS 3.8 does not carry the
+    // primitive walls' tangential history exactly), which the bed's contacts spread. The
+    // counts above catch a pour inserted again; 3 mm (1.5 diameters, 4x the measured)
+    // bounds how far the resumed bed may settle from the straight one.
+    let dx = largest_position_difference(&reference, &out);
+    assert!(dx < 3e-3, "final positions differ by {dx:e} m");
+}
