@@ -183,13 +183,12 @@ fn a_coupled_run_killed_and_resumed_ends_within_the_engines_tolerance() {
     for f in ["energy.csv", "probes.csv", "fluid.csv"] {
         same_rows(&reference, &out, f);
     }
-    // Measured 2.1e-9 m after 2000 steps: at a checkpoint on an exchange step the
-    // restarted LIGGGHTS recomputes the step's forces with the new exchange's set where
-    // the straight run kept those of the interval before (one half-step of a force
-    // difference, docs/howto/resume.md). 1e-7 m is 1e-4 of the diameter: a resume that
-    // lost the fluid state (velocity, void fraction) moves the spheres by millimetres.
+    // Measured 6.4e-11 m after 2000 steps (2.1e-9 m before the restarted LIGGGHTS
+    // computed the checkpoint step's forces with the exchange before's set, as the straight
+    // run did). 1e-8 m is 1e-5 of the diameter, 150x the measured: a resume that lost
+    // the fluid state (velocity, void fraction) moves the spheres by millimetres.
     let dx = largest_position_difference(&reference, &out);
-    assert!(dx < 1e-7, "final positions differ by {dx:e} m");
+    assert!(dx < 1e-8, "final positions differ by {dx:e} m");
     let (a, b) = (summary(&reference), summary(&out));
     for k in [
         "dem_steps",

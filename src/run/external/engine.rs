@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use serde_json::{json, Map, Value};
 
 use native_solver::cfd::grid::Grid;
+use native_solver::coupling::exchange::ParticleForces;
 use native_solver::pipeline::ContactRecord;
 
 use super::driver::Driver;
@@ -56,6 +57,8 @@ pub struct ExternalEngine {
     out: PathBuf,
     /// The ids the forces of the last exchange belong to.
     handed_ids: Vec<u64>,
+    /// The forces of the exchange before the last, with their ids.
+    before: (ParticleForces, Vec<u64>),
     /// The checkpoint state of [`Engine::write_restart`], for [`Engine::save`].
     saved: Option<Saved>,
     /// The checkpoint [`Engine::start`] continues.
@@ -87,6 +90,7 @@ impl ExternalEngine {
             ranks: Ranks::default(),
             out: PathBuf::new(),
             handed_ids: Vec::new(),
+            before: Default::default(),
             saved: None,
             resume: None,
         }
@@ -196,6 +200,10 @@ impl ExternalEngine {
         let Some(f) = &mut self.fluid else {
             return Ok(());
         };
+        self.before = (
+            std::mem::take(&mut f.handed),
+            std::mem::take(&mut self.handed_ids),
+        );
         f.exchange(self.exchanges, &self.atoms, &self.work)
             .inspect_err(|_| self.failed = true)?;
         self.handed_ids.clone_from(&self.atoms.id);
@@ -306,17 +314,29 @@ impl ExternalEngine {
         let script = std::fs::read_to_string(&script_path).map_err(&io)?;
         let script = restart::restart_script(&script, &inp.pour, &file, complete)?;
         std::fs::write(&script_path, script).map_err(&io)?;
+        // On an exchange step LIGGGHTS computed that step's forces with the sets of the
+        // exchange before: the atomfiles start there, and `next` takes the last one.
+        let on_exchange = self.interval().is_some_and(|k| s.step.is_multiple_of(k));
         if let (Some(f), Some(fs)) = (&mut self.fluid, &s.fluid) {
             fs.apply(f)?;
-            // The atomfiles start at the forces of the last exchange.
             let coupling = self.work.join("coupling");
             std::fs::remove_dir_all(&coupling).map_err(&io)?;
             std::fs::create_dir_all(&coupling).map_err(&io)?;
+            if on_exchange {
+                f.handed = fs.before.clone();
+                f.write_forces(&fs.before_ids, &self.work).map_err(&io)?;
+                f.handed = fs.handed.clone();
+            }
             f.write_forces(&fs.handed_ids, &self.work).map_err(&io)?;
             self.handed_ids.clone_from(&fs.handed_ids);
+            self.before = (fs.before.clone(), fs.before_ids.clone());
         }
         restart::keep_log(&self.out.join("liggghts.log"));
-        self.start_liggghts("include in.liggghts\nrun 0")?;
+        let next = match (on_exchange, &self.fluid) {
+            (true, Some(_)) => format!("\nnext {}", COUPLING_VARS.join(" ")),
+            _ => String::new(),
+        };
+        self.start_liggghts(&format!("include in.liggghts\nrun 0{next}"))?;
         if self.atoms.steps != s.step {
             return Err(RunError::Engine(format!(
                 "LIGGGHTS' restart file is at step {}, the checkpoint at {}",
@@ -490,7 +510,7 @@ impl Engine for ExternalEngine {
                 let name = self.restart_fluid()?;
                 restart::save_time_folder(&self.out.join("openfoam"), dir, step, &name)?;
                 let f = self.fluid.as_ref().expect("a fluid");
-                Some(FluidSaved::of(f, &self.handed_ids, name))
+                Some(FluidSaved::of(f, &self.handed_ids, &self.before, name))
             }
             false => None,
         };

@@ -63,6 +63,10 @@ pub struct FluidSaved {
     pub handed: ParticleForces,
     /// The ids the handed forces belong to (the particles of the last exchange).
     pub handed_ids: Vec<u64>,
+    /// The forces of the exchange before, with their ids: at a checkpoint on an exchange
+    /// step LIGGGHTS' forces of that step were computed with them.
+    pub before: ParticleForces,
+    pub before_ids: Vec<u64>,
     pub cfd_steps: u64,
     pub seconds_openfoam: f64,
     pub seconds_exchange: f64,
@@ -71,7 +75,12 @@ pub struct FluidSaved {
 }
 
 impl FluidSaved {
-    pub fn of(f: &FluidSide, handed_ids: &[u64], time_name: String) -> Self {
+    pub fn of(
+        f: &FluidSide,
+        handed_ids: &[u64],
+        before: &(ParticleForces, Vec<u64>),
+        time_name: String,
+    ) -> Self {
         Self {
             u: f.fields.u.iter().map(|v| [v.x, v.y, v.z]).collect(),
             p: f.fields.p.clone(),
@@ -81,6 +90,8 @@ impl FluidSaved {
             last_vf: f.last_vf.clone(),
             handed: f.handed.clone(),
             handed_ids: handed_ids.to_vec(),
+            before: before.0.clone(),
+            before_ids: before.1.clone(),
             cfd_steps: f.cfd_steps,
             seconds_openfoam: f.seconds_openfoam,
             seconds_exchange: f.seconds_exchange,
