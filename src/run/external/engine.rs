@@ -4,7 +4,9 @@
 //! output or exchange, `write_dump ... sort id` for the state ([`dump`]). With a fluid, the
 //! exchange of [`FluidSide`] follows every chunk that ends on a coupling step (so an output
 //! at such a step shows the fluid after that exchange). Checkpoints and resume go through the
-//! engines' own restart files ([`restart`]); with them the file is a little over 400 lines.
+//! engines' own restart files ([`restart`]). About 560 lines, over the project's ~400: the
+//! checkpoint and resume methods need the engine's private state; moving them into a
+//! submodule of their own is left to do.
 
 use std::path::{Path, PathBuf};
 
