@@ -194,7 +194,7 @@ fn print_fluid(sc: &Scene, report: &stability::Report, f: &FluidReport) {
 fn wall_time(sc: &crate::scene::format::Scene, origin: &str, external: bool) {
     use super::check_estimate::{self as ce, human};
     let engines = if external {
-        match ce::external_engines(sc) {
+        match crate::run::external::engines(sc, Default::default()) {
             Ok(e) => Some(e),
             Err(hint) => {
                 println!("wall time: not estimated, external mode cannot start: {hint}");
@@ -241,11 +241,12 @@ fn wall_time(sc: &crate::scene::format::Scene, origin: &str, external: bool) {
     }
 }
 
+use crate::run::external::{input, wall_mesh};
+
 /// How external mode sends each wall to LIGGGHTS; Err where it cannot run the scene.
-fn external_walls(sc: &crate::scene::format::Scene) -> Result<(), String> {
-    use crate::run::external::{input, wall_mesh};
+fn external_walls(sc: &crate::scene::format::Scene) -> Result<(), input::InputError> {
     input::build(sc)?;
-    let meshes = wall_mesh::build(sc).map_err(|e| e.to_string())?;
+    let meshes = wall_mesh::build(sc)?;
     let r_min = wall_mesh::smallest_radius(sc);
     println!(
         "external mode: {} of {} walls go to LIGGGHTS as triangle meshes, N segments round with N the smallest count (at least {}) that keeps the mesh within {}% of the smallest particle radius{} of the exact surface; the others are exact LIGGGHTS primitives",

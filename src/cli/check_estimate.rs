@@ -50,9 +50,6 @@ pub struct Estimate {
 /// Why the wall time was not estimated.
 #[derive(Debug, thiserror::Error)]
 pub enum EstimateError {
-    /// An engine of external mode is not installed: how to install it.
-    #[error("{0}")]
-    NotInstalled(&'static str),
     #[error("a scratch folder for the probes: {0}")]
     Scratch(#[source] std::io::Error),
     #[error("{}: {source}", dir.display())]
@@ -62,24 +59,6 @@ pub enum EstimateError {
     },
     #[error("the probe of {steps} steps failed: {reason}")]
     ProbeFailed { steps: u64, reason: String },
-}
-
-/// The engines of external mode for `scene`, or why they cannot be had.
-pub fn external_engines(scene: &Scene) -> Result<Engines, EstimateError> {
-    use run::external::{liggghts, openfoam};
-    let liggghts =
-        liggghts::find_liggghts().ok_or(EstimateError::NotInstalled(liggghts::INSTALL_HINT))?;
-    let openfoam = match &scene.fluid {
-        Some(_) => Some(
-            openfoam::find_setup().ok_or(EstimateError::NotInstalled(openfoam::INSTALL_HINT))?,
-        ),
-        None => None,
-    };
-    Ok(Engines {
-        liggghts,
-        openfoam,
-        ranks: Default::default(),
-    })
 }
 
 /// Probes `scene` (`engines`: external mode) and predicts the wall time of its run to

@@ -28,9 +28,12 @@ pub enum BenchError {
         threads: usize,
         source: rayon::ThreadPoolBuildError,
     },
-    /// The external mode's inputs or drivers failed; their messages name the engine.
-    #[error("{0}")]
-    Engine(String),
+    /// A scene or template that cannot go to LIGGGHTS as it is.
+    #[error(transparent)]
+    ExternalScene(#[from] crate::run::external::error::SceneError),
+    /// The scene cannot go to LIGGGHTS as an input.
+    #[error(transparent)]
+    Input(#[from] crate::run::external::input::InputError),
     /// An engine of external mode failed (the message names it and quotes its log).
     #[error(transparent)]
     External(#[from] crate::run::external::EngineError),
@@ -58,12 +61,5 @@ impl BenchError {
     pub fn file(path: impl Into<PathBuf>) -> impl FnOnce(std::io::Error) -> BenchError {
         let path = path.into();
         move |source| BenchError::File { path, source }
-    }
-}
-
-impl From<String> for BenchError {
-    /// The messages of the external mode's functions (they name the engine).
-    fn from(s: String) -> Self {
-        BenchError::Engine(s)
     }
 }

@@ -11,7 +11,7 @@ use crate::scene::{fluid_stability, stability, SceneError, SceneErrors};
 pub fn check(scene: &Scene) -> Result<(), SceneErrors> {
     let mut errors = Vec::new();
     if let Err(e) = super::input::build(scene) {
-        errors.push(SceneError::new("external mode", e));
+        errors.push(SceneError::new("external mode", e.to_string()));
     }
     let v_max = stability::analyse(scene).v_max;
     if let Some(e) = fluid_stability::analyse(scene, v_max).and_then(|f| f.external_courant_error) {

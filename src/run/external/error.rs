@@ -69,6 +69,9 @@ pub struct Failure {
 pub enum EngineError {
     #[error(transparent)]
     Failed(Box<Failure>),
+    /// An external checkpoint that could not be written or read back.
+    #[error(transparent)]
+    Restart(#[from] RestartError),
     /// The engine is not installed: how to install it.
     #[error("{0}")]
     Missing(&'static str),
@@ -275,4 +278,23 @@ mod tests {
         let s = Fault::Silent(60.0).to_string();
         assert!(s.starts_with("was silent for 60 s"), "{s}");
     }
+}
+
+/// An external checkpoint (LIGGGHTS' restart file, OpenFOAM's time folder) that could not be
+/// written or read back.
+#[derive(Debug, thiserror::Error)]
+pub enum RestartError {
+    #[error("checkpoint: {}: {source}", path.display())]
+    File {
+        path: PathBuf,
+        source: std::io::Error,
+    },
+    #[error("the LIGGGHTS input has no `{0}` to replace with read_restart")]
+    NoDataLine(&'static str),
+    #[error("the LIGGGHTS input does not hold the pour's commands")]
+    NoPour,
+    #[error("{}: no OpenFOAM time folder", .0.display())]
+    NoTimeFolder(PathBuf),
+    #[error("LIGGGHTS' restart file is at step {restart}, the checkpoint at {checkpoint}")]
+    StepMismatch { restart: u64, checkpoint: u64 },
 }

@@ -2,7 +2,9 @@
 //! fluid, with bridge exchanging void fractions and forces between them ([`engine`]).
 //!
 //! - [`accepts`]: what external mode can run, checked before either engine starts;
-//! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene;
+//! - [`restart`]: checkpoints of an external run from the engines' own restart files;
+//! - [`input`]: the LIGGGHTS input, data file and wall meshes generated from a scene (its
+//!   walls section in [`walls_input`]);
 //! - [`driver`]: the stock `liggghts` binary driven over its stdin;
 //! - [`error`]: why an engine failed, naming the engine, the rank and quoting its log;
 //! - [`dump`]: its particle state read back;
@@ -32,7 +34,9 @@ pub mod mpi;
 pub mod openfoam;
 pub mod pour;
 pub mod pour_sizes;
+pub mod restart;
 pub mod wall_mesh;
+mod walls_input;
 
 pub use engine::ExternalEngine;
 pub use error::EngineError;
@@ -43,6 +47,23 @@ use crate::scene::solver::build_model;
 /// The `liggghts` binary for external mode, or the message saying how to install it.
 pub fn liggghts_or_hint() -> Result<std::path::PathBuf, EngineError> {
     liggghts::find_liggghts().ok_or(EngineError::Missing(liggghts::INSTALL_HINT))
+}
+
+/// The engines external mode needs for `scene` (LIGGGHTS, and bridgeInterFoam where it has a
+/// fluid) on `ranks`; Err says how to install what is missing.
+pub fn engines(scene: &Scene, ranks: mpi::Ranks) -> Result<crate::run::Engines, EngineError> {
+    let liggghts = liggghts_or_hint()?;
+    let openfoam = match scene.fluid {
+        Some(_) => {
+            Some(openfoam::find_setup().ok_or(EngineError::Missing(openfoam::INSTALL_HINT))?)
+        }
+        None => None,
+    };
+    Ok(crate::run::Engines {
+        liggghts,
+        openfoam,
+        ranks,
+    })
 }
 
 /// The DEM models that run in LIGGGHTS: the native list of the same scene, with the engine
