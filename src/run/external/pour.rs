@@ -13,31 +13,7 @@ pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, SceneErr
     let mut pour = String::new();
     if let Some(p) = &scene.pour {
         let t = ptype(&p.material);
-        let region = match &p.region {
-            RegionSpec::Box { min, max } => format!(
-                "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
-                min[0], max[0], min[1], max[1], min[2], max[2]
-            ),
-            RegionSpec::Cylinder {
-                center,
-                axis,
-                radius,
-                height,
-            } => {
-                let (ax, sign) = axis_of(axis).ok_or(SceneError::PourAxis)?;
-                let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
-                let (a, b) = (a.min(b), a.max(b));
-                let (lo, hi) = if sign > 0.0 {
-                    (center[ax], center[ax] + height)
-                } else {
-                    (center[ax] - height, center[ax])
-                };
-                format!(
-                    "region pour cylinder {} {:e} {:e} {:e} {:e} {:e} units box",
-                    AXES[ax], center[a], center[b], radius, lo, hi
-                )
-            }
-        };
+        let region = region_command(&p.region)?;
         let every = ((p.interval / scene.time.dt).round() as u64).max(1);
         if p.start > 0.0 {
             return Err(SceneError::PourStart);
@@ -91,4 +67,33 @@ pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, SceneErr
     }
 
     Ok(pour)
+}
+
+/// The LIGGGHTS region `pour` of a pour region: a block, or a cylinder along x, y or z.
+fn region_command(region: &RegionSpec) -> Result<String, SceneError> {
+    Ok(match region {
+        RegionSpec::Box { min, max } => format!(
+            "region pour block {:e} {:e} {:e} {:e} {:e} {:e} units box",
+            min[0], max[0], min[1], max[1], min[2], max[2]
+        ),
+        RegionSpec::Cylinder {
+            center,
+            axis,
+            radius,
+            height,
+        } => {
+            let (ax, sign) = axis_of(axis).ok_or(SceneError::PourAxis)?;
+            let (a, b) = ((ax + 1) % 3, (ax + 2) % 3);
+            let (a, b) = (a.min(b), a.max(b));
+            let (lo, hi) = if sign > 0.0 {
+                (center[ax], center[ax] + height)
+            } else {
+                (center[ax] - height, center[ax])
+            };
+            format!(
+                "region pour cylinder {} {:e} {:e} {:e} {:e} {:e} units box",
+                AXES[ax], center[a], center[b], radius, lo, hi
+            )
+        }
+    })
 }

@@ -44,82 +44,92 @@ pub(super) fn walls_section(
     wall_model: &str,
     settings: &str,
 ) -> Result<Walls, InputError> {
-    let domain_lo = v3(&scene.domain.min);
-    let domain_hi = v3(&scene.domain.max);
-    let wtype = |name: &str| ty.wtype(name);
-    let mut walls = String::new();
-    let mut n_wall = 0;
-    let mut wall_fixes: Vec<(String, Vec<usize>)> = Vec::new();
-    // `store_force yes`: the wall force on each atom, for contacts_final.csv.
-    let mut primitive = |walls: &mut String, t: usize, what: String, source: usize| {
-        n_wall += 1;
-        let _ = writeln!(
-            walls,
-            "fix wall{n_wall} all wall/gran {wall_model} primitive type {t} {what} store_force yes{settings}"
-        );
-        wall_fixes.push((format!("wall{n_wall}"), vec![source]));
-    };
     // Bounded walls and oblique planes go as meshes; planes normal to x, y or z and the
     // domain's faces stay exact primitives.
     let meshes = super::wall_mesh::build(scene)?;
-    for (k, w) in scene.walls.iter().enumerate() {
-        let t = wtype(w.material());
-        match w {
+    let mut w = Walls {
+        text: String::new(),
+        wall_fixes: Vec::new(),
+        mesh_walls: meshes.iter().map(|m| m.source).collect(),
+        files: Vec::new(),
+    };
+    primitives(
+        scene,
+        ty,
+        &format!("{wall_model} primitive"),
+        settings,
+        &mut w,
+    )?;
+    mesh_fixes(scene, ty, &meshes, wall_model, settings, &mut w);
+    Ok(w)
+}
+
+/// One primitive wall fix per axis-normal plane and six per domain wall, into `w`.
+fn primitives(
+    scene: &Scene,
+    ty: &Types,
+    model: &str,
+    settings: &str,
+    w: &mut Walls,
+) -> Result<(), InputError> {
+    let domain = [v3(&scene.domain.min), v3(&scene.domain.max)];
+    // `store_force yes`: the wall force on each atom, for contacts_final.csv.
+    let mut primitive = |t: usize, what: String, source: usize| {
+        let id = format!("wall{}", w.wall_fixes.len() + 1);
+        let _ = writeln!(
+            w.text,
+            "fix {id} all wall/gran {model} type {t} {what} store_force yes{settings}"
+        );
+        w.wall_fixes.push((id, vec![source]));
+    };
+    for (k, wall) in scene.walls.iter().enumerate() {
+        let t = ty.wtype(wall.material());
+        match wall {
             WallSpec::Plane { point, normal, .. } => {
                 one_sided_plane_is_in_front(scene, k, point, normal)?;
                 if let Some((ax, _)) = axis_of(normal) {
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], point[ax]),
-                        k,
-                    );
+                    primitive(t, format!("{}plane {:e}", AXES[ax], point[ax]), k);
                 }
             }
             WallSpec::Domain { .. } => {
                 for ax in 0..3 {
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], domain_lo[ax]),
-                        k,
-                    );
-                    primitive(
-                        &mut walls,
-                        t,
-                        format!("{}plane {:e}", AXES[ax], domain_hi[ax]),
-                        k,
-                    );
+                    for side in &domain {
+                        primitive(t, format!("{}plane {:e}", AXES[ax], side[ax]), k);
+                    }
                 }
             }
             _ => {}
         }
     }
-    // LIGGGHTS takes all mesh walls in one fix wall/gran; `compute wall/gran/local` (after
-    // it, see below) names the mesh of each contact for contacts_final.csv.
-    let mut files = Vec::new();
+    Ok(())
+}
+
+/// The mesh walls' STL files and fixes, into `w`: LIGGGHTS takes all mesh walls in one fix
+/// wall/gran; `compute wall/gran/local` (after it, see the input) names the mesh of each
+/// contact for contacts_final.csv.
+fn mesh_fixes(
+    scene: &Scene,
+    ty: &Types,
+    meshes: &[super::wall_mesh::MeshWall],
+    wall_model: &str,
+    settings: &str,
+    w: &mut Walls,
+) {
     let mut mesh_ids = Vec::new();
-    let mesh_walls: Vec<usize> = meshes.iter().map(|m| m.source).collect();
-    for m in &meshes {
+    for m in meshes {
         let k = m.source;
         let file = format!("wall{k}.stl");
-        let t = wtype(scene.walls[k].material());
-        let _ = writeln!(walls, "fix mesh{k} all mesh/surface file {file} type {t}");
+        let t = ty.wtype(scene.walls[k].material());
+        let _ = writeln!(w.text, "fix mesh{k} all mesh/surface file {file} type {t}");
         mesh_ids.push(format!("mesh{k}"));
-        files.push((file, m.stl()));
+        w.files.push((file, m.stl()));
     }
     if !mesh_ids.is_empty() {
         let _ = writeln!(
-            walls,
+            w.text,
             "fix meshwalls all wall/gran {wall_model} mesh n_meshes {} meshes {}{settings}",
             mesh_ids.len(),
             mesh_ids.join(" ")
         );
     }
-    Ok(Walls {
-        text: walls,
-        wall_fixes,
-        mesh_walls,
-        files,
-    })
 }
