@@ -1,8 +1,9 @@
 //! `bridge run --external`: LIGGGHTS, and with a fluid bridgeInterFoam, as an [`Engine`] of
 //! the run skeleton. The stock `liggghts` binary is driven over its stdin ([`Driver`]) with
 //! an input generated from the scene ([`input`]): `run N pre no post no` up to the next
-//! output or exchange, `write_dump ... sort id` for the state ([`dump`]). With a fluid, the
-//! exchange of [`FluidSide`] follows every chunk that ends on a coupling step (so an output
+//! output or exchange, `write_dump` for the state ([`dump`]: one file sorted by id on one
+//! rank, a file per rank joined by id on several). With a fluid, the exchange of
+//! [`FluidSide`] follows every chunk that ends on a coupling step (so an output
 //! at such a step shows the fluid after that exchange). Checkpoints and resume go through the
 //! engines' own restart files ([`restart`]). About 560 lines, over the project's ~400: the
 //! checkpoint and resume methods need the engine's private state; moving them into a

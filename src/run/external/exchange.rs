@@ -1,6 +1,7 @@
 //! The exchange between LIGGGHTS and bridgeInterFoam, the way CFDEMcoupling sits between
 //! them. Every `coupling.interval` DEM steps:
-//! 1. LIGGGHTS' particle state comes back through `write_dump ... sort id`;
+//! 1. LIGGGHTS' particle state comes back through `write_dump` (sorted by id on one rank,
+//!    a file per rank joined by id on several: [`super::dump`]);
 //! 2. bridge computes the void fraction, the particle forces and the cell sources with the
 //!    same coupling code as the native solver (native_solver::coupling);
 //! 3. bridgeInterFoam advances one fluid step with eps, Ksl, Us and fExp, and hands back U,
