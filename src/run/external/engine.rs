@@ -5,9 +5,11 @@
 //! rank, a file per rank joined by id on several). With a fluid, the exchange of
 //! [`FluidSide`] follows every chunk that ends on a coupling step (so an output
 //! at such a step shows the fluid after that exchange). Checkpoints and resume go through the
-//! engines' own restart files ([`restart`]). About 560 lines, over the project's ~400: the
-//! checkpoint and resume methods need the engine's private state; moving them into a
-//! submodule of their own is left to do.
+//! engines' own restart files ([`restart`]). Starting a resumed run is the child module
+//! `resume`. About 470 lines, over the project's ~400: one struct's state and the
+//! [`Engine`] methods that read it.
+
+mod resume;
 
 use std::path::{Path, PathBuf};
 
@@ -19,7 +21,7 @@ use native_solver::pipeline::ContactRecord;
 
 use super::driver::Driver;
 use super::dump::{self, Atoms};
-use super::error::{Engine as ErrEngine, EngineError, RestartError};
+use super::error::{Engine as ErrEngine, EngineError};
 use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
 use super::mpi::Ranks;
@@ -27,7 +29,7 @@ use super::openfoam::{self, FoamDriver, FoamSetup};
 use super::restart::{self, FluidSaved, Saved};
 use crate::output::fluid::totals_of_cells;
 use crate::output::frame::{EnergyRow, ExchangeFrame, ExchangeScalars, FluidFrame, Frame};
-use crate::run::checkpoint::{self, file::companion};
+use crate::run::checkpoint;
 use crate::run::engine::{Advance, Counts, Engine, ExchangeSink};
 use crate::run::error::RunError;
 use crate::run::{interrupted, Mode};
@@ -275,102 +277,6 @@ impl ExternalEngine {
         let d = Driver::start(&self.exe, &self.work, &log, self.ranks.dem, hosts)?;
         self.lg = Some(d);
         self.run_chunk(commands)
-    }
-
-    /// bridgeInterFoam stopped (it writes its current time folder) and started again from
-    /// that folder, whose name is returned: the state a resumed run reads.
-    fn restart_fluid(&mut self) -> Result<String, RunError> {
-        let (Some(f), Some(setup)) = (&mut self.fluid, &self.foam_setup) else {
-            return Err(RunError::Engine(EngineError::NotRunning(
-                ErrEngine::OpenFoam,
-            )));
-        };
-        if let Some(foam) = f.foam.take() {
-            foam.finish()?;
-        }
-        let case = self.out.join("openfoam");
-        let name = restart::latest_time(&case)?;
-        restart::start_from(&case, &name)?;
-        let log = self.out.join("openfoam.log");
-        restart::keep_log(&log);
-        let foam = FoamDriver::start(setup, &case, &log, &f.fluid_eps, 1, None);
-        f.foam = Some(foam.inspect_err(|_| self.failed = true)?);
-        Ok(name)
-    }
-
-    /// [`Engine::start`] of a resumed run: LIGGGHTS from its restart file, OpenFOAM from
-    /// the saved time folder, the exchange bookkeeping from the payload; no exchange.
-    fn start_resumed(&mut self, out: &Path, s: Saved) -> Result<(), RunError> {
-        self.write_inputs(out)?;
-        let ck = checkpoint::file::dir(&self.out);
-        let file = companion(&ck, s.step, restart::LIGGGHTS);
-        if !file.is_file() {
-            return Err(RunError::Unsupported(format!(
-                "the checkpoint of step {} lacks its LIGGGHTS restart file {}",
-                s.step,
-                file.display()
-            )));
-        }
-        let count = self.scene.pour.as_ref().map(|p| p.count as u64);
-        let complete = s.inserted.filter(|&n| count.is_some_and(|c| n >= c));
-        let inp = self.inp.as_ref().expect("inputs written");
-        let io = RunError::output(out);
-        let script_path = self.work.join("in.liggghts");
-        let script = std::fs::read_to_string(&script_path).map_err(&io)?;
-        let script = restart::restart_script(&script, &inp.pour, &file, complete)?;
-        std::fs::write(&script_path, script).map_err(&io)?;
-        // On an exchange step LIGGGHTS computed that step's forces with the sets of the
-        // exchange before: the atomfiles start there, and `next` takes the last one.
-        let on_exchange = self.interval().is_some_and(|k| s.step.is_multiple_of(k));
-        if let (Some(f), Some(fs)) = (&mut self.fluid, &s.fluid) {
-            fs.apply(f)?;
-            let coupling = self.work.join("coupling");
-            std::fs::remove_dir_all(&coupling).map_err(&io)?;
-            std::fs::create_dir_all(&coupling).map_err(&io)?;
-            if on_exchange {
-                f.handed = fs.before.clone();
-                f.write_forces(&fs.before_ids, &self.work).map_err(&io)?;
-                f.handed = fs.handed.clone();
-            }
-            f.write_forces(&fs.handed_ids, &self.work).map_err(&io)?;
-            self.handed_ids.clone_from(&fs.handed_ids);
-            self.before = (fs.before.clone(), fs.before_ids.clone());
-        }
-        restart::keep_log(&self.out.join("liggghts.log"));
-        let next = match (on_exchange, &self.fluid) {
-            (true, Some(_)) => format!("\nnext {}", COUPLING_VARS.join(" ")),
-            _ => String::new(),
-        };
-        self.start_liggghts(&format!("include in.liggghts\nrun 0{next}"))?;
-        if self.atoms.steps != s.step {
-            return Err(RunError::Engine(
-                RestartError::StepMismatch {
-                    restart: self.atoms.steps,
-                    checkpoint: s.step,
-                }
-                .into(),
-            ));
-        }
-        (self.exchanges, self.chunk) = (s.exchanges, self.chunk.max(s.chunk));
-        self.seconds_liggghts += s.seconds_liggghts;
-        let (Some(f), Some(fs), Some(setup)) = (&mut self.fluid, &s.fluid, &self.foam_setup) else {
-            return Ok(());
-        };
-        let case = self.out.join("openfoam");
-        std::fs::create_dir_all(&case).map_err(&io)?;
-        openfoam::make_case(setup, &self.scene, &f.fc, &case)?;
-        restart::restore_time_folder(&case, &ck, s.step, &fs.time_name)?;
-        let log = self.out.join("openfoam.log");
-        restart::keep_log(&log);
-        f.foam = Some(FoamDriver::start(
-            setup,
-            &case,
-            &log,
-            &f.fluid_eps,
-            1,
-            None,
-        )?);
-        Ok(())
     }
 }
 
