@@ -198,24 +198,7 @@ fn run_sweep(s: &Sweep, dir: &Path, tmp: &Path) -> String {
     let base = &s.points[0].0;
     let base_path = tmp.join(format!("{}.json", s.name));
     std::fs::write(&base_path, base.scene(1e-6).to_string()).unwrap();
-    let mut values = Vec::new();
-    for (c, frac) in &s.points {
-        let dt = frac * safe_dt(tmp, c);
-        let scene = c.scene(dt);
-        let vals: Vec<String> = s
-            .paths
-            .split('+')
-            .map(|p| {
-                if p == "time" {
-                    time_of(c, dt)
-                } else {
-                    at(&scene, p)
-                }
-                .to_string()
-            })
-            .collect();
-        values.push(format!("[{}]", vals.join(",")));
-    }
+    let values = vary_values(s, tmp);
     let out = dir.join(s.name);
     let _ = std::fs::remove_dir_all(&out);
     let r = bridge()
@@ -247,45 +230,76 @@ fn run_sweep(s: &Sweep, dir: &Path, tmp: &Path) -> String {
         "{head}| corner | mode | outcome | max K / bound | water drift | balance | substeps | bed void fraction | wall s |\n|---|---|---|---|---|---|---|---|---|\n"
     );
     for p in sweep["runs"].as_array().unwrap() {
-        let dt = p["settings"]
-            .as_array()
-            .and_then(|s| s.iter().find(|x| x[0] == json!("time")))
-            .and_then(|x| serde_json::from_str::<Value>(x[1].as_str()?).ok())
-            .and_then(|t| t["dt"].as_f64())
-            .unwrap_or(f64::NAN);
-        let label = format!(
-            "{}, dt {dt:.3e}",
-            p["label"].as_str().unwrap_or("?").replace('|', "/")
-        );
-        let mode = p["mode"].as_str().unwrap_or("?");
-        if p["status"] == json!("invalid") {
-            let why = p["error_message"].as_str().unwrap_or("").replace('|', "/");
-            let _ = writeln!(
-                rows,
-                "| {label} | {mode} | **refused**: {why} | | | | | | |"
-            );
-            continue;
-        }
-        let run = Path::new(p["dir"].as_str().unwrap());
-        let m = invariants::measure(run);
-        let v = m.violations();
-        let outcome = if v.is_empty() {
-            "ok".to_string()
-        } else {
-            format!("**FAILS**: {}", v.join("; ").replace('|', "/"))
-        };
-        let _ = writeln!(
-            rows,
-            "| {label} | {mode} | {outcome} | {:.2e} | {:.1e} | {:.1e} | {} | {:.3} | {:.2} |",
-            m.kinetic_max / m.kinetic_bound,
-            m.water_drift,
-            m.balance,
-            m.substeps_max,
-            m.bed_void_fraction,
-            m.wall_seconds
-        );
+        rows.push_str(&corner_row(p));
     }
     let _ = std::fs::remove_dir_all(out.join("runs"));
+    rows
+}
+
+/// Each corner's values of the sweep's linked paths, `[v1,v2,...]` (its time with the dt of
+/// the corner's fraction of the safe dt).
+fn vary_values(s: &Sweep, tmp: &Path) -> Vec<String> {
+    let mut values = Vec::new();
+    for (c, frac) in &s.points {
+        let dt = frac * safe_dt(tmp, c);
+        let scene = c.scene(dt);
+        let vals: Vec<String> = s
+            .paths
+            .split('+')
+            .map(|p| {
+                if p == "time" {
+                    time_of(c, dt)
+                } else {
+                    at(&scene, p)
+                }
+                .to_string()
+            })
+            .collect();
+        values.push(format!("[{}]", vals.join(",")));
+    }
+    values
+}
+
+/// One run's corners.md row: refused, or its invariants measured.
+fn corner_row(p: &Value) -> String {
+    let mut rows = String::new();
+    let dt = p["settings"]
+        .as_array()
+        .and_then(|s| s.iter().find(|x| x[0] == json!("time")))
+        .and_then(|x| serde_json::from_str::<Value>(x[1].as_str()?).ok())
+        .and_then(|t| t["dt"].as_f64())
+        .unwrap_or(f64::NAN);
+    let label = format!(
+        "{}, dt {dt:.3e}",
+        p["label"].as_str().unwrap_or("?").replace('|', "/")
+    );
+    let mode = p["mode"].as_str().unwrap_or("?");
+    if p["status"] == json!("invalid") {
+        let why = p["error_message"].as_str().unwrap_or("").replace('|', "/");
+        let _ = writeln!(
+            rows,
+            "| {label} | {mode} | **refused**: {why} | | | | | | |"
+        );
+        return rows;
+    }
+    let run = Path::new(p["dir"].as_str().unwrap());
+    let m = invariants::measure(run);
+    let v = m.violations();
+    let outcome = if v.is_empty() {
+        "ok".to_string()
+    } else {
+        format!("**FAILS**: {}", v.join("; ").replace('|', "/"))
+    };
+    let _ = writeln!(
+        rows,
+        "| {label} | {mode} | {outcome} | {:.2e} | {:.1e} | {:.1e} | {} | {:.3} | {:.2} |",
+        m.kinetic_max / m.kinetic_bound,
+        m.water_drift,
+        m.balance,
+        m.substeps_max,
+        m.bed_void_fraction,
+        m.wall_seconds
+    );
     rows
 }
 
