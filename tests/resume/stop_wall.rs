@@ -72,10 +72,13 @@ fn wall_time_checkpoints_are_written_during_a_run_and_resuming_from_one_is_exact
             "--progress",
             "off",
             "--checkpoint-every",
-            "0.2s",
+            "0.01s",
         ]);
     // Killed once two checkpoints are on disk: the scene asks for none by steps, so the
     // wall clock scheduled both, while the run was going (stop_when checks it had not ended).
+    // 0.01 s: due at every look at the clock (every 256 steps) on any machine, so two are on
+    // disk within the first thousand of the 25,000 steps even where the whole run takes
+    // under half a second (0.2 s let an idle machine finish first).
     stop_when(cmd, &out, "KILL", |o| checkpoint_steps(o).len() >= 2);
     let steps = checkpoint_steps(&out);
     // The clock is looked at every 256 steps and at each output (every 500 steps).
