@@ -397,6 +397,25 @@ fn external_without_the_openfoam_setup_says_how_to_install() {
     assert!(String::from_utf8_lossy(&check.stdout).contains("missing"));
 }
 
+/// One external /exchange/scalars message: OpenFOAM's solver figures absent (not read
+/// back), bridge's own sums present.
+fn external_exchange_scalars_are_what_bridge_measures(v: &Value) {
+    // OpenFOAM's solver figures are not read back: absent, not zero.
+    for k in ["courant", "pressure_iterations", "substeps"] {
+        assert!(v.get(k).is_none(), "{k} published: {v}");
+    }
+    // The momentum balance is bridge's own sums (shared coupling code): from
+    // the second exchange on (the first steps no fluid), round-off as natively
+    // (docs/extremes.md: the two sums hold the same terms in another order).
+    if v["exchange"].as_u64().unwrap() > 1 {
+        let b = v["balance_error"].as_f64().expect("balance_error");
+        assert!(b <= 1e-9, "balance_error {b}");
+    }
+    // What bridge computes from the fields is there.
+    assert!(v["fluid_kinetic_energy"].as_f64().unwrap() >= 0.0);
+    assert!(v["water_volume"].as_f64().unwrap() > 0.0);
+}
+
 #[test]
 #[cfg_attr(
     not(external_engines),
@@ -424,20 +443,7 @@ fn an_external_run_is_recorded_on_the_native_channels() {
             "/run/info" => info_mode = v["mode"].as_str().unwrap_or("").to_string(),
             "/exchange/scalars" => {
                 first_exchange.get_or_insert(v["exchange"].as_u64().unwrap());
-                // OpenFOAM's solver figures are not read back: absent, not zero.
-                for k in ["courant", "pressure_iterations", "substeps"] {
-                    assert!(v.get(k).is_none(), "{k} published: {v}");
-                }
-                // The momentum balance is bridge's own sums (shared coupling code): from
-                // the second exchange on (the first steps no fluid), round-off as natively
-                // (docs/extremes.md: the two sums hold the same terms in another order).
-                if v["exchange"].as_u64().unwrap() > 1 {
-                    let b = v["balance_error"].as_f64().expect("balance_error");
-                    assert!(b <= 1e-9, "balance_error {b}");
-                }
-                // What bridge computes from the fields is there.
-                assert!(v["fluid_kinetic_energy"].as_f64().unwrap() >= 0.0);
-                assert!(v["water_volume"].as_f64().unwrap() > 0.0);
+                external_exchange_scalars_are_what_bridge_measures(&v);
             }
             "/output/particles" => {
                 // LIGGGHTS' total force is not read back: absent, not zero.

@@ -51,6 +51,26 @@ fn channels(path: &Path) -> BTreeMap<String, (String, String, String, u64)> {
         .collect()
 }
 
+/// Each exchange holds all 100 particles and the forces handed to them; buoyancy points up
+/// and carries the weight of the displaced water, rho_w g V.
+fn first_exchange_forces_carry_the_buoyancy(mcap_file: &std::path::Path) {
+    let buf = std::fs::read(mcap_file).unwrap();
+    let mut first = None;
+    for m in mcap::MessageStream::new(&buf).unwrap() {
+        let m = m.unwrap();
+        if m.channel.topic == "/exchange/forces" {
+            first = Some(serde_json::from_slice::<serde_json::Value>(&m.data).unwrap());
+            break;
+        }
+    }
+    let forces = first.expect("an exchange");
+    assert_eq!(forces["forces"].as_array().unwrap().len(), 100);
+    assert_eq!(forces["time"], 0.0);
+    let b = forces["forces"][0]["buoyancy"]["z"].as_f64().unwrap();
+    let v = std::f64::consts::PI / 6.0 * 1e-9;
+    assert!((b / (998.2 * 9.81 * v) - 1.0).abs() < 0.05, "buoyancy {b}");
+}
+
 #[test]
 fn coupled_recording_has_the_documented_channels_and_replays_exactly() {
     let dir = tempfile::tempdir().unwrap();
@@ -92,23 +112,7 @@ fn coupled_recording_has_the_documented_channels_and_replays_exactly() {
         serde_json::from_str(&std::fs::read_to_string(run.join("summary.json")).unwrap()).unwrap();
     assert_eq!(summary["exchanges"], 200);
 
-    // Each exchange holds all 100 particles and the forces handed to them.
-    let buf = std::fs::read(run.join("run.mcap")).unwrap();
-    let mut first = None;
-    for m in mcap::MessageStream::new(&buf).unwrap() {
-        let m = m.unwrap();
-        if m.channel.topic == "/exchange/forces" {
-            first = Some(serde_json::from_slice::<serde_json::Value>(&m.data).unwrap());
-            break;
-        }
-    }
-    let forces = first.expect("an exchange");
-    assert_eq!(forces["forces"].as_array().unwrap().len(), 100);
-    assert_eq!(forces["time"], 0.0);
-    // Buoyancy points up and carries the weight of the displaced water: rho_w g V.
-    let b = forces["forces"][0]["buoyancy"]["z"].as_f64().unwrap();
-    let v = std::f64::consts::PI / 6.0 * 1e-9;
-    assert!((b / (998.2 * 9.81 * v) - 1.0).abs() < 0.05, "buoyancy {b}");
+    first_exchange_forces_carry_the_buoyancy(&run.join("run.mcap"));
 
     let replayed = dir.path().join("replayed");
     let out = bridge()
