@@ -85,6 +85,11 @@ pub trait Engine {
     fn write_restart(&mut self, _dir: &Path) -> Result<(), RunError> {
         Ok(())
     }
+    /// Why this engine writes no checkpoints, where it does not (shown once, when the first
+    /// one is due).
+    fn no_checkpoints(&self) -> String {
+        format!("{} mode writes no checkpoints", self.mode().name())
+    }
     /// The whole state, for a checkpoint ([`super::checkpoint`]); None when this engine
     /// does not checkpoint. Reads only: the run goes on exactly as without it.
     fn save(&self) -> Option<Vec<u8>> {

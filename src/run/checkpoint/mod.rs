@@ -287,8 +287,8 @@ impl Writer {
         let Some(state) = engine.save() else {
             if std::mem::take(&mut self.asked) {
                 eprintln!(
-                    "warning: {} mode writes no checkpoints; `checkpoint` is ignored",
-                    engine.mode().name()
+                    "warning: {}; `checkpoint` is ignored",
+                    engine.no_checkpoints()
                 );
             }
             return Ok(());

@@ -445,6 +445,17 @@ impl Engine for ExternalEngine {
         Ok(())
     }
 
+    fn no_checkpoints(&self) -> String {
+        if self.ranks.dem > 1 || self.ranks.cfd > 1 {
+            "external mode on more than one MPI rank writes no checkpoints yet (LIGGGHTS' \
+             restart file and OpenFOAM's time folder are saved for serial engines only): run \
+             with --np 1 to have them"
+                .into()
+        } else {
+            "external mode could not write this checkpoint (an engine had failed)".into()
+        }
+    }
+
     fn save(&self) -> Option<Vec<u8>> {
         let s = self.saved.as_ref().filter(|s| s.step == self.atoms.steps)?;
         Some(checkpoint::to_bytes(s))
