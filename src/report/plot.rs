@@ -215,6 +215,13 @@ pub fn pareto(
     Ok(s)
 }
 
+/// A label's width in pixels at the legend's font: DejaVu Sans, as Chromium renders these
+/// SVGs, averages 0.45 of the font size per glyph on the sweeps' labels (a 48-glyph label
+/// measured 324 px at 15 px); 0.47 leaves a margin.
+fn label_width(label: &str) -> i32 {
+    (0.47 * LEGEND_PX as f64 * label.chars().count() as f64).ceil() as i32
+}
+
 type Chart<'a, 'b> = ChartContext<
     'a,
     SVGBackend<'b>,
@@ -252,24 +259,62 @@ fn draw_pareto_points(
         .legend(move |(x, y)| Circle::new((x + 10, y), 5, blue.stroke_width(2)));
     // The front, labelled left to right, alternately above and below its point so that
     // neighbours' labels do not overlap.
+    // A label that would run past the plot's right edge ends at its point instead.
     let mut order: Vec<usize> = front.to_vec();
     order.sort_by(|&a, &b| points[a].0.total_cmp(&points[b].0));
+    let right = chart.plotting_area().get_pixel_range().0.end;
     for (n, &k) in order.iter().enumerate() {
         let (x, y, label) = points[k];
         chart
             .draw_series(std::iter::once(Circle::new((x, y), 6, red.filled())))
             .map_err(svg_err)?;
         let dy = if n % 2 == 0 { -22 } else { 8 };
+        let width = label_width(label);
+        let dx = if chart.backend_coord(&(x, y)).0 + 9 + width > right {
+            -9 - width
+        } else {
+            9
+        };
         chart
             .draw_series(std::iter::once(
                 EmptyElement::at((x, y))
                     + Text::new(
                         label.to_string(),
-                        (9, dy),
+                        (dx, dy),
                         ("sans-serif", LEGEND_PX).into_font().color(&BLACK),
                     ),
             ))
             .map_err(svg_err)?;
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    /// The rightmost point's label ends left of its point instead of running past the
+    /// 760 px figure (it was cut off in the extremes reports); the others start right of
+    /// theirs.
+    #[test]
+    fn a_label_at_the_right_edge_stays_inside_the_figure() {
+        let long = "external youngs_modulus=5000000.0 viscosity=10.0";
+        let pts = vec![
+            (0.016, 0.78, "native a".to_string()),
+            (0.095, 0.18, "native b".to_string()),
+            (1.9, 0.0, long.to_string()),
+        ];
+        let svg = super::pareto("t", &pts, &[0, 1, 2], (true, false)).unwrap();
+        let x_of = |label: &str| -> f64 {
+            let at = svg.find(label).expect("the label is drawn");
+            let tag = &svg[svg[..at].rfind("<text").unwrap()..at];
+            tag.split(" x=\"")
+                .nth(1)
+                .and_then(|r| r.split('"').next())
+                .and_then(|v| v.parse().ok())
+                .expect("the text's x")
+        };
+        let (x, w) = (x_of(long), super::label_width(long) as f64);
+        assert!(x >= 0.0 && x + w <= 760.0, "x {x}, width {w}");
+        // Left of the point: it ends before the rightmost of the three labels' starts would.
+        assert!(x < x_of("native b"), "{x}");
+    }
 }
