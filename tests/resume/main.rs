@@ -8,6 +8,7 @@
 
 #[path = "../common/mod.rs"]
 mod common;
+mod external;
 mod segments;
 mod stop_wall;
 mod support;

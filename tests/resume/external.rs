@@ -6,13 +6,12 @@
 //! when build.rs found external mode not set up; tests/external_setup.rs fails then if
 //! `BRIDGE_REQUIRE_EXTERNAL=1`.
 
-mod common;
-
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use common::*;
+use super::support::{resume, with_checkpoints, write_scene};
+use crate::common::*;
 use serde_json::{json, Value};
 
 /// Dry: 60 spheres poured into a box (Hertz, friction, EPSD rolling), complete by step 5000
@@ -60,12 +59,6 @@ fn wet_scene() -> Value {
     })
 }
 
-fn write_scene(dir: &Path, name: &str, scene: &Value) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, scene.to_string()).unwrap();
-    p
-}
-
 fn external(dir: &Path, name: &str, scene: &Value) -> std::process::Command {
     let file = write_scene(dir, &format!("{name}.json"), scene);
     let mut c = bridge();
@@ -81,12 +74,6 @@ fn straight(dir: &Path, name: &str, scene: &Value) -> PathBuf {
     let o = external(dir, name, scene).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     dir.join(name)
-}
-
-fn with_checkpoints(scene: &Value) -> Value {
-    let mut s = scene.clone();
-    s["checkpoint"] = json!({"every_steps": 1000});
-    s
 }
 
 /// A checkpointed run stopped with `signal` once the checkpoint of step `after` is written.
@@ -112,20 +99,6 @@ fn stopped(dir: &Path, scene: &Value, signal: &str, after: u64) -> PathBuf {
         .unwrap();
     child.wait().unwrap();
     out
-}
-
-fn resume(out: &Path) {
-    let o = bridge()
-        .arg("resume")
-        .arg(out)
-        .args(["--progress", "off"])
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "resume failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
 }
 
 fn summary(d: &Path) -> Value {
