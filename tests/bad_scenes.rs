@@ -22,22 +22,6 @@ fn good() -> Value {
     })
 }
 
-fn set(v: &mut Value, path: &str, x: Value) {
-    let mut cur = v;
-    let parts: Vec<&str> = path.split('.').collect();
-    for p in &parts[..parts.len() - 1] {
-        cur = match p.parse::<usize>() {
-            Ok(i) => &mut cur[i],
-            Err(_) => &mut cur[*p],
-        };
-    }
-    let last = parts[parts.len() - 1];
-    match last.parse::<usize>() {
-        Ok(i) => cur[i] = x,
-        Err(_) => cur[last] = x,
-    }
-}
-
 /// Runs `bridge check` and `bridge run` on the scene; both must exit 1 and name `needles`.
 fn rejects(scene: &Value, needles: &[&str]) {
     let r = run_scene(scene, &[]);
@@ -68,10 +52,10 @@ fn unknown_key_suggests_the_closest() {
     s["gravty"] = json!([0, 0, -9.81]);
     rejects(&s, &["gravty", "did you mean 'gravity'"]);
     let mut s = good();
-    set(&mut s, "materials.sand.densty", json!(3000));
+    set_path(&mut s, "materials.sand.densty", json!(3000));
     rejects(&s, &["materials.sand", "densty", "did you mean 'density'"]);
     let mut s = good();
-    set(&mut s, "walls.0.materal", json!("sand"));
+    set_path(&mut s, "walls.0.materal", json!("sand"));
     rejects(&s, &["walls[0]", "materal"]);
 }
 
@@ -90,7 +74,7 @@ fn bad_material_values() {
         ),
     ] {
         let mut s = good();
-        set(&mut s, &format!("materials.sand.{field}"), value);
+        set_path(&mut s, &format!("materials.sand.{field}"), value);
         rejects(&s, &[needle]);
     }
 }
@@ -98,31 +82,31 @@ fn bad_material_values() {
 #[test]
 fn particle_outside_the_domain() {
     let mut s = good();
-    set(&mut s, "particles.1.position", json!([0.01, 0.005, 0.07]));
+    set_path(&mut s, "particles.1.position", json!([0.01, 0.005, 0.07]));
     rejects(&s, &["particles[1].position", "outside the domain"]);
 }
 
 #[test]
 fn overlapping_initial_particles() {
     let mut s = good();
-    set(&mut s, "particles.1.position", json!([0.01, 0.005, 0.0205]));
+    set_path(&mut s, "particles.1.position", json!([0.01, 0.005, 0.0205]));
     rejects(&s, &["particles[1].position", "overlaps particle 1"]);
 }
 
 #[test]
 fn duplicate_ids_and_unknown_material() {
     let mut s = good();
-    set(&mut s, "particles.1.id", json!(1));
+    set_path(&mut s, "particles.1.id", json!(1));
     rejects(&s, &["particles[1].id", "used twice"]);
     let mut s = good();
-    set(&mut s, "particles.0.material", json!("snad"));
+    set_path(&mut s, "particles.0.material", json!("snad"));
     rejects(&s, &["particles[0].material", "did you mean 'sand'"]);
 }
 
 #[test]
 fn dt_above_the_safe_limit_gives_the_safe_value() {
     let mut s = good();
-    set(&mut s, "time.dt", json!(1e-3));
+    set_path(&mut s, "time.dt", json!(1e-3));
     rejects(&s, &["time.dt", "largest safe value is"]);
 }
 
@@ -153,34 +137,34 @@ fn malformed_json_names_the_line() {
 #[test]
 fn contact_model_errors() {
     let mut s = good();
-    set(&mut s, "contact.model", json!("hertzz"));
+    set_path(&mut s, "contact.model", json!("hertzz"));
     rejects(&s, &["contact.model", "did you mean 'hertz'"]);
     let mut s = good();
-    set(&mut s, "contact", json!({"model": "hooke"}));
+    set_path(&mut s, "contact", json!({"model": "hooke"}));
     rejects(&s, &["contact.normal_stiffness", "hooke model needs"]);
     let mut s = good();
-    set(&mut s, "contact.normal_stiffness", json!(100));
+    set_path(&mut s, "contact.normal_stiffness", json!(100));
     rejects(&s, &["contact.normal_stiffness", "only the hooke model"]);
 }
 
 #[test]
 fn wall_and_domain_errors() {
     let mut s = good();
-    set(
+    set_path(
         &mut s,
         "walls.0",
         json!({"type": "sphere", "material": "sand"}),
     );
     rejects(&s, &["walls[0]", "unknown value 'sphere'"]);
     let mut s = good();
-    set(
+    set_path(
         &mut s,
         "walls.0",
         json!({"type": "disc", "center": [0, 0, 0], "normal": [0, 0, 0], "radius": 0.01, "material": "sand"}),
     );
     rejects(&s, &["walls[0].normal", "non-zero"]);
     let mut s = good();
-    set(&mut s, "domain.max", json!([0.02, 0.01, -0.05]));
+    set_path(&mut s, "domain.max", json!([0.02, 0.01, -0.05]));
     rejects(&s, &["domain.max[2]"]);
 }
 

@@ -48,19 +48,7 @@ pub fn wet() -> Value {
 }
 
 pub fn with(mut s: Value, path: &str, x: Value) -> Value {
-    let mut cur = &mut s;
-    let parts: Vec<&str> = path.split('.').collect();
-    for p in &parts[..parts.len() - 1] {
-        cur = match p.parse::<usize>() {
-            Ok(i) => &mut cur[i],
-            Err(_) => &mut cur[*p],
-        };
-    }
-    let last = parts[parts.len() - 1];
-    match last.parse::<usize>() {
-        Ok(i) => cur[i] = x,
-        Err(_) => cur[last] = x,
-    }
+    set_path(&mut s, path, x);
     s
 }
 

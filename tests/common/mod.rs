@@ -100,6 +100,24 @@ impl Csv {
 }
 
 /// Density, E, nu, e, mu, mu_r as a scene material.
+/// Sets the value at a dotted path of a scene (`"particles.1.position"`: object keys, and
+/// array indices where a part is a number).
+pub fn set_path(v: &mut Value, path: &str, x: Value) {
+    let mut cur = v;
+    let parts: Vec<&str> = path.split('.').collect();
+    for p in &parts[..parts.len() - 1] {
+        cur = match p.parse::<usize>() {
+            Ok(i) => &mut cur[i],
+            Err(_) => &mut cur[*p],
+        };
+    }
+    let last = parts[parts.len() - 1];
+    match last.parse::<usize>() {
+        Ok(i) => cur[i] = x,
+        Err(_) => cur[last] = x,
+    }
+}
+
 pub fn material(density: f64, e_mod: f64, nu: f64, e: f64, mu: f64, mu_r: f64) -> Value {
     serde_json::json!({
         "density": density, "youngs_modulus": e_mod, "poisson_ratio": nu,
