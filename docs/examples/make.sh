@@ -13,6 +13,8 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 bridge=${1:-target/release/bridge}
+# The runs work in $OUT: make a relative path absolute first.
+case $bridge in /*) ;; *) bridge="$(cd "$(dirname "$bridge")" && pwd)/$(basename "$bridge")" ;; esac
 out=${OUT:-$(mktemp -d)}
 mkdir -p "$out"
 cd "$out"

@@ -12,6 +12,8 @@
 set -eu
 here=$(cd "$(dirname "$0")" && pwd)
 bridge=${1:-target/release/bridge}
+# The runs work in $OUT: make a relative path absolute first.
+case $bridge in /*) ;; *) bridge="$(cd "$(dirname "$bridge")" && pwd)/$(basename "$bridge")" ;; esac
 [ $# -gt 0 ] && shift
 seeds=${*:-1 2 3}
 out=${OUT:-$(mktemp -d)}
