@@ -39,9 +39,12 @@ pub fn main(a: CompareArgs) -> i32 {
     };
     match compare::compare(&a.runs[0], b, &a.tolerances, &a.out) {
         Ok(c) => {
+            // As the report's verdict: the curves and analytical figures, not the metrics
+            // (often near zero in both runs, where a relative difference says little).
             let worst = c
                 .diffs
                 .iter()
+                .filter(|d| !d.quantity.starts_with("metric."))
                 .max_by(|x, y| x.max_rel.total_cmp(&y.max_rel))
                 .map(|d| {
                     format!(

@@ -5,7 +5,8 @@
 //! in the first run, b in the second run or the analytical solution (the second run is
 //! interpolated linearly at the first run's times; samples outside its time range are left
 //! out). Per quantity: `max_abs` = max |a - b|, `rms_abs` = sqrt(mean (a - b)^2), and relative
-//! to the quantity's scale, the largest |a| or |b| over the samples:
+//! to the quantity's scale, the largest |a| or |b| over the samples (shared by a velocity's
+//! three components, and by the pressures of all probes: [`scales`]):
 //! `max_rel` = max_abs / scale, `rms_rel` = rms_abs / scale; `at` is the x of the largest
 //! difference. Quantities: `trace.ID.{x,y,z,vx,vy,vz}` for the particle ids both traced,
 //! `probe.NAME.{ux,uy,uz,p,p_rgh,alpha,voidfraction}` for common probes, `metric.NAME` for the
@@ -21,6 +22,7 @@ use serde::Serialize;
 use serde_json::{json, Value};
 
 mod analytic;
+mod scales;
 mod verdict;
 
 pub use analytic::analytic;
@@ -192,6 +194,7 @@ pub fn runs_named(a: &RunDir, b: &RunDir, la: &str, lb: &str) -> (Vec<Diff>, Vec
             }
         }
     }
+    scales::share(&mut diffs);
     let mut plots = Vec::new();
     for id in a.trace.keys().filter(|id| b.trace.contains_key(id)).take(3) {
         for (field, label) in [("z", "z (m)"), ("vz", "vz (m/s)")] {
@@ -395,7 +398,7 @@ fn write_report(
     let mut intro = vec![
         format!("{la}: {}", n.a),
         format!("{lb}: {}", n.b.as_deref().unwrap_or("the scene's reference (see docs/reports.md)")),
-        format!("Differences ({la}) - ({lb}) per quantity; relative ones are over the largest absolute value of the quantity in either. `at` is the time (s), Tv or depth z/H of the largest difference."),
+        format!("Differences ({la}) - ({lb}) per quantity; relative ones are over the largest absolute value of the quantity in either (of the three components, for a velocity; of all probes, for a pressure). `at` is the time (s), Tv or depth z/H of the largest difference."),
     ];
     intro.extend(warnings);
     let title = if n.b.is_some() {

@@ -100,7 +100,7 @@ pub fn verdict(checks: &[ToleranceResult], diffs: &[Diff], la: &str, lb: &str) -
     }
     let within = |r: f64| diffs.iter().filter(|d| d.max_rel <= r).count();
     v.push(format!(
-        "Of {} quantities compared, {} agree within 1% of their scale (their largest absolute value) and {} within 10%.",
+        "Of {} quantities compared, {} agree within 1% of their scale (their largest absolute value, shared by a velocity's components and by the probes' pressures) and {} within 10%.",
         diffs.len(),
         within(0.01),
         within(0.1)
