@@ -27,11 +27,13 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 /// The number of the signal that asked the run to stop (0: none).
 static SIGNALLED: AtomicI32 = AtomicI32::new(0);
 
-/// SIGINT and SIGTERM stop the run at the next poll, with every output flushed, the
-/// summary "interrupted" and the engines stopped; a second one ends the process at once
-/// (exit 128 + the signal). tokio::signal on a thread of its own with a current-thread
-/// runtime: the native solver, the run skeleton and the external engine (between chunks)
-/// stay synchronous and poll [`interrupted`]. Returns once both handlers are installed.
+/// SIGINT and SIGTERM stop the run, with every output flushed, the summary "interrupted"
+/// and the engines stopped; a second one ends the process at once (exit 128 + the signal).
+/// tokio::signal on a thread of its own with a current-thread runtime, which sets a flag and
+/// a tokio watch channel: the native solver and the run skeleton stay synchronous and poll
+/// [`interrupted`]; the external exchange loop's waits select over [`interruption`], so a
+/// signal stops the engines in the middle of a chunk. Returns once both handlers are
+/// installed.
 pub fn catch_signals() {
     static ONCE: std::sync::Once = std::sync::Once::new();
     ONCE.call_once(|| {
@@ -75,8 +77,24 @@ fn wait_for_signals(ready: std::sync::mpsc::Sender<bool>) {
             {
                 std::process::exit(128 + sig);
             }
+            stop_channel().send_replace(sig);
         }
     });
+}
+
+/// The signal of [`catch_signals`] as a tokio watch channel (0: none yet), for async waits.
+fn stop_channel() -> &'static tokio::sync::watch::Sender<i32> {
+    static TX: std::sync::OnceLock<tokio::sync::watch::Sender<i32>> = std::sync::OnceLock::new();
+    TX.get_or_init(|| tokio::sync::watch::channel(0).0)
+}
+
+/// Resolves once SIGINT or SIGTERM has asked the run to stop (at once when one has): the
+/// shutdown future that every wait of the external exchange loop selects over. Works on
+/// any tokio runtime (the channel is fed from the signal thread's own).
+pub async fn interruption() {
+    let mut rx = stop_channel().subscribe();
+    // The sender is static and never dropped: this only returns on a signal.
+    let _ = rx.wait_for(|sig| *sig != 0).await;
 }
 
 /// The signal that interrupted the run, if one did.

@@ -177,7 +177,9 @@ fn total_steps(scene: &Scene) -> u64 {
 ///
 /// A checkpoint follows the output of its step, if it has one; at an interruption between
 /// outputs it comes before the output of the interrupted state, which a resumed run
-/// truncates, so the resumed files hold exactly the rows of a run that never stopped.
+/// truncates, so the resumed files hold exactly the rows of a run that never stopped. An
+/// external run interrupted mid-chunk stays at its last dump, which may be the step just
+/// output: that output is not written twice.
 fn drive(
     engine: &mut dyn Engine,
     spec: &RunSpec,
@@ -187,6 +189,9 @@ fn drive(
     let scene = spec.scene;
     let steps = total_steps(scene);
     let every = ((scene.time.output_interval / scene.time.dt).round() as u64).max(1);
+    // The step of the last output in the files: the start's (a fresh run's step 0, or a
+    // resumed run's checkpoint on an output step, which follows that step's output).
+    let mut output_step = Some(engine.counts().steps).filter(|s| s % every == 0);
     loop {
         let now = engine.counts().steps;
         if now >= steps {
@@ -209,10 +214,13 @@ fn drive(
         let at_output = reached == Advance::Reached && target == output_at;
         if !at_output && (reached == Advance::Interrupted || interrupted()) {
             ckpt.write(engine, observers)?;
-            observers.output(&engine.frame())?;
+            if output_step != Some(engine.counts().steps) {
+                observers.output(&engine.frame())?;
+            }
             return Ok((Status::Interrupted, "interrupt".into()));
         }
         if at_output {
+            output_step = Some(engine.counts().steps);
             if let Control::Stop(why) = observers.output(&engine.frame())? {
                 return Ok((Status::Completed, why));
             }

@@ -1,16 +1,20 @@
 //! The stock `liggghts` binary as a child process, driven over its stdin.
 //!
 //! A tokio::process child with its stdout and stderr read as two line streams, on the
-//! current-thread runtime both engine drivers share ([`runtime`]): each command batch is one `block_on` that writes
-//! the batch and selects over both streams and a tokio::time deadline until the marker line
-//! it ends with. LIGGGHTS prints only while it works on a batch, so reading during the batch
+//! current-thread runtime both engine drivers share ([`runtime`]): a command batch
+//! ([`Driver::send`], async) writes the batch and selects over both streams, a tokio::time
+//! deadline and the run's shutdown future (`crate::run::interruption`, as [`OnSignal`] says)
+//! until the marker line it ends with. The exchange loop awaits it inside the one `block_on`
+//! of an exchange step (engine.rs); [`Driver::command`] is the same as a `block_on` of its
+//! own, deaf to signals, for the commands around the loop (start, checkpoints, the final
+//! contacts). LIGGGHTS prints only while it works on a batch, so reading during the batch
 //! drains both pipes and it never blocks on a full one. Any line starting with `ERROR`, the
 //! child's exit (both streams closed), or silence longer than the timeout ends the wait with
 //! an error; dropping the driver kills the child's process group and every process below it
 //! (mpirun's ranks, which Open MPI 4 puts in groups of their own) and reaps the child, so
 //! none is left behind. Being its own group, LIGGGHTS does not get the terminal's Ctrl-C:
-//! bridge stops it after the current chunk and writes its outputs (the flags that
-//! tokio::signal sets in src/run; the run skeleton itself stays synchronous).
+//! SIGINT or SIGTERM during a chunk kills it at once (its state since the last dump is lost)
+//! and the run ends "interrupted" with the outputs written so far.
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
@@ -64,28 +68,63 @@ pub fn runtime() -> Result<&'static Runtime, EngineError> {
     Ok(RT.get_or_init(|| rt))
 }
 
+/// How an engine's wait answers SIGINT or SIGTERM (`crate::run::interruption`).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum OnSignal {
+    /// Not at all: the commands around the exchange loop (start, checkpoints, the end).
+    Deaf,
+    /// The engine is killed this long after the signal (zero: at once), unless it answers
+    /// first.
+    KillAfter(Duration),
+}
+
+impl OnSignal {
+    /// A LIGGGHTS chunk: its state mid-chunk cannot be kept, so nothing is gained by waiting.
+    pub const AT_ONCE: OnSignal = OnSignal::KillAfter(Duration::ZERO);
+    /// The short rest of an exchange once its chunk is done (a fluid step, `next`): finished
+    /// within this grace, the exchange leaves both engines at a state a checkpoint can keep.
+    pub const GRACE: OnSignal = OnSignal::KillAfter(Duration::from_secs(3));
+
+    /// Resolves when the engine is to be killed; never for [`OnSignal::Deaf`].
+    pub async fn due(self) {
+        match self {
+            OnSignal::Deaf => std::future::pending().await,
+            OnSignal::KillAfter(grace) => {
+                crate::run::interruption().await;
+                tokio::time::sleep(grace).await;
+            }
+        }
+    }
+}
+
 /// What one wait on the streams ended with.
 enum Next {
     Line(String),
     /// Both streams closed: the child is gone.
     Closed,
     Silent,
+    /// SIGINT or SIGTERM, as [`OnSignal`] says.
+    Signalled,
 }
 
-/// The next line of either stream within `timeout`.
+/// The next line of either stream within `timeout`, unless a signal comes first.
 async fn next_line(
     out: &mut Lines<BufReader<ChildStdout>>,
     err: &mut Lines<BufReader<ChildStderr>>,
     open: &mut [bool; 2],
     timeout: Duration,
+    on: OnSignal,
 ) -> Next {
     let deadline = tokio::time::sleep(timeout);
     tokio::pin!(deadline);
+    let signalled = on.due();
+    tokio::pin!(signalled);
     loop {
         if !open[0] && !open[1] {
             return Next::Closed;
         }
         tokio::select! {
+            _ = &mut signalled => return Next::Signalled,
             l = out.next_line(), if open[0] => match l {
                 Ok(Some(l)) => return Next::Line(l),
                 _ => open[0] = false,
@@ -158,20 +197,19 @@ impl Driver {
 
     /// The error: what went wrong (and which rank, when mpirun or /proc says), then
     /// LIGGGHTS' last lines.
-    fn fail(&mut self, fault: Fault) -> EngineError {
+    async fn fail(&mut self, fault: Fault) -> EngineError {
         // Give an aborting LIGGGHTS a moment to finish its log.
         let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
         let mut late = Vec::new();
-        self.rt.block_on(async {
-            while let Next::Line(l) = next_line(out, err, open, Duration::from_millis(300)).await {
-                late.push(l);
-            }
-        });
+        let quick = Duration::from_millis(300);
+        while let Next::Line(l) = next_line(out, err, open, quick, OnSignal::Deaf).await {
+            late.push(l);
+        }
         for l in late {
             self.remember(l);
         }
         let stopped = super::mpi::stopped_ranks(self.pid);
-        self.kill();
+        self.stop().await;
         let mut tail = tail_lines(&self.log, 6);
         if tail.is_empty() {
             tail = self.recent.join("\n");
@@ -196,7 +234,8 @@ impl Driver {
         }
     }
 
-    /// Sends commands and waits until LIGGGHTS prints `marker` as a line of its own.
+    /// Sends commands and waits until LIGGGHTS prints `marker` as a line of its own (a
+    /// `block_on` of [`Driver::send`], deaf to signals).
     pub fn command(&mut self, commands: &str, marker: &str) -> Result<(), EngineError> {
         self.command_output(commands, marker).map(|_| ())
     }
@@ -207,29 +246,39 @@ impl Driver {
         commands: &str,
         marker: &str,
     ) -> Result<Vec<String>, EngineError> {
+        let rt = self.rt;
+        rt.block_on(self.send(commands, marker, OnSignal::Deaf))
+    }
+
+    /// Sends commands and waits until LIGGGHTS prints `marker`, returning the lines printed
+    /// before it. A signal (as `on` says) kills LIGGGHTS: [`EngineError::Interrupted`].
+    pub async fn send(
+        &mut self,
+        commands: &str,
+        marker: &str,
+        on: OnSignal,
+    ) -> Result<Vec<String>, EngineError> {
         let text = format!("{commands}\nprint \"{marker}\"\n");
-        let stdin = self.stdin.as_mut();
-        let sent = self.rt.block_on(async {
-            match stdin {
-                Some(s) => match s.write_all(text.as_bytes()).await {
-                    Ok(()) => s.flush().await,
-                    Err(e) => Err(e),
-                },
-                None => Err(std::io::Error::other("stdin closed")),
-            }
-        });
+        let sent = match self.stdin.as_mut() {
+            // A short batch into a pipe LIGGGHTS reads between batches: no wait to bound.
+            Some(s) => match s.write_all(text.as_bytes()).await {
+                Ok(()) => s.flush().await,
+                Err(e) => Err(e),
+            },
+            None => Err(std::io::Error::other("stdin closed")),
+        };
         if let Err(e) = sent {
             let status = self.child.try_wait().ok().flatten();
-            return Err(self.fail(Fault::StoppedTakingCommands(format!(
+            let why = format!(
                 "{e}{}",
                 status.map(|s| format!(", {s}")).unwrap_or_default()
-            ))));
+            );
+            return Err(self.fail(Fault::StoppedTakingCommands(why)).await);
         }
         let mut printed = Vec::new();
         loop {
             let (out, err, open) = (&mut self.out, &mut self.err, &mut self.open);
-            let next = self.rt.block_on(next_line(out, err, open, self.timeout));
-            match next {
+            match next_line(out, err, open, self.timeout, on).await {
                 Next::Line(l) => {
                     if l.trim() == marker {
                         return Ok(printed);
@@ -238,20 +287,21 @@ impl Driver {
                     printed.push(l.clone());
                     self.remember(l.clone());
                     if error {
-                        return Err(self.fail(Fault::Reported(l.trim().to_string())));
+                        return Err(self.fail(Fault::Reported(l.trim().to_string())).await);
                     }
                 }
                 Next::Closed => {
-                    let child = &mut self.child;
-                    let status = self.rt.block_on(child.wait()).ok();
-                    return Err(self.fail(Fault::Exited(
-                        status
-                            .map(|s| s.to_string())
-                            .unwrap_or_else(|| "unknown status".into()),
-                    )));
+                    let status = self.child.wait().await.ok();
+                    let why = status.map_or_else(|| "unknown status".into(), |s| s.to_string());
+                    return Err(self.fail(Fault::Exited(why)).await);
                 }
                 Next::Silent => {
-                    return Err(self.fail(Fault::Silent(self.timeout.as_secs_f64())));
+                    let secs = self.timeout.as_secs_f64();
+                    return Err(self.fail(Fault::Silent(secs)).await);
+                }
+                Next::Signalled => {
+                    self.stop().await;
+                    return Err(EngineError::Interrupted(Engine::Liggghts));
                 }
             }
         }
@@ -274,14 +324,19 @@ impl Driver {
 
     /// Kills LIGGGHTS and whatever it started (its own process group and every process
     /// below it: mpirun's ranks too), and reaps it.
-    fn kill(&mut self) {
+    async fn stop(&mut self) {
         self.stdin.take();
         if let Ok(None) = self.child.try_wait() {
             super::liggghts::kill_group_of(self.pid);
             let _ = self.child.start_kill();
         }
-        let child = &mut self.child;
-        let _ = self.rt.block_on(child.wait());
+        let _ = self.child.wait().await;
+    }
+
+    /// [`Driver::stop`] outside the runtime.
+    fn kill(&mut self) {
+        let rt = self.rt;
+        rt.block_on(self.stop());
     }
 }
 

@@ -10,6 +10,7 @@
 //! [`Engine`] methods that read it.
 
 mod resume;
+mod step;
 
 use std::path::{Path, PathBuf};
 
@@ -19,10 +20,9 @@ use native_solver::cfd::grid::Grid;
 use native_solver::coupling::exchange::ParticleForces;
 use native_solver::pipeline::ContactRecord;
 
-use super::driver::Driver;
-use super::dump::{self, Atoms};
-use super::error::{Engine as ErrEngine, EngineError};
-use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
+use super::driver::{runtime, Driver, OnSignal};
+use super::dump::Atoms;
+use super::exchange::{coupling_section, FluidSide};
 use super::input::{self, Input};
 use super::mpi::Ranks;
 use super::openfoam::{self, FoamDriver, FoamSetup};
@@ -113,26 +113,10 @@ impl ExternalEngine {
         self.fluid.as_ref().map(|f| &f.fc)
     }
 
-    /// Sends `commands` and reads the dump they end with into the state.
+    /// Sends `commands` and reads the dump they end with into the state (a `block_on` of
+    /// [`Self::chunk`], deaf to signals: starting and resuming).
     fn run_chunk(&mut self, commands: &str) -> Result<(), RunError> {
-        let files = dump::DumpFiles::new(self.chunk, self.ranks.dem);
-        let lg = self
-            .lg
-            .as_mut()
-            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
-        let t = std::time::Instant::now();
-        let r = lg.command(
-            &format!("{commands}\n{}", files.command()),
-            &format!("@bridge {}", self.chunk),
-        );
-        self.seconds_liggghts += t.elapsed().as_secs_f64();
-        r.inspect_err(|_| self.failed = true)?;
-        let (step, atoms) = files.take(&self.work, self.names.len())?;
-        self.atoms = atoms;
-        self.atoms.steps = step;
-        self.atoms.time = step as f64 * self.scene.time.dt;
-        self.chunk += 1;
-        Ok(())
+        runtime()?.block_on(self.chunk(commands, OnSignal::Deaf))
     }
 
     /// The LIGGGHTS working folder: input, data file, meshes, and the coupling atomfiles.
@@ -199,31 +183,10 @@ impl ExternalEngine {
         Ok(())
     }
 
-    /// The exchange of the current step, then LIGGGHTS takes the new forces (`next`).
+    /// The exchange of the current step, then LIGGGHTS takes the new forces (`next`); a
+    /// `block_on` of [`Self::exchange_now`], deaf to signals (starting and resuming).
     fn exchange(&mut self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
-        let Some(f) = &mut self.fluid else {
-            return Ok(());
-        };
-        self.before = (
-            std::mem::take(&mut f.handed),
-            std::mem::take(&mut self.handed_ids),
-        );
-        f.exchange(self.exchanges, &self.atoms, &self.work)
-            .inspect_err(|_| self.failed = true)?;
-        self.handed_ids.clone_from(&self.atoms.id);
-        self.exchanges += 1;
-        let lg = self
-            .lg
-            .as_mut()
-            .ok_or(EngineError::NotRunning(ErrEngine::Liggghts))?;
-        let t = std::time::Instant::now();
-        let r = lg.command(
-            &format!("next {}", COUPLING_VARS.join(" ")),
-            &format!("@bridge next {}", self.exchanges),
-        );
-        self.seconds_liggghts += t.elapsed().as_secs_f64();
-        r.inspect_err(|_| self.failed = true)?;
-        self.publish(sink)
+        runtime()?.block_on(self.exchange_now(sink, OnSignal::Deaf))
     }
 
     fn publish(&self, sink: &mut dyn ExchangeSink) -> Result<(), RunError> {
@@ -327,12 +290,8 @@ impl Engine for ExternalEngine {
                 Some(k) => ((now / k + 1) * k).min(target),
                 None => target,
             };
-            self.run_chunk(&format!("run {} pre no post no", next - now))?;
-            if self
-                .interval()
-                .is_some_and(|k| self.atoms.steps.is_multiple_of(k))
-            {
-                self.exchange(sink)?;
+            if !self.exchange_step(next - now, sink)? {
+                return Ok(Advance::Interrupted);
             }
         }
         Ok(Advance::Reached)
@@ -452,7 +411,9 @@ impl Engine for ExternalEngine {
              with --np 1 to have them"
                 .into()
         } else {
-            "external mode could not write this checkpoint (an engine had failed)".into()
+            "external mode could not write this checkpoint (an engine had failed, or an \
+             interruption stopped one mid-chunk: the last checkpoint stands)"
+                .into()
         }
     }
 

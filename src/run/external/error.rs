@@ -83,6 +83,10 @@ pub enum EngineError {
     },
     #[error("{0} is not running")]
     NotRunning(Engine),
+    /// SIGINT or SIGTERM came while the engine worked: it was killed, its state since the
+    /// last exchange lost (the run ends "interrupted", not failed).
+    #[error("{0} was stopped by an interruption (SIGINT or SIGTERM) while it worked")]
+    Interrupted(Engine),
     #[error("cannot start the engine driver's runtime: {0}")]
     Runtime(std::io::Error),
     /// A file of the exchange or the case could not be read or written.

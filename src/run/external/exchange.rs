@@ -22,6 +22,7 @@ use native_solver::coupling::DragTreatment;
 use native_solver::pipeline::coupled::FluidCoupling;
 use native_solver::Vec3;
 
+use super::driver::OnSignal;
 use super::dump::Atoms;
 use super::error::{Engine, EngineError};
 use super::input;
@@ -125,8 +126,16 @@ impl FluidSide {
 
     /// One exchange at the particles' state `a` (`k` = exchanges so far): the fluid steps
     /// unless this is the first exchange, and the forces for the next interval are written
-    /// for LIGGGHTS into `work`/coupling.
-    pub fn exchange(&mut self, k: u64, a: &Atoms, work: &Path) -> Result<(), EngineError> {
+    /// for LIGGGHTS into `work`/coupling. Async for the fluid step's wait (the exchange
+    /// step's one `block_on`, engine.rs), which answers a signal as `on` says; the coupling
+    /// arithmetic itself is plain code.
+    pub async fn exchange(
+        &mut self,
+        k: u64,
+        a: &Atoms,
+        work: &Path,
+        on: OnSignal,
+    ) -> Result<(), EngineError> {
         let te = Instant::now();
         let view = ParticleView {
             pos: &a.pos,
@@ -138,7 +147,7 @@ impl FluidSide {
         let before = exchange::particle_forces(c, m, &self.fields, &vf, &view);
         self.seconds_exchange += te.elapsed().as_secs_f64();
         if k > 0 {
-            self.fluid_step(k, &vf, eps, &before, &a.vel)?;
+            self.fluid_step(k, &vf, eps, &before, &a.vel, on).await?;
         } else {
             self.fluid_eps = eps;
         }
@@ -161,13 +170,14 @@ impl FluidSide {
     }
 
     /// The cell sources of the forces `before`, and one OpenFOAM step with them.
-    fn fluid_step(
+    async fn fluid_step(
         &mut self,
         k: u64,
         vf: &VoidFraction,
         eps: Vec<f64>,
         before: &ParticleForces,
         vel: &[Vec3],
+        on: OnSignal,
     ) -> Result<(), EngineError> {
         let te = Instant::now();
         let (c, m) = (&self.fc.coupling, &self.fc.fluid);
@@ -205,7 +215,9 @@ impl FluidSide {
             .foam
             .as_mut()
             .ok_or(EngineError::NotRunning(Engine::OpenFoam))?;
-        self.fields = foam.step(k, &self.fluid_eps, &ksl, &us, &f_exp)?;
+        self.fields = foam
+            .step_on(k, &self.fluid_eps, &ksl, &us, &f_exp, on)
+            .await?;
         self.seconds_openfoam += tf.elapsed().as_secs_f64();
         self.cfd_steps += 1;
         Ok(())

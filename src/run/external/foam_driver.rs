@@ -3,10 +3,14 @@
 //!
 //! tokio on the current-thread runtime both engine drivers share: the solver is a tokio::process child
 //! in a process group of its own, the FIFOs are tokio pipes (created with nix's mkfifo), and
-//! each wait selects over the answer line, the child's exit and a tokio::time deadline. A
-//! crash, an `error` line, or silence beyond the timeout ends the exchange with an error
-//! that names OpenFOAM (and the rank, when mpirun or /proc says which) and quotes its log;
-//! dropping the driver kills the group and every process below it (mpirun's ranks).
+//! a fluid step ([`FoamDriver::step`], async, awaited inside the exchange step's one
+//! `block_on`) selects over the answer line, the child's exit, a tokio::time deadline and
+//! the run's shutdown future. A crash, an `error` line, or silence beyond the timeout ends
+//! the exchange with an error that names OpenFOAM (and the rank, when mpirun or /proc says
+//! which) and quotes its log; SIGINT or SIGTERM lets a step in progress finish within
+//! [`OnSignal::GRACE`] (as the exchange loop asks) and kills the solver after that (its
+//! fields of that step lost, nothing reconstructed); dropping the driver kills the group and every process below it (mpirun's
+//! ranks).
 //!
 //! Decomposed, each rank reads and writes its own cells' files in exchange/processor<N>:
 //! bridge cuts its global fields into the ranks' parts and joins their answers (the
@@ -24,6 +28,7 @@ use tokio::runtime::Runtime;
 use native_solver::coupling::exchange::CellFields;
 use native_solver::Vec3;
 
+use super::driver::OnSignal;
 use super::error::{Engine, EngineError, Failure, Fault};
 use super::liggghts::tail_lines;
 use super::mpi::Decomposition;
@@ -118,6 +123,7 @@ enum Answer {
     Line(String),
     Gone(Fault),
     Silent,
+    Signalled,
 }
 
 impl FoamDriver {
@@ -215,7 +221,13 @@ impl FoamDriver {
                 tokio::time::sleep(Duration::from_millis(20)).await;
             }
         });
-        let sender = sender.map_err(|e| self.fail(e))?;
+        let sender = match sender {
+            Ok(s) => s,
+            Err(e) => {
+                let rt = self.rt;
+                return Err(rt.block_on(self.fail(e)));
+            }
+        };
         let from = self.exchange.join("from_foam");
         let receiver = {
             let _guard = self.rt.enter();
@@ -233,11 +245,11 @@ impl FoamDriver {
         self.pid
     }
 
-    fn fail(&mut self, fault: Fault) -> EngineError {
-        std::thread::sleep(Duration::from_millis(100));
+    async fn fail(&mut self, fault: Fault) -> EngineError {
+        tokio::time::sleep(Duration::from_millis(100)).await;
         let stopped = super::mpi::stopped_ranks(self.pid);
         self.failed = true;
-        self.kill();
+        self.stop().await;
         let log = std::fs::read_to_string(&self.log).unwrap_or_default();
         let (rank, ranks) = super::mpi::failed_ranks(&stopped, log.lines());
         Failure {
@@ -251,16 +263,17 @@ impl FoamDriver {
         .into()
     }
 
-    /// Sends `line` and waits for the answer `done K`.
-    fn send_and_wait(&mut self, k: u64) -> Result<(), EngineError> {
-        let (rt, child) = (&self.rt, &mut self.child);
+    /// Sends `step K` and waits for the answer `done K`; a signal (as `on` says) kills the
+    /// solver: [`EngineError::Interrupted`].
+    async fn send_and_wait(&mut self, k: u64, on: OnSignal) -> Result<(), EngineError> {
+        let child = &mut self.child;
         let (to, from) = (self.to_foam.as_mut(), self.from_foam.as_mut());
         let (Some(to), Some(from)) = (to, from) else {
-            return Err(self.fail(Fault::NotRunning));
+            return Err(self.fail(Fault::NotRunning).await);
         };
         let line = format!("step {k}\n");
         let timeout = self.timeout;
-        let answer = rt.block_on(async {
+        let answer = async {
             if to.write_all(line.as_bytes()).await.is_err() {
                 // A solver that died between two steps closed its end of the FIFO.
                 let why = match child.wait().await {
@@ -271,9 +284,12 @@ impl FoamDriver {
             }
             let deadline = tokio::time::sleep(timeout);
             tokio::pin!(deadline);
+            let signalled = on.due();
+            tokio::pin!(signalled);
             loop {
                 tokio::select! {
                     biased;
+                    _ = &mut signalled => return Answer::Signalled,
                     l = from.next_line() => match l {
                         Ok(Some(l)) if l.trim().is_empty() => continue,
                         Ok(Some(l)) => return Answer::Line(l),
@@ -285,22 +301,31 @@ impl FoamDriver {
                     _ = &mut deadline => return Answer::Silent,
                 }
             }
-        });
-        match answer {
-            Answer::Line(l) if l.trim() == format!("done {k}") => Ok(()),
+        }
+        .await;
+        let fault = match answer {
+            Answer::Line(l) if l.trim() == format!("done {k}") => return Ok(()),
             Answer::Line(l) => match l.trim().strip_prefix("error") {
-                Some(e) => Err(self.fail(Fault::Reported(e.trim().to_string()))),
-                None => Err(self.fail(Fault::Answered {
+                Some(e) => Fault::Reported(e.trim().to_string()),
+                None => Fault::Answered {
                     line: l.trim().to_string(),
                     step: k,
-                })),
+                },
             },
-            Answer::Gone(why) => Err(self.fail(why)),
-            Answer::Silent => Err(self.fail(Fault::Silent(self.timeout.as_secs_f64()))),
-        }
+            Answer::Gone(why) => why,
+            Answer::Silent => Fault::Silent(self.timeout.as_secs_f64()),
+            Answer::Signalled => {
+                // Its time folders are those it wrote before: nothing to reconstruct.
+                self.failed = true;
+                self.stop().await;
+                return Err(EngineError::Interrupted(Engine::OpenFoam));
+            }
+        };
+        Err(self.fail(fault).await)
     }
 
-    /// One fluid step with the given cell fields; returns U, p, p_rgh, alpha.
+    /// One fluid step with the given cell fields; returns U, p, p_rgh, alpha. A `block_on`
+    /// of [`FoamDriver::step_on`], deaf to signals.
     pub fn step(
         &mut self,
         k: u64,
@@ -308,6 +333,21 @@ impl FoamDriver {
         ksl: &[f64],
         us: &[Vec3],
         f_exp: &[Vec3],
+    ) -> Result<CellFields, EngineError> {
+        let rt = self.rt;
+        rt.block_on(self.step_on(k, eps, ksl, us, f_exp, OnSignal::Deaf))
+    }
+
+    /// [`FoamDriver::step`] as a wait of the exchange loop: a signal kills the solver as
+    /// `on` says (the loop gives it [`OnSignal::GRACE`] to finish the step).
+    pub async fn step_on(
+        &mut self,
+        k: u64,
+        eps: &[f64],
+        ksl: &[f64],
+        us: &[Vec3],
+        f_exp: &[Vec3],
+        on: OnSignal,
     ) -> Result<CellFields, EngineError> {
         let io = |source| EngineError::Write {
             what: "exchange files",
@@ -319,7 +359,7 @@ impl FoamDriver {
         self.put("Us.bin", &flat(us), 3).map_err(io)?;
         self.put("fExp.bin", &flat(f_exp), 3).map_err(io)?;
         self.seconds_files += t.elapsed().as_secs_f64();
-        self.send_and_wait(k)?;
+        self.send_and_wait(k, on).await?;
         let t = Instant::now();
         let u = self.get("U.bin", 3)?;
         let fields = CellFields {
@@ -387,14 +427,19 @@ impl FoamDriver {
     }
 
     /// Kills the solver and whatever it started (mpirun's ranks too), and reaps it.
-    fn kill(&mut self) {
+    async fn stop(&mut self) {
         self.to_foam.take();
         if let Ok(None) = self.child.try_wait() {
             super::liggghts::kill_group_of(self.pid);
             let _ = self.child.start_kill();
         }
-        let child = &mut self.child;
-        let _ = self.rt.block_on(child.wait());
+        let _ = self.child.wait().await;
+    }
+
+    /// [`FoamDriver::stop`] outside the runtime.
+    fn kill(&mut self) {
+        let rt = self.rt;
+        rt.block_on(self.stop());
     }
 }
 
