@@ -56,7 +56,8 @@ pub struct RunArgs {
     #[arg(long, value_enum, default_value = "auto", value_name = "HOW")]
     pub progress: Progress,
     /// Write a checkpoint every N DEM steps (`1000`) or seconds of wall time (`30s`), for
-    /// `bridge resume` (the scene's `checkpoint`; one is always written at Ctrl-C).
+    /// `bridge resume` (the scene's `checkpoint`; one is always written at Ctrl-C, except by
+    /// an external run stopped while an engine works: the last one stands).
     #[arg(long, value_name = "N|Ss")]
     pub checkpoint_every: Option<String>,
 }
