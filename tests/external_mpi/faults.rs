@@ -1,6 +1,7 @@
 //! Faults under MPI: a killed OpenFOAM rank, a stopped LIGGGHTS rank and Ctrl-C each end the
 //! run within 15 s, naming the engine and the rank, with no process left behind and the
-//! outputs kept.
+//! outputs kept. SIGINT and SIGTERM in the middle of a chunk that would last over ten
+//! minutes, serial and on 2 ranks, end a coupled run the same way (status "interrupted").
 
 use super::*;
 
