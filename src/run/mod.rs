@@ -28,7 +28,8 @@ pub static INTERRUPTED: AtomicBool = AtomicBool::new(false);
 static SIGNALLED: AtomicI32 = AtomicI32::new(0);
 
 /// SIGINT and SIGTERM stop the run, with every output flushed, the summary "interrupted"
-/// and the engines stopped; a second one ends the process at once (exit 128 + the signal).
+/// and the engines stopped; a second one kills the engines and ends the process at once
+/// (exit 128 + the signal).
 /// tokio::signal on a thread of its own with a current-thread runtime, which sets a flag and
 /// a tokio watch channel: the native solver and the run skeleton stay synchronous and poll
 /// [`interrupted`]; the external exchange loop's waits select over [`interruption`], so a
@@ -75,6 +76,7 @@ fn wait_for_signals(ready: std::sync::mpsc::Sender<bool>) {
                 .compare_exchange(0, sig, Ordering::SeqCst, Ordering::SeqCst)
                 .is_err()
             {
+                external::groups::kill_all();
                 std::process::exit(128 + sig);
             }
             stop_channel().send_replace(sig);

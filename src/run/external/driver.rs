@@ -175,6 +175,7 @@ impl Driver {
                     exe: exe.to_path_buf(),
                     source,
                 })?;
+        super::groups::started(child.id().unwrap_or(0));
         let out = BufReader::new(child.stdout.take().expect("piped stdout")).lines();
         let err = BufReader::new(child.stderr.take().expect("piped stderr")).lines();
         Ok(Self {
@@ -343,5 +344,6 @@ impl Driver {
 impl Drop for Driver {
     fn drop(&mut self) {
         self.kill();
+        super::groups::ended(self.pid);
     }
 }

@@ -120,6 +120,7 @@ impl FoamDriver {
                 exe: setup.solver.clone(),
                 source,
             })?;
+        super::groups::started(child.id().unwrap_or(0));
         let mut d = Self {
             pid: child.id().unwrap_or(0),
             rt,
@@ -388,5 +389,6 @@ impl FoamDriver {
 impl Drop for FoamDriver {
     fn drop(&mut self) {
         self.kill();
+        super::groups::ended(self.pid);
     }
 }

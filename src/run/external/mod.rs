@@ -15,6 +15,7 @@
 //! - [`wall_mesh`]: bounded walls as triangle meshes with their true extent, and
 //!   [`mesh_deviation`], how far each mesh is from its exact surface;
 //! - [`contacts`]: contacts_final.csv from LIGGGHTS' local computes;
+//! - [`groups`]: the engines' process groups, killed when a second signal ends bridge;
 //! - [`counts`]: particles inserted and removed, from LIGGGHTS' pour count;
 //! - [`liggghts`]: finding the binary, templates, data files, log parsing.
 
@@ -27,6 +28,7 @@ pub mod engine;
 pub mod error;
 pub mod exchange;
 pub mod foam_driver;
+pub mod groups;
 pub mod input;
 pub mod liggghts;
 pub mod mesh_deviation;
