@@ -97,8 +97,11 @@ pub fn operator(fine: &Stencil) -> Owned {
     }
 }
 
-/// coarse[J] = sum of fine[j] over the aggregate J.
-pub fn restrict(nf: [usize; 3], fine: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
+/// coarse[J] = sum over the aggregate J of the residual (b - A x)[j] of `fine`: the
+/// residual computed where it is summed, never stored (the sum in the order of a stored
+/// residual's restriction: row by row, x fastest).
+pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
+    let nf = fine.n;
     par::rows(nc, coarse, |_, y, z, out| {
         let (ry, rz) = (children(nf[1], nc[1], y), children(nf[2], nc[2], z));
         for (i, o) in out.iter_mut().enumerate() {
@@ -107,7 +110,10 @@ pub fn restrict(nf: [usize; 3], fine: &[f64], nc: [usize; 3], coarse: &mut [f64]
             for k in rz.clone() {
                 for j in ry.clone() {
                     let row = nf[0] * (j + nf[1] * k);
-                    s += fine[row + rx.start..row + rx.end].iter().sum::<f64>();
+                    s += rx
+                        .clone()
+                        .map(|f| fine.residual_at(x, b, row + f, f, j, k))
+                        .sum::<f64>();
                 }
             }
             *o = s;

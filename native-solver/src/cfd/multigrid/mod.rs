@@ -5,7 +5,10 @@
 //! to at most [`COARSEST`] cells, which are solved exactly ([`dense`]). One application is a
 //! V-cycle from a zero guess: [`SWEEPS`] red-black Gauss-Seidel sweeps (red then black)
 //! before the coarse correction and as many in the reverse colour order after it, the
-//! residual summed onto the coarse cells and the coarse correction copied back. With the
+//! residual summed onto the coarse cells and the coarse correction copied back. Passes over
+//! a level's arrays per cycle: the pre-smoothing sweep (both colours in one pass, in place,
+//! the first half-sweep against the zero guess reading no neighbour), the residual computed
+//! and restricted in one pass, the prolongation, the post-smoothing sweep. With the
 //! restriction the transpose of the prolongation, the post-smoother the adjoint of the
 //! pre-smoother and an exact coarsest solve, the V-cycle is a symmetric positive definite
 //! operator, as conjugate gradients requires.
@@ -33,8 +36,6 @@ struct Level {
     op: Owned,
     x: Vec<f64>,
     b: Vec<f64>,
-    r: Vec<f64>,
-    tmp: Vec<f64>,
 }
 
 /// The hierarchy below the pressure grid for one operator.
@@ -43,8 +44,6 @@ pub struct Multigrid {
     inv_diag: Vec<f64>,
     levels: Vec<Level>,
     coarsest: dense::Dense,
-    r: Vec<f64>,
-    tmp: Vec<f64>,
 }
 
 fn fine_view<'a>(n: [usize; 3], op: &'a Operator, inv_diag: &'a [f64]) -> Stencil<'a> {
@@ -71,19 +70,14 @@ impl Multigrid {
                 op: c,
                 x: vec![0.0; cells],
                 b: vec![0.0; cells],
-                r: vec![0.0; cells],
-                tmp: vec![0.0; cells],
             });
         }
         let coarsest = dense::Dense::factor(&levels.last().map_or(fine, |l| l.op.view()));
-        let len = fine.cells();
         Self {
             n,
             inv_diag,
             levels,
             coarsest,
-            r: vec![0.0; len],
-            tmp: vec![0.0; len],
         }
     }
 
@@ -95,49 +89,25 @@ impl Multigrid {
     /// z = M^-1 r: one V-cycle on A = `op` (the operator this hierarchy was built from).
     pub fn apply(&mut self, op: &Operator, r: &[f64], z: &mut [f64]) {
         let fine = fine_view(self.n, op, &self.inv_diag);
-        cycle(
-            fine,
-            z,
-            r,
-            &mut self.r,
-            &mut self.tmp,
-            &mut self.levels,
-            &self.coarsest,
-        );
+        cycle(fine, z, r, &mut self.levels, &self.coarsest);
     }
 }
 
 /// x = V-cycle(b) on level `a`, the coarser levels in `rest`.
-fn cycle(
-    a: Stencil,
-    x: &mut [f64],
-    b: &[f64],
-    r: &mut [f64],
-    tmp: &mut [f64],
-    rest: &mut [Level],
-    coarsest: &dense::Dense,
-) {
+fn cycle(a: Stencil, x: &mut [f64], b: &[f64], rest: &mut [Level], coarsest: &dense::Dense) {
     let Some((next, deeper)) = rest.split_first_mut() else {
         coarsest.solve(b, x);
         return;
     };
-    x.fill(0.0);
-    for _ in 0..SWEEPS {
-        a.sweep(x, b, tmp, true);
+    for s in 0..SWEEPS {
+        a.sweep(x, b, true, s == 0);
     }
-    a.residual(x, b, r);
-    let Level {
-        op,
-        x: xc,
-        b: bc,
-        r: rc,
-        tmp: tc,
-    } = next;
-    coarsen::restrict(a.n, r, op.n, bc);
-    cycle(op.view(), xc, bc, rc, tc, deeper, coarsest);
+    let Level { op, x: xc, b: bc } = next;
+    coarsen::restrict_residual(&a, x, b, op.n, bc);
+    cycle(op.view(), xc, bc, deeper, coarsest);
     coarsen::prolong_add(a.n, x, op.n, xc);
     for _ in 0..SWEEPS {
-        a.sweep(x, b, tmp, false);
+        a.sweep(x, b, false, false);
     }
 }
 

@@ -1,5 +1,5 @@
-//! The 7-point operator of one grid level and its kernels: A x, the residual and the
-//! red-black Gauss-Seidel half-sweep. Cells are red where i + j + k is even.
+//! The 7-point operator of one grid level and its kernels: the residual of a cell and the
+//! in-place red-black Gauss-Seidel sweep. Cells are red where i + j + k is even.
 
 use crate::cfd::par;
 
@@ -74,41 +74,64 @@ impl Stencil<'_> {
         v
     }
 
-    /// r = b - A x.
-    pub fn residual(&self, x: &[f64], b: &[f64], r: &mut [f64]) {
-        let nx = self.n[0];
-        par::rows(self.n, r, |row, y, z, out| {
-            let base = row * nx;
-            for (i, o) in out.iter_mut().enumerate() {
-                let c = base + i;
-                *o = b[c] - (self.diag[c] * x[c] - self.neighbours(x, c, i, y, z));
-            }
-        });
+    /// (b - A x) at cell c (at x = i, row y, z).
+    #[inline(always)]
+    pub fn residual_at(&self, x: &[f64], b: &[f64], c: usize, i: usize, y: usize, z: usize) -> f64 {
+        b[c] - (self.diag[c] * x[c] - self.neighbours(x, c, i, y, z))
     }
 
-    /// One half-sweep of red-black Gauss-Seidel: dst = src with the cells of `colour`
-    /// (0 red, 1 black) relaxed. Only cells of the other colour are read, so the result
-    /// is that of an in-place sweep, in any order and on any number of threads.
-    pub fn half_sweep(&self, src: &[f64], b: &[f64], dst: &mut [f64], colour: usize) {
-        let nx = self.n[0];
-        par::rows(self.n, dst, |row, y, z, out| {
-            let base = row * nx;
-            for (i, o) in out.iter_mut().enumerate() {
+    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z, in place: each reads only
+    /// cells of the other colour, so the order within the plane does not matter.
+    fn relax_plane(&self, x: &mut [f64], b: &[f64], z: usize, colour: usize) {
+        let (nx, ny) = (self.n[0], self.n[1]);
+        for y in 0..ny {
+            let base = nx * (y + ny * z);
+            for i in ((colour + y + z) & 1..nx).step_by(2) {
                 let c = base + i;
-                *o = if (i + y + z) & 1 == colour {
-                    (b[c] + self.neighbours(src, c, i, y, z)) * self.inv_diag[c]
+                x[c] = (b[c] + self.neighbours(x, c, i, y, z)) * self.inv_diag[c];
+            }
+        }
+    }
+
+    /// Plane z of the first half-sweep from a zero guess: the cells of `colour` relaxed
+    /// against zero neighbours ((b + 0) / diag, the half-sweep's arithmetic), the others 0.
+    fn start_plane(&self, x: &mut [f64], b: &[f64], z: usize, colour: usize) {
+        let (nx, ny) = (self.n[0], self.n[1]);
+        for y in 0..ny {
+            let base = nx * (y + ny * z);
+            for i in 0..nx {
+                let c = base + i;
+                x[c] = if (i + y + z) & 1 == colour {
+                    (b[c] + 0.0) * self.inv_diag[c]
                 } else {
-                    src[c]
+                    0.0
                 };
             }
-        });
+        }
     }
 
-    /// A symmetric pair of half-sweeps: red then black (`forward`), or black then red;
-    /// `tmp` is scratch of the same length.
-    pub fn sweep(&self, x: &mut [f64], b: &[f64], tmp: &mut [f64], forward: bool) {
+    /// A symmetric pair of red-black Gauss-Seidel half-sweeps in place: red then black
+    /// (`forward`), or black then red; `from_zero`: x is taken as zero (and overwritten).
+    ///
+    /// One pass over the arrays, plane by plane: the first colour of plane z, then the
+    /// second colour of plane z - 1, whose neighbours of the first colour (planes z - 2 to
+    /// z) are then all relaxed, while the first colour of plane z has read the second
+    /// colour of plane z - 1 before its relaxation. Every cell therefore gets the value of
+    /// two whole half-sweeps, bit for bit, with half the memory traffic. Sequential.
+    pub fn sweep(&self, x: &mut [f64], b: &[f64], forward: bool, from_zero: bool) {
         let (first, second) = if forward { (0, 1) } else { (1, 0) };
-        self.half_sweep(x, b, tmp, first);
-        self.half_sweep(tmp, b, x, second);
+        let nz = self.n[2];
+        for z in 0..=nz {
+            if z < nz {
+                if from_zero {
+                    self.start_plane(x, b, z, first);
+                } else {
+                    self.relax_plane(x, b, z, first);
+                }
+            }
+            if z > 0 {
+                self.relax_plane(x, b, z - 1, second);
+            }
+        }
     }
 }

@@ -130,3 +130,73 @@ fn singular_system_is_solved_with_the_pin() {
     // The pin makes p_0 = 0 the exact solution's value; CG reaches it to the tolerance.
     assert!(p[0].abs() < 1e-6, "{}", p[0]);
 }
+
+/// The textbook red-black half-sweep into a second array: the cells of `colour` relaxed
+/// against `src`, the others copied (what the in-place sweep must reproduce bit for bit).
+fn reference_half_sweep(a: &Stencil, src: &[f64], b: &[f64], colour: usize) -> Vec<f64> {
+    let n = a.n;
+    let s = [1, n[0], n[0] * n[1]];
+    let mut dst = src.to_vec();
+    for c in 0..a.cells() {
+        let x = [c % n[0], (c / n[0]) % n[1], c / s[2]];
+        if (x[0] + x[1] + x[2]) & 1 != colour {
+            continue;
+        }
+        // Neighbours in the kernel's order: -x, +x, -y, +y, -z, +z.
+        let mut v = 0.0;
+        for ax in 0..3 {
+            if x[ax] > 0 {
+                v += a.up[ax][c - s[ax]] * src[c - s[ax]];
+            }
+            if x[ax] + 1 < n[ax] {
+                v += a.up[ax][c] * src[c + s[ax]];
+            }
+        }
+        dst[c] = (b[c] + v) * a.inv_diag[c];
+    }
+    dst
+}
+
+#[test]
+fn in_place_sweep_and_fused_restriction_match_the_two_pass_kernels_bit_for_bit() {
+    // Odd sizes: aggregates of one cell at the +ends, rows starting on either colour.
+    let n = [9, 6, 7];
+    let (_, op) = two_phase(n);
+    let inv = stencil::inverse(&op.diag);
+    let a = fine_view(n, &op, &inv);
+    let b = rhs(a.cells());
+    // From zero, forward: red against zeros, then black.
+    let zero = vec![0.0; a.cells()];
+    let red = reference_half_sweep(&a, &zero, &b, 0);
+    let want = reference_half_sweep(&a, &red, &b, 1);
+    let mut x = vec![f64::NAN; a.cells()];
+    a.sweep(&mut x, &b, true, true);
+    assert!(x.iter().zip(&want).all(|(p, q)| p.to_bits() == q.to_bits()));
+    // From that x, backward: black then red.
+    let want = reference_half_sweep(&a, &reference_half_sweep(&a, &x, &b, 1), &b, 0);
+    a.sweep(&mut x, &b, false, false);
+    assert!(x.iter().zip(&want).all(|(p, q)| p.to_bits() == q.to_bits()));
+    // The fused residual restriction against r = b - A x summed over each aggregate
+    // (aggregate sums in the same row-by-row order, so exactly equal).
+    let nc = coarsen::coarse_dims(n);
+    let mut coarse = vec![0.0; nc.iter().product()];
+    coarsen::restrict_residual(&a, &x, &b, nc, &mut coarse);
+    let mut ax = vec![0.0; a.cells()];
+    let g = Grid::new(&Aabb::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0)), n);
+    op.apply(&g, &x, &mut ax);
+    let mut want = vec![0.0; coarse.len()];
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            let row = |i: usize| b[i + n[0] * (j + n[1] * k)] - ax[i + n[0] * (j + n[1] * k)];
+            for ic in 0..nc[0] {
+                let pair: f64 = (2 * ic..(2 * ic + 2).min(n[0])).map(row).sum();
+                want[ic + nc[0] * (j / 2 + nc[1] * (k / 2))] += pair;
+            }
+        }
+    }
+    for (c, w) in coarse.iter().zip(&want) {
+        // Op::apply adds the same products in the same order as the stencil's residual, so
+        // the two agree to round-off of one subtraction; 1e-12 of the scale bounds it.
+        assert!((c - w).abs() <= 1e-12 * (1.0 + w.abs()), "{c} vs {w}");
+    }
+}
