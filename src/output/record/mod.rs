@@ -170,6 +170,9 @@ pub struct Recorder {
     t0: Instant,
 }
 
+/// zstd level of run.mcap's chunks (1: the fastest of the standard levels).
+const ZSTD_LEVEL: u32 = 1;
+
 fn err(e: mcap::McapError) -> std::io::Error {
     std::io::Error::other(format!("run.mcap: {e}"))
 }
@@ -186,6 +189,10 @@ impl Recorder {
             .profile("")
             .library(format!("bridge {}", env!("CARGO_PKG_VERSION")))
             .compression(Some(mcap::Compression::Zstd))
+            // zstd level 1 rather than the library's default 3: the recorded fluid fields
+            // (JSON numbers) were 17% of a settling run's time at level 3; any level reads
+            // back the same (replay, Foxglove, the mcap CLI).
+            .compression_level(ZSTD_LEVEL)
             .create(file)
             .map_err(err)?;
         let mut channels = BTreeMap::new();
