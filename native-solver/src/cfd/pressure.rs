@@ -62,7 +62,26 @@ impl Operator {
         let (u0, u1, u2) = (&self.up[0], &self.up[1], &self.up[2]);
         par::rows(n, y, |row, j, k, out| {
             let base = row * n[0];
+            let inner = j > 0 && j + 1 < n[1] && k > 0 && k + 1 < n[2];
+            if inner && n[0] > 2 {
+                // Every neighbour but the x ends' exists: the same terms in the same order
+                // without the tests, which lets the loop vectorise.
+                for (i, o) in out.iter_mut().enumerate().take(n[0] - 1).skip(1) {
+                    let c = base + i;
+                    let mut v = self.diag[c] * x[c];
+                    v -= u0[c - 1] * x[c - 1];
+                    v -= u0[c] * x[c + 1];
+                    v -= u1[c - s[1]] * x[c - s[1]];
+                    v -= u1[c] * x[c + s[1]];
+                    v -= u2[c - s[2]] * x[c - s[2]];
+                    v -= u2[c] * x[c + s[2]];
+                    *o = v;
+                }
+            }
             for (i, o) in out.iter_mut().enumerate() {
+                if inner && i > 0 && i + 1 < n[0] {
+                    continue;
+                }
                 let c = base + i;
                 let mut v = self.diag[c] * x[c];
                 if i > 0 {
