@@ -282,26 +282,16 @@ fn a_dry_bed_on_three_and_four_ranks_matches_one_rank() {
     }
 }
 
-/// The mean of a column of particles_final.csv.
-fn column_mean(path: &Path, name: &str) -> f64 {
-    let t = Csv::read(path);
-    let k = t.header.iter().position(|h| h == name).unwrap();
-    let v: Vec<f64> = t.rows.iter().map(|r| r[k].parse().unwrap()).collect();
-    v.iter().sum::<f64>() / v.len() as f64
-}
-
-/// A pour on 1 and 2 ranks: LIGGGHTS inserts the same number of particles with the same ids
-/// and sizes, but not at the same places: each rank draws the positions in its own part of
-/// the insertion region (measured: final positions up to 6.2 mm apart, for a region 8 mm
-/// wide). Both are uniform draws over the same region, so their means agree within their
-/// sampling error. Measured: means (x, y, z) 0.31, 0.47, 7.32 mm on 1 rank and -0.38,
-/// 0.32, 7.26 mm on 2.
+/// A pour on 1 and 2 ranks places the same particles: bridge places them
+/// (src/run/external/placement.rs) against the dump of the event's step, and LIGGGHTS only
+/// creates them, on whichever rank owns the place. Before, LIGGGHTS' own insert/rate/region
+/// drew on each rank in its own part of the region (final positions up to 6.2 mm apart).
 #[test]
 #[cfg_attr(
     not(external_liggghts),
     ignore = "liggghts is not on PATH: run `bridge setup external`"
 )]
-fn a_pour_on_two_ranks_inserts_the_same_particles_elsewhere() {
+fn a_pour_on_two_ranks_places_the_same_particles() {
     if !two_ranks_possible() {
         return;
     }
@@ -334,14 +324,12 @@ fn a_pour_on_two_ranks_inserts_the_same_particles_elsewhere() {
     let d = max_differences(&f("1"), &f("2"));
     let dx = column_max(&d, &["x", "y", "z"]);
     println!("pour, 2 ranks against 1: max |dx| = {dx:e} m");
-    // The centres are uniform over the region less a radius (7 mm across in x and y, 2 mm
-    // in z): a mean of 20 has a standard deviation of 7e-3 / sqrt(12 * 20) = 0.45 mm in x
-    // and y and 0.13 mm in z at insertion (the fall, 0.5 g t^2 < 0.5 mm, is the same
-    // schedule on both), the difference of two means sqrt(2) times that; the bounds are 4
-    // standard deviations.
-    for (col, bound) in [("x", 2.6e-3), ("y", 2.6e-3), ("z", 0.75e-3)] {
-        let (m1, m2) = (column_mean(&f("1"), col), column_mean(&f("2"), col));
-        println!("pour: mean {col} {m1:e} m on 1 rank, {m2:e} m on 2");
-        assert!((m1 - m2).abs() < bound, "mean {col}: {m1} against {m2}");
-    }
+    // Every sphere falls freely (6-9 mm up, at most 0.5 mm of fall in 10 ms, placed clear
+    // of each other at one velocity): each rank integrates its own spheres with the same
+    // arithmetic as the serial run, so positions agree to round-off; 1e-12 m is 1e-9 of
+    // the diameter, while a sphere placed elsewhere is off by the region's draw (mm).
+    assert!(
+        dx < 1e-12,
+        "2 ranks against 1: positions differ by {dx:e} m"
+    );
 }

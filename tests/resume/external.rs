@@ -201,3 +201,49 @@ fn a_dry_pour_interrupted_after_it_is_complete_resumes_without_inserting_again()
     let dx = largest_position_difference(&reference, &out);
     assert!(dx < 3e-3, "final positions differ by {dx:e} m");
 }
+
+/// A pour still inserting at the end, every sphere in free fall (a region 45-58 mm up, at
+/// most 24 mm of fall in 60 ms, spheres placed clear of each other at one velocity): an
+/// event every 1000 steps, 37 of 60 owed by step 6000.
+fn falling_pour() -> Value {
+    let mut s = dry_scene();
+    s["name"] = json!("resume-external-mid-pour");
+    s["domain"]["max"][2] = json!(0.06);
+    s["time"]["end"] = json!(0.06);
+    // The taller drop's impact speed needs the smaller step (bridge check).
+    s["time"]["dt"] = json!(1e-5);
+    s["pour"]["region"]["min"][2] = json!(0.045);
+    s["pour"]["region"]["max"][2] = json!(0.058);
+    s
+}
+
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn a_pour_interrupted_while_inserting_resumes_where_the_straight_run_places() {
+    let d = tempfile::tempdir().unwrap();
+    let reference = straight(d.path(), "straight", &falling_pour());
+    // Stopped after the checkpoint of step 2000 (events 0, 1000 and 2000 done): the events
+    // of steps 3000 to 6000 are placed by the resumed run, from bridge's stream as the
+    // checkpoint kept it.
+    let out = stopped(d.path(), &falling_pour(), "INT", 2000);
+    assert_eq!(summary(&out)["status"], "interrupted");
+    resume(&out);
+    let s = summary(&out);
+    assert_eq!(s["status"], "completed");
+    // 600/s for 60 ms: floor(36) + 1 owed by the last event, or 36 where 600 t rounds
+    // below 36; the pour is still inserting either way.
+    let n = summary(&reference)["metrics"]["inserted"].as_u64().unwrap();
+    assert!((36..=37).contains(&n), "{n} inserted");
+    assert_eq!(s["metrics"]["inserted"], n);
+    same_rows(&reference, &out, "energy.csv");
+    // Without contacts the only difference is the restart's: LIGGGHTS' restart file keeps
+    // the doubles, so the resumed spheres move as the straight run's to round-off; 1e-12 m
+    // is 1e-9 of a diameter. A pour that lost its stream (LIGGGHTS' own insert/rate/region
+    // after read_restart) places the 18 later spheres elsewhere in the 16 mm wide region.
+    let dx = largest_position_difference(&reference, &out);
+    println!("mid-pour resume against the straight run: {dx:e} m");
+    assert!(dx < 1e-12, "final positions differ by {dx:e} m");
+}

@@ -180,8 +180,45 @@ impl PourState {
         particles: &mut Particles,
         density: f64,
     ) -> usize {
+        let new = self.place(spec, time, &particles.pos, &particles.radius);
+        for p in &new {
+            particles.push(p, density);
+        }
+        new.len()
+    }
+
+    /// The step of the next insertion event for steps of `dt` from time 0 (None once the
+    /// pour is complete): the first step whose time `step * dt` [`Self::place`] takes as
+    /// due.
+    pub fn next_event_step(&self, spec: &PourSpec, dt: f64) -> Option<u64> {
+        if self.finished(spec) {
+            return None;
+        }
+        let due = |n: u64| n as f64 * dt + 1e-12 >= self.next_time;
+        let mut n = ((self.next_time - 1e-12) / dt).ceil().max(0.0) as u64;
+        while !due(n) {
+            n += 1;
+        }
+        while n > 0 && due(n - 1) {
+            n -= 1;
+        }
+        Some(n)
+    }
+
+    /// The particles owed at `time`, placed clear of the existing spheres (centres `pos`,
+    /// radii `radius`) and of each other; they take the next ids. Empty when nothing is due.
+    /// The one placement of both modes: the native pour pushes them ([`Self::insert`]),
+    /// external mode has LIGGGHTS create them.
+    pub fn place(
+        &mut self,
+        spec: &PourSpec,
+        time: f64,
+        pos: &[Vec3],
+        radius: &[f64],
+    ) -> Vec<ParticleInit> {
+        let mut new = Vec::new();
         if self.finished(spec) || time + 1e-12 < self.next_time {
-            return 0;
+            return new;
         }
         while self.next_time <= time + 1e-12 {
             self.next_time += spec.interval;
@@ -189,10 +226,12 @@ impl PourState {
         let owed_total = ((spec.rate * (time - spec.start)).floor() as usize + 1).min(spec.count);
         let owed = owed_total.saturating_sub(self.inserted);
         if owed == 0 {
-            return 0;
+            return new;
         }
         let dmax = spec.sizes.max_diameter();
-        let cell = dmax.max(particles.max_radius() * 2.0).max(1e-12);
+        let cell = dmax
+            .max(radius.iter().cloned().fold(0.0, f64::max) * 2.0)
+            .max(1e-12);
         let (lo, hi) = spec.region.bounds();
         let (lo, hi) = (lo - Vec3::repeat(cell), hi + Vec3::repeat(cell));
         let key = |p: &Vec3| {
@@ -203,12 +242,11 @@ impl PourState {
             )
         };
         let mut grid: HashMap<(i64, i64, i64), Vec<(Vec3, f64)>> = HashMap::new();
-        for (p, &r) in particles.pos.iter().zip(&particles.radius) {
+        for (p, &r) in pos.iter().zip(radius) {
             if (0..3).all(|k| p[k] >= lo[k] && p[k] <= hi[k]) {
                 grid.entry(key(p)).or_default().push((*p, r));
             }
         }
-        let mut added = 0;
         for _ in 0..owed {
             let d = spec.sizes.sample(&mut self.rng);
             let r = 0.5 * d;
@@ -237,21 +275,17 @@ impl PourState {
                 break;
             };
             grid.entry(key(&c)).or_default().push((c, r));
-            particles.push(
-                &ParticleInit {
-                    id: self.next_id,
-                    position: c,
-                    velocity: spec.velocity,
-                    angular_velocity: Vec3::zeros(),
-                    diameter: d,
-                    material: spec.material,
-                },
-                density,
-            );
+            new.push(ParticleInit {
+                id: self.next_id,
+                position: c,
+                velocity: spec.velocity,
+                angular_velocity: Vec3::zeros(),
+                diameter: d,
+                material: spec.material,
+            });
             self.next_id += 1;
             self.inserted += 1;
-            added += 1;
         }
-        added
+        new
     }
 }

@@ -162,7 +162,9 @@ fn scene_case(
         std::fs::write(&path, text).map_err(BenchError::file(&path))?;
     }
     let (model, initial, _) = crate::scene::solver::build_model(scene);
-    let inp = crate::run::external::input::build(scene)?;
+    // LIGGGHTS' own pour: the bench measures LIGGGHTS' insertion.
+    let pour_by = crate::run::external::pour::PourBy::Liggghts;
+    let inp = crate::run::external::input::build_with(scene, pour_by)?;
     let mut files = vec![("particles.data".to_string(), inp.data)];
     files.extend(inp.meshes);
     let case = liggghts::Case {

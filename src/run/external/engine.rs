@@ -26,6 +26,7 @@ use super::exchange::{coupling_section, FluidSide, COUPLING_VARS};
 use super::input::{self, Input};
 use super::mpi::Ranks;
 use super::openfoam::{self, FoamDriver, FoamSetup};
+use super::placement::Placement;
 use super::restart::{self, FluidSaved, Saved};
 use crate::output::fluid::totals_of_cells;
 use crate::output::frame::{EnergyRow, ExchangeFrame, ExchangeScalars, FluidFrame, Frame};
@@ -69,6 +70,8 @@ pub struct ExternalEngine {
     saved: Option<Saved>,
     /// The checkpoint [`Engine::start`] continues.
     resume: Option<Saved>,
+    /// The pour, placed by bridge ([`super::placement`]).
+    placement: Option<Placement>,
 }
 
 impl ExternalEngine {
@@ -99,6 +102,7 @@ impl ExternalEngine {
             before: Default::default(),
             saved: None,
             resume: None,
+            placement: None,
         }
     }
 
@@ -145,6 +149,7 @@ impl ExternalEngine {
             .iter()
             .map(|n| self.scene.materials[n].density)
             .collect();
+        self.placement = Placement::of(&self.scene, &self.names);
         self.out = std::fs::canonicalize(out).map_err(&io)?;
         self.work = self.out.join("liggghts");
         std::fs::create_dir_all(&self.work).map_err(&io)?;
@@ -271,6 +276,18 @@ impl ExternalEngine {
         self.fluid.as_ref().map(|f| f.fc.coupling.interval.max(1))
     }
 
+    /// Has LIGGGHTS create what the pour owes at the current step, if an event is due.
+    fn place_due(&mut self) -> Result<(), RunError> {
+        match self
+            .placement
+            .as_mut()
+            .and_then(|p| p.commands(&self.atoms))
+        {
+            Some(c) => self.run_chunk(&c),
+            None => Ok(()),
+        }
+    }
+
     fn start_liggghts(&mut self, commands: &str) -> Result<(), RunError> {
         let log = self.out.join("liggghts.log");
         let hosts = self.ranks.hostfile.as_deref();
@@ -312,7 +329,10 @@ impl Engine for ExternalEngine {
             return self.start_resumed(out, s);
         }
         self.write_inputs(out)?;
-        self.start_liggghts("include in.liggghts\nrun 0")?;
+        // The pour's first particles before the first run (LIGGGHTS refuses a run of none).
+        let first = self.placement.as_mut().and_then(|p| p.first(&self.scene));
+        let first = first.unwrap_or_else(|| "run 0".into());
+        self.start_liggghts(&format!("include in.liggghts\n{first}"))?;
         self.start_fluid(out)?;
         self.exchange(sink)
     }
@@ -322,12 +342,17 @@ impl Engine for ExternalEngine {
             if interrupted() {
                 return Ok(Advance::Interrupted);
             }
+            self.place_due()?;
             let now = self.atoms.steps;
             let next = match self.interval() {
                 Some(k) => ((now / k + 1) * k).min(target),
                 None => target,
             };
+            // Chunks end at the pour's events.
+            let event = self.placement.as_ref().and_then(Placement::next_event);
+            let next = event.filter(|&e| e > now).map_or(next, |e| next.min(e));
             self.run_chunk(&format!("run {} pre no post no", next - now))?;
+            self.place_due()?;
             if self
                 .interval()
                 .is_some_and(|k| self.atoms.steps.is_multiple_of(k))
@@ -441,6 +466,7 @@ impl Engine for ExternalEngine {
             seconds_liggghts: self.seconds_liggghts,
             inserted,
             fluid,
+            pour: self.placement.as_ref().map(|p| p.state().clone()),
         });
         Ok(())
     }

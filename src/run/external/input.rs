@@ -352,8 +352,14 @@ fn loads_section(scene: &Scene) -> String {
     loads
 }
 
-/// The input for a dry scene; Err names what external mode cannot express yet.
+/// The input for a dry scene, its pour placed by bridge; Err names what external mode cannot
+/// express yet.
 pub fn build(scene: &Scene) -> Result<Input, InputError> {
+    build_with(scene, super::pour::PourBy::Bridge)
+}
+
+/// [`build`] with the pour placed `by` bridge or by LIGGGHTS' own insertion.
+pub fn build_with(scene: &Scene, by: super::pour::PourBy) -> Result<Input, InputError> {
     let ty = Types::of(scene);
     let rep_mass = representative_masses(scene, &ty);
     let (mut materials, rolling) = material_fixes(scene, &ty);
@@ -369,7 +375,7 @@ pub fn build(scene: &Scene) -> Result<Input, InputError> {
         mesh_walls,
         files,
     } = walls_section(scene, &ty, &wall_model, &settings)?;
-    let pour = super::pour::pour_section(scene, &ty)?;
+    let pour = super::pour::pour_section(scene, &ty, by)?;
     let loads = loads_section(scene);
     let (mats, ptype) = (&ty.mats, |name: &str| ty.ptype(name));
     let nt = 2 * ty.m;

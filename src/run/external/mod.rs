@@ -32,6 +32,7 @@ pub mod liggghts;
 pub mod mesh_deviation;
 pub mod mpi;
 pub mod openfoam;
+pub mod placement;
 pub mod pour;
 pub mod pour_sizes;
 pub mod restart;

@@ -1,5 +1,8 @@
-//! The scene's pour as LIGGGHTS commands: the insertion region, the size templates
-//! ([`super::pour_sizes`]) and the `insert/rate/region` fixes with the native schedule.
+//! The scene's pour in the LIGGGHTS input. As `run --external` has it ([`PourBy::Bridge`]):
+//! only the count `bridge_inserted`, bridge creating the particles at each event
+//! ([`super::placement`]). As `bridge bench pile` has it ([`PourBy::Liggghts`], it measures
+//! LIGGGHTS' own pour): the insertion region, the size templates ([`super::pour_sizes`]) and
+//! the `insert/rate/region` fixes with the native schedule.
 
 use std::fmt::Write as _;
 
@@ -7,8 +10,18 @@ use super::error::SceneError;
 use super::input::{axis_of, next_prime, Types, AXES};
 use crate::scene::format::*;
 
-/// The pour: its region, size templates and insertion fixes ("# none" without one).
-pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, SceneError> {
+/// Who places a pour's particles.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum PourBy {
+    /// bridge, with the native placement ([`super::placement`]).
+    Bridge,
+    /// LIGGGHTS' own `insert/rate/region`.
+    Liggghts,
+}
+
+/// The pour's commands ("# none" without one): with [`PourBy::Liggghts`] its region, size
+/// templates and insertion fixes.
+pub(super) fn pour_section(scene: &Scene, ty: &Types, by: PourBy) -> Result<String, SceneError> {
     let (ptype, mats) = (|name: &str| ty.ptype(name), &ty.mats);
     let mut pour = String::new();
     if let Some(p) = &scene.pour {
@@ -17,6 +30,14 @@ pub(super) fn pour_section(scene: &Scene, ty: &Types) -> Result<String, SceneErr
         let every = ((p.interval / scene.time.dt).round() as u64).max(1);
         if p.start > 0.0 {
             return Err(SceneError::PourStart);
+        }
+        if by == PourBy::Bridge {
+            let _ = writeln!(
+                pour,
+                "# the pour: bridge creates its particles at each event (run/external/placement.rs)\nvariable {} equal 0",
+                super::counts::INSERTED
+            );
+            return Ok(pour);
         }
         let v = &p.velocity;
         // LIGGGHTS wants prime seeds above 10000; each pour.seed gives its own three.

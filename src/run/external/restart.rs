@@ -50,6 +50,9 @@ pub struct Saved {
     /// The pour's inserted count at the checkpoint (None without a pour).
     pub inserted: Option<u64>,
     pub fluid: Option<FluidSaved>,
+    /// The progress of a pour bridge places (its random stream included).
+    #[serde(default)]
+    pub pour: Option<native_solver::dem::insertion::PourState>,
 }
 
 /// The coupling state between two exchanges (see [`FluidSide`]).

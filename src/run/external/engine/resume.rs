@@ -49,6 +49,14 @@ impl ExternalEngine {
         }
         let count = self.scene.pour.as_ref().map(|p| p.count as u64);
         let complete = s.inserted.filter(|&n| count.is_some_and(|c| n >= c));
+        // A pour bridge places: its count set from the checkpoint, its progress restored.
+        let complete = match (&mut self.placement, &s.pour) {
+            (Some(p), Some(state)) => {
+                p.restore(state.clone());
+                s.inserted
+            }
+            _ => complete,
+        };
         let inp = self.inp.as_ref().expect("inputs written");
         let io = RunError::output(out);
         let script_path = self.work.join("in.liggghts");
