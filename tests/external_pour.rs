@@ -80,3 +80,52 @@ fn native_and_external_pour_the_same_particles() {
         "z differs by {dz:e} m"
     );
 }
+
+/// Particles that leave the box before the next event: LIGGGHTS would give the next created
+/// atom the largest id present plus one (an id used before); bridge fills the ids between
+/// with placeholders deleted again, so the ids are the native ones. Each event's spheres
+/// (3 m/s down, 0.5-3 mm up) are out of the open box within 1 ms, before the next event;
+/// the initial particle (id 50) stays.
+#[test]
+#[cfg_attr(
+    not(external_liggghts),
+    ignore = "liggghts is not on PATH: run `bridge setup external`"
+)]
+fn ids_of_particles_that_left_are_not_used_again() {
+    let scene = json!({
+        "name": "pour-gap",
+        "gravity": [0, 0, -9.81],
+        "domain": {"min": [-0.005, -0.005, 0], "max": [0.005, 0.005, 0.01]},
+        "time": {"dt": 1e-5, "end": 0.003, "output_interval": 0.001},
+        "materials": {"m": {"density": 2500, "youngs_modulus": 5e6, "poisson_ratio": 0.3,
+                            "restitution": 0.5, "friction": 0.3}},
+        "contact": {"model": "hertz"},
+        "particles": [{"id": 50, "position": [0, 0, 0.008], "diameter": 0.001, "material": "m"}],
+        "pour": {"region": {"type": "box", "min": [-0.004, -0.004, 0.0005], "max": [0.004, 0.004, 0.003]},
+                 "count": 12, "rate": 4000, "interval": 0.001, "diameter": 0.001,
+                 "material": "m", "velocity": [0, 0, -3]},
+        "output": {"vtk": false}
+    });
+    let runs: Vec<(Csv, serde_json::Value)> = [&["--native"][..], &["--external"][..]]
+        .iter()
+        .map(|mode| {
+            let r = run_scene(&scene, &[mode, &["--no-record"][..]].concat());
+            assert_eq!(r.code(), 0, "{mode:?}: {}", r.stderr());
+            let csv = Csv::read(&r.dir.path().join("out/particles_final.csv"));
+            (csv, r.summary())
+        })
+        .collect();
+    let (n, e) = (&runs[0], &runs[1]);
+    // Events at 0, 1, 2 and 3 ms owe 1, 5, 9 and 12 (floor(4000 t) + 1, at most 12): the
+    // 9 of the first three events have left, the last event's 3 (ids 60-62) and id 50 stay.
+    assert_eq!(column(&n.0, "id"), ["50", "60", "61", "62"], "native ids");
+    assert_eq!(column(&n.0, "id"), column(&e.0, "id"), "the same ids");
+    for k in ["particles", "removed"] {
+        assert_eq!(n.1[k], e.1[k], "{k}");
+    }
+    assert_eq!(n.1["metrics"]["inserted"], e.1["metrics"]["inserted"]);
+    // Placed at the last step against the same particles: the same places, to 17 digits.
+    for c in ["x", "y", "z"] {
+        assert_eq!(column(&n.0, c), column(&e.0, c), "{c}");
+    }
+}

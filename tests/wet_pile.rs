@@ -195,13 +195,14 @@ fn the_wet_pile_agrees_with_the_external_engines() {
     // 583 against 563). The count is more robust here
     // because the 15 mm panel keeps 95% of the grains. It is not where the panel sheds a
     // third: with a 12 mm panel single runs differed by 7-9% wet and 8% dry (native 364,
-    // external 341 wet; 312 and 288 dry), the two modes pouring different sequences
-    // (LIGGGHTS draws its own insertion positions) and native seeds alone spreading 2%.
+    // external 341 wet; 312 and 288 dry), when the two modes poured different sequences
+    // (LIGGGHTS drew its own insertion positions; bridge now places both, the same
+    // sequence) and native seeds alone spreading 2%.
     // Single runs are chaotic in the count: solver round-off alone moves it (the multigrid
     // pressure solve, equal to PCG/DIC within 1e-11, gave 572 against 568), and native seeds
     // 1-4 give 583, 568, 573 and 579 (sigma 1.1%). Two single runs then differ by sigma
-    // sqrt(2) = 1.6% from the pour alone; 5% is three of those (measured now 583 against 563,
-    // 3.5%).
+    // sqrt(2) = 1.6% from the pour alone; 5% is three of those (measured 583 against 563,
+    // 3.5%, with LIGGGHTS' own pour; 583 against 569, 2.4%, with the same pour in both).
     let dc = (n.count as f64 / e.count as f64 - 1.0).abs();
     assert!(
         dc < 0.05,

@@ -108,9 +108,11 @@ impl Placement {
                 continue;
             }
             let id = p.id + ID_OFFSET;
-            for gap in largest + 1..id {
-                self.create(&mut s, centre);
-                gaps.push(gap.to_string());
+            if id > largest + 1 {
+                for _ in largest + 1..id {
+                    self.create(&mut s, centre);
+                }
+                gaps.push(format!("{}:{}", largest + 1, id - 1));
             }
             self.create(&mut s, p.position);
             let v = p.velocity;
@@ -192,10 +194,7 @@ mod tests {
             first.contains("set atom 9 diameter 1e-3 density 2.5e3"),
             "{first}"
         );
-        assert!(
-            first.contains("group bridge_gap id 1 2 3 4 5 6 7 8\n"),
-            "{first}"
-        );
+        assert!(first.contains("group bridge_gap id 1:8\n"), "{first}");
         assert!(
             first.ends_with("variable bridge_inserted equal 1\nrun 0"),
             "{first}"
