@@ -79,7 +79,8 @@ impl ExternalEngine {
     }
 
     /// One exchange step as one async fn on one `block_on`: the LIGGGHTS chunk of `steps`,
-    /// the dump read, and when it ends on a coupling step the exchange (void fraction,
+    /// the dump read, the pour's particles due at its end, and when it ends on a coupling
+    /// step the exchange (void fraction,
     /// bridgeInterFoam's step, the forces back). Every wait selects over the engine's
     /// streams, its deadline and the shutdown future; false: a signal stopped it, the
     /// engine that was working killed (its state since the last exchange is lost, so no
@@ -92,6 +93,14 @@ impl ExternalEngine {
         let r = runtime()?.block_on(async {
             let run = format!("run {steps} pre no post no");
             self.chunk(&run, OnSignal::AT_ONCE).await?;
+            // The pour's particles due at this step, before its exchange.
+            let due = self
+                .placement
+                .as_mut()
+                .and_then(|p| p.commands(&self.atoms));
+            if let Some(c) = due {
+                self.chunk(&c, OnSignal::AT_ONCE).await?;
+            }
             if self
                 .interval()
                 .is_some_and(|k| self.atoms.steps.is_multiple_of(k))
