@@ -108,7 +108,7 @@ impl From<Fields> for FieldsEvery {
 
 /// Why the ranks asked for cannot be had.
 #[derive(Debug, thiserror::Error)]
-enum RanksError {
+pub(super) enum RanksError {
     #[error("--hostfile {}: {source}", path.display())]
     Hostfile {
         path: PathBuf,
@@ -123,7 +123,7 @@ enum RanksError {
 
 /// The ranks of `--np`, `--np-dem`, `--np-cfd` and `--hostfile`; Err when MPI is asked
 /// for and `mpirun` or the host file is missing.
-fn ranks(
+pub(super) fn ranks(
     np: &Option<u32>,
     dem: &Option<u32>,
     cfd: &Option<u32>,

@@ -2,15 +2,19 @@
 //! bridgeInterFoam from the time folder saved with the checkpoint, against the same scene
 //! run straight through (docs/howto/resume.md, "External runs").
 //!
+//! The same on MPI ranks (`--np 2`, against the straight 2-rank run) is in [`ranks`].
+//!
 //! These need `bridge setup external`. They are ignored (and counted so in the summary)
 //! when build.rs found external mode not set up; tests/external_setup.rs fails then if
 //! `BRIDGE_REQUIRE_EXTERNAL=1`.
+
+mod ranks;
 
 use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use super::support::{resume, with_checkpoints, write_scene};
+use super::support::{checkpoint_steps, resume, with_checkpoints, write_scene};
 use crate::common::*;
 use serde_json::{json, Value};
 
@@ -59,35 +63,52 @@ fn wet_scene() -> Value {
     })
 }
 
-fn external(dir: &Path, name: &str, scene: &Value) -> std::process::Command {
+/// `bridge run --external` of `scene` into `dir/name`, with the `extra` arguments.
+fn external(dir: &Path, name: &str, scene: &Value, extra: &[&str]) -> std::process::Command {
     let file = write_scene(dir, &format!("{name}.json"), scene);
     let mut c = bridge();
     c.args(["run", "--external"])
         .arg(&file)
         .arg("--out")
         .arg(dir.join(name))
-        .args(["--no-record", "--progress", "off"]);
+        .args(["--no-record", "--progress", "off"])
+        .args(extra);
     c
 }
 
 fn straight(dir: &Path, name: &str, scene: &Value) -> PathBuf {
-    let o = external(dir, name, scene).output().unwrap();
+    straight_with(dir, name, scene, &[])
+}
+
+fn straight_with(dir: &Path, name: &str, scene: &Value, extra: &[&str]) -> PathBuf {
+    let o = external(dir, name, scene, extra).output().unwrap();
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     dir.join(name)
 }
 
 /// A checkpointed run stopped with `signal` once the checkpoint of step `after` is written.
 fn stopped(dir: &Path, scene: &Value, signal: &str, after: u64) -> PathBuf {
+    stopped_with(dir, scene, signal, after, &[])
+}
+
+fn stopped_with(dir: &Path, scene: &Value, signal: &str, after: u64, extra: &[&str]) -> PathBuf {
     let name = format!("stopped-{signal}");
     let out = dir.join(&name);
-    let mut child = external(dir, &name, &with_checkpoints(scene))
+    let cmd = external(dir, &name, &with_checkpoints(scene), extra);
+    let ckpt = out.join(format!("checkpoint/{after:012}.ckpt"));
+    stop_once(cmd, signal, || ckpt.exists());
+    out
+}
+
+/// Runs `cmd` and sends it `signal` once `ready`; fails if it ends first.
+fn stop_once(mut cmd: std::process::Command, signal: &str, ready: impl Fn() -> bool) {
+    let mut child = cmd
         .stdout(Stdio::null())
         .stderr(Stdio::piped())
         .spawn()
         .unwrap();
-    let ckpt = out.join(format!("checkpoint/{after:012}.ckpt"));
     let t0 = Instant::now();
-    while !ckpt.exists() {
+    while !ready() {
         assert!(t0.elapsed() < Duration::from_secs(300), "no checkpoint");
         assert!(child.try_wait().unwrap().is_none(), "the run ended early");
         std::thread::sleep(Duration::from_millis(5));
@@ -98,7 +119,6 @@ fn stopped(dir: &Path, scene: &Value, signal: &str, after: u64) -> PathBuf {
         .status()
         .unwrap();
     child.wait().unwrap();
-    out
 }
 
 fn summary(d: &Path) -> Value {
@@ -200,4 +220,41 @@ fn a_dry_pour_interrupted_after_it_is_complete_resumes_without_inserting_again()
     // bounds how far the resumed bed may settle from the straight one.
     let dx = largest_position_difference(&reference, &out);
     assert!(dx < 3e-3, "final positions differ by {dx:e} m");
+}
+
+#[test]
+#[cfg_attr(
+    not(external_engines),
+    ignore = "external mode not set up: run `bridge setup external`"
+)]
+fn wall_time_checkpoints_of_an_external_run_are_written_during_it_and_resume_it() {
+    let d = tempfile::tempdir().unwrap();
+    let reference = straight(d.path(), "straight", &wet_scene());
+    // The scene asks for no checkpoint by steps: the wall clock schedules them. 0.01 s is
+    // due at every look at the clock (every 256 steps), so two are on disk early in the
+    // 5000 steps; stop_once fails if the run ended before.
+    let out = d.path().join("wall");
+    let cmd = external(
+        d.path(),
+        "wall",
+        &wet_scene(),
+        &["--checkpoint-every", "0.01s"],
+    );
+    stop_once(cmd, "KILL", || checkpoint_steps(&out).len() >= 2);
+    let steps = checkpoint_steps(&out);
+    // The clock is looked at every 256 steps and at each output (every 500 steps).
+    for s in &steps {
+        assert!(s % 256 == 0 || s % 500 == 0, "checkpoint at {s}: {steps:?}");
+    }
+    resume(&out);
+    assert_eq!(summary(&out)["status"], "completed");
+    for f in ["energy.csv", "probes.csv", "fluid.csv"] {
+        same_rows(&reference, &out, f);
+    }
+    // The bound of the resume by steps above (1e-5 of the diameter): a checkpoint off an
+    // exchange step (256 is not a multiple of 10) must carry the forces of the last
+    // exchange, or the spheres move by their drag over the missed steps.
+    let dx = largest_position_difference(&reference, &out);
+    println!("resumed from a wall-time checkpoint: positions differ by {dx:e} m");
+    assert!(dx < 1e-8, "final positions differ by {dx:e} m");
 }

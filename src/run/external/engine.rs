@@ -416,14 +416,13 @@ impl Engine for ExternalEngine {
 
     fn write_restart(&mut self, dir: &Path) -> Result<(), RunError> {
         self.saved = None;
-        let serial = self.ranks.dem <= 1 && self.ranks.cfd <= 1;
-        let Some(lg) = self.lg.as_mut().filter(|_| serial && !self.failed) else {
+        let Some(lg) = self.lg.as_mut().filter(|_| !self.failed) else {
             return Ok(());
         };
         // LIGGGHTS works in its own folder: the path must not be relative.
         let dir = &std::fs::canonicalize(dir).map_err(RunError::output(dir))?;
         let step = self.atoms.steps;
-        restart::write_liggghts(lg, dir, step)?;
+        restart::write_liggghts(lg, dir, step, self.ranks.dem)?;
         let inserted = super::counts::inserted(lg, &self.scene)?;
         let fluid = match self.fluid.is_some() {
             true => {
@@ -441,19 +440,13 @@ impl Engine for ExternalEngine {
             seconds_liggghts: self.seconds_liggghts,
             inserted,
             fluid,
+            ranks: self.ranks.clone(),
         });
         Ok(())
     }
 
     fn no_checkpoints(&self) -> String {
-        if self.ranks.dem > 1 || self.ranks.cfd > 1 {
-            "external mode on more than one MPI rank writes no checkpoints yet (LIGGGHTS' \
-             restart file and OpenFOAM's time folder are saved for serial engines only): run \
-             with --np 1 to have them"
-                .into()
-        } else {
-            "external mode could not write this checkpoint (an engine had failed)".into()
-        }
+        "external mode could not write this checkpoint (an engine had failed)".into()
     }
 
     fn save(&self) -> Option<Vec<u8>> {

@@ -13,10 +13,12 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use serde::{Deserialize, Serialize};
+
 use super::error::{AddressingError, EngineError};
 
-/// Ranks per engine and the hosts they run on.
-#[derive(Clone, Debug, PartialEq, Eq)]
+/// Ranks per engine and the hosts they run on (saved with a checkpoint, for its resume).
+#[derive(Clone, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Ranks {
     /// LIGGGHTS ranks.
     pub dem: usize,

@@ -276,6 +276,12 @@ pub fn decompose(
     run_tool(setup, dir, "decomposePar", &["-force"])
 }
 
+/// decomposePar of the fields of the time `name` into a case decomposed already (a resume
+/// on another count of ranks than the checkpoint's).
+pub fn decompose_time(setup: &FoamSetup, dir: &Path, name: &str) -> Result<(), EngineError> {
+    run_tool(setup, dir, "decomposePar", &["-fields", "-time", name])
+}
+
 /// An OpenFOAM tool on the case `dir`, its output in `dir`/log.TOOL.
 pub(super) fn run_tool(
     setup: &FoamSetup,

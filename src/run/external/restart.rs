@@ -19,9 +19,33 @@
 //! `start` step as past, fix_insert.cpp) and its count kept as a constant. OpenFOAM starts
 //! from the saved time folder, with the last void fraction as its old-time level.
 //!
-//! Serial engines only: a decomposed OpenFOAM case would need its processor folders, and
-//! LIGGGHTS on MPI ranks redistributes atoms in `write_restart`, which a `run ... pre no`
-//! after it does not expect.
+//! On MPI ranks (`--np`, `--np-dem`, `--np-cfd`) the same, with two additions:
+//! - LIGGGHTS' `write_restart` (one file: rank 0 gathers every rank's atoms) starts with
+//!   `lmp->init()`, the fixes' `pre_exchange` (fix contacthistory moves the contact
+//!   histories from the neighbour list into per-atom arrays) and `comm->exchange()` +
+//!   `borders()` (write_restart.cpp): on several ranks the atoms that left their
+//!   sub-domain since the last rebuild move to their new rank, the local atoms are
+//!   compacted and the ghosts rebuilt, so the neighbour lists index other atoms than they
+//!   were built for, and the forces (not carried by an exchange) no longer belong to their
+//!   atoms. `run N pre no` skips setup altogether (run.cpp: only `output->setup`), so the
+//!   next chunk integrated with both. Hence `run 0 post no` after write_restart on ranks:
+//!   its setup reneighbours, restores the histories from the per-atom arrays (fix
+//!   contacthistory skips its own `pre_exchange` there, the flag being reset) and computes
+//!   the forces of the checkpoint step again. That is not bit for bit: the straight run
+//!   goes on with the forces of step S as computed during it (the coupling force of the
+//!   set before the last exchange, at the half-step velocity), the checkpointed one with
+//!   those of setup (the last exchange's set, at the velocity of step S). Measured on two spheres settling through water on 2 ranks: 2.4e-9 m after 4000
+//!   steps and 4 checkpoints (tests/resume/external/ranks.rs). One serial rank moves no
+//!   atom and keeps its lists, so serial runs go on without it, bit for bit as before.
+//! - a decomposed bridgeInterFoam writes its time into each `processorN/TIME`; `stop`
+//!   reconstructs it into `TIME` as well (reconstructPar -latestTime). Both are saved:
+//!   `S.openfoam` holds the reconstructed fields and, under `processorN/`, each rank's own
+//!   files, which a resume on the same count of fluid ranks puts back as they were (exact:
+//!   the files the solver wrote, 17 digits). A resume on another count decomposes the
+//!   reconstructed time afresh (decomposePar -fields -time TIME): the cell fields are the
+//!   same doubles, the face fluxes on the new processor boundaries are the owner side's.
+//!
+//! The ranks of the run are in [`Saved`]: `bridge resume` runs on them unless told others.
 
 use std::path::{Path, PathBuf};
 
@@ -33,8 +57,12 @@ use serde::{Deserialize, Serialize};
 use super::driver::Driver;
 use super::error::RestartError;
 use super::exchange::FluidSide;
+use super::mpi::Ranks;
 use crate::run::checkpoint::file::companion;
 use crate::run::error::RunError;
+
+mod foam;
+pub use foam::{latest_time, restore_time_folder, save_time_folder, start_from, Restored};
 
 /// The companion names of a checkpoint: LIGGGHTS' restart file, OpenFOAM's time folder.
 pub const LIGGGHTS: &str = "liggghts";
@@ -50,6 +78,9 @@ pub struct Saved {
     /// The pour's inserted count at the checkpoint (None without a pour).
     pub inserted: Option<u64>,
     pub fluid: Option<FluidSaved>,
+    /// The ranks of each engine (a checkpoint of before ranks were saved: serial).
+    #[serde(default)]
+    pub ranks: Ranks,
 }
 
 /// The coupling state between two exchanges (see [`FluidSide`]).
@@ -131,7 +162,7 @@ impl FluidSaved {
     }
 }
 
-fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
+fn io_error(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     move |source| {
         RunError::Engine(
             RestartError::File {
@@ -143,15 +174,33 @@ fn io(path: &Path) -> impl Fn(std::io::Error) -> RunError + '_ {
     }
 }
 
-/// LIGGGHTS' `write_restart` into the checkpoint folder `dir` as `STEP.liggghts`.
-pub fn write_liggghts(lg: &mut Driver, dir: &Path, step: u64) -> Result<(), RunError> {
+/// LIGGGHTS' `write_restart` into the checkpoint folder `dir` as `STEP.liggghts`; on more
+/// than one rank (`ranks`) followed by `run 0 post no` (the module doc says why).
+pub fn write_liggghts(
+    lg: &mut Driver,
+    dir: &Path,
+    step: u64,
+    ranks: usize,
+) -> Result<(), RunError> {
     let tmp = dir.join(format!(".writing.{step}.liggghts"));
+    let reneighbour = match ranks > 1 {
+        true => "\nrun 0 post no",
+        false => "",
+    };
     lg.command(
-        &format!("write_restart \"{}\"", tmp.display()),
+        &format!("write_restart \"{}\"{reneighbour}", tmp.display()),
         "@bridge restart written",
     )?;
     let to = companion(dir, step, LIGGGHTS);
-    std::fs::rename(&tmp, &to).map_err(io(&to))
+    std::fs::rename(&tmp, &to).map_err(io_error(&to))
+}
+
+/// The ranks of the run a checkpoint's engine payload `state` was written by (None: not
+/// an external run's payload).
+pub fn saved_ranks(state: &[u8]) -> Option<Ranks> {
+    crate::run::checkpoint::from_bytes::<Saved>(state)
+        .ok()
+        .map(|s| s.ranks)
 }
 
 /// The input of a resumed run: `script` (as generated) reading `restart` in place of the
@@ -179,101 +228,6 @@ pub fn restart_script(
         s = s.replacen(pour, &constant, 1);
     }
     Ok(s)
-}
-
-/// The case's time folders (numeric names), by time.
-fn times(case: &Path) -> Vec<(f64, String)> {
-    let mut t: Vec<(f64, String)> = std::fs::read_dir(case)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| e.path().is_dir())
-        .filter_map(|e| {
-            let n = e.file_name().to_string_lossy().to_string();
-            n.parse::<f64>().ok().map(|v| (v, n))
-        })
-        .collect();
-    t.sort_by(|a, b| a.0.total_cmp(&b.0));
-    t
-}
-
-/// The newest time folder of the case.
-pub fn latest_time(case: &Path) -> Result<String, RunError> {
-    times(case)
-        .pop()
-        .map(|t| t.1)
-        .ok_or_else(|| RunError::Engine(RestartError::NoTimeFolder(case.to_path_buf()).into()))
-}
-
-fn copy_dir(from: &Path, to: &Path) -> std::io::Result<()> {
-    std::fs::create_dir_all(to)?;
-    for e in std::fs::read_dir(from)? {
-        let e = e?;
-        let (p, q) = (e.path(), to.join(e.file_name()));
-        if p.is_dir() {
-            copy_dir(&p, &q)?;
-        } else {
-            std::fs::copy(&p, &q)?;
-        }
-    }
-    Ok(())
-}
-
-/// Copies the case's time folder `name` into the checkpoint folder as `STEP.openfoam`.
-pub fn save_time_folder(case: &Path, dir: &Path, step: u64, name: &str) -> Result<(), RunError> {
-    let tmp = dir.join(format!(".writing.{step}.openfoam"));
-    let to = companion(dir, step, OPENFOAM);
-    let _ = std::fs::remove_dir_all(&tmp);
-    copy_dir(&case.join(name), &tmp).map_err(io(&tmp))?;
-    let _ = std::fs::remove_dir_all(&to);
-    std::fs::rename(&tmp, &to).map_err(io(&to))
-}
-
-/// Leaves in the case only the time folders "0" and `keep`, and makes the solver start from
-/// the latest (`keep`). The coupling inputs the solver reads from its exchange files at
-/// every step (Ksl, Us, fExp: not written to time folders) come from "0".
-pub fn start_from(case: &Path, keep: &str) -> Result<(), RunError> {
-    for (_, n) in times(case) {
-        if n != "0" && n != keep {
-            let p = case.join(&n);
-            std::fs::remove_dir_all(&p).map_err(io(&p))?;
-        }
-    }
-    let (initial, kept) = (case.join("0"), case.join(keep));
-    for e in std::fs::read_dir(&initial).map_err(io(&initial))?.flatten() {
-        let to = kept.join(e.file_name());
-        if e.path().is_file() && !to.exists() {
-            std::fs::copy(e.path(), &to).map_err(io(&to))?;
-        }
-    }
-    let dict = case.join("system/controlDict");
-    let text = std::fs::read_to_string(&dict).map_err(io(&dict))?;
-    let text: Vec<String> = text
-        .lines()
-        .map(|l| {
-            if l.trim_start().starts_with("startFrom") {
-                "startFrom       latestTime;".to_string()
-            } else {
-                l.to_string()
-            }
-        })
-        .collect();
-    std::fs::write(&dict, text.join("\n") + "\n").map_err(io(&dict))
-}
-
-/// Puts the checkpoint's time folder back into the case as `name` and starts from it.
-pub fn restore_time_folder(case: &Path, dir: &Path, step: u64, name: &str) -> Result<(), RunError> {
-    let from = companion(dir, step, OPENFOAM);
-    if !from.is_dir() {
-        return Err(RunError::Unsupported(format!(
-            "the checkpoint of step {step} lacks its OpenFOAM time folder {}",
-            from.display()
-        )));
-    }
-    let to = case.join(name);
-    let _ = std::fs::remove_dir_all(&to);
-    copy_dir(&from, &to).map_err(io(&to))?;
-    start_from(case, name)
 }
 
 /// Keeps what an engine logged so far: appends `log` to `NAME.earlier.log` before a
@@ -309,42 +263,5 @@ mod tests {
         assert!(!done.contains("fix ins0") && !done.contains("region pour"));
         assert!(done.contains("variable bridge_inserted equal 60\nthermo 1000\n"));
         assert!(restart_script("units si\n", pour, r, None).is_err());
-    }
-
-    #[test]
-    fn the_case_keeps_the_initial_and_the_restored_time_only() {
-        let d = tempfile::tempdir().unwrap();
-        let case = d.path().join("case");
-        for t in ["0", "0.001", "0.0125", "0.02"] {
-            std::fs::create_dir_all(case.join(t).join("uniform")).unwrap();
-            std::fs::write(case.join(t).join("U"), t).unwrap();
-        }
-        std::fs::create_dir_all(case.join("system")).unwrap();
-        std::fs::write(
-            case.join("system/controlDict"),
-            "application x;\nstartFrom       startTime;\nstartTime 0;\n",
-        )
-        .unwrap();
-        assert_eq!(latest_time(&case).unwrap(), "0.02");
-        let ck = d.path().join("checkpoint");
-        std::fs::create_dir_all(&ck).unwrap();
-        save_time_folder(&case, &ck, 500, "0.0125").unwrap();
-        restore_time_folder(&case, &ck, 500, "0.0125").unwrap();
-        let left: Vec<String> = times(&case).into_iter().map(|t| t.1).collect();
-        assert_eq!(left, ["0", "0.0125"]);
-        // A field only "0" has comes along (Ksl, Us, fExp in a real case).
-        std::fs::write(case.join("0/Ksl"), "ksl").unwrap();
-        start_from(&case, "0.0125").unwrap();
-        assert_eq!(
-            std::fs::read_to_string(case.join("0.0125/Ksl")).unwrap(),
-            "ksl"
-        );
-        assert_eq!(
-            std::fs::read_to_string(case.join("0.0125/U")).unwrap(),
-            "0.0125"
-        );
-        let dict = std::fs::read_to_string(case.join("system/controlDict")).unwrap();
-        assert!(dict.contains("startFrom       latestTime;\nstartTime 0;"));
-        assert!(restore_time_folder(&case, &ck, 600, "0.02").is_err());
     }
 }

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use super::restart::{self, Saved};
+use super::restart::{self, Restored, Saved};
 use super::ExternalEngine;
 use crate::run::checkpoint::{self, file::companion};
 use crate::run::error::RunError;
@@ -29,7 +29,8 @@ impl ExternalEngine {
         restart::start_from(&case, &name)?;
         let log = self.out.join("openfoam.log");
         restart::keep_log(&log);
-        let foam = FoamDriver::start(setup, &case, &log, &f.fluid_eps, 1, None);
+        let hosts = self.ranks.hostfile.as_deref();
+        let foam = FoamDriver::start(setup, &case, &log, &f.fluid_eps, self.ranks.cfd, hosts);
         f.foam = Some(foam.inspect_err(|_| self.failed = true)?);
         Ok(name)
     }
@@ -95,16 +96,24 @@ impl ExternalEngine {
         let case = self.out.join("openfoam");
         std::fs::create_dir_all(&case).map_err(&io)?;
         openfoam::make_case(setup, &self.scene, &f.fc, &case)?;
-        restart::restore_time_folder(&case, &ck, s.step, &fs.time_name)?;
+        let cfd = self.ranks.cfd;
+        if cfd > 1 {
+            openfoam::decompose(setup, &case, f.fc.fluid.grid.n, cfd)?;
+        }
+        let name = &fs.time_name;
+        if restart::restore_time_folder(&case, &ck, s.step, name, cfd)? == Restored::Decompose {
+            openfoam::decompose_time(setup, &case, name)?;
+        }
         let log = self.out.join("openfoam.log");
         restart::keep_log(&log);
+        let hosts = self.ranks.hostfile.as_deref();
         f.foam = Some(FoamDriver::start(
             setup,
             &case,
             &log,
             &f.fluid_eps,
-            1,
-            None,
+            cfd,
+            hosts,
         )?);
         Ok(())
     }
