@@ -78,7 +78,10 @@ pub fn save_time_folder(case: &Path, dir: &Path, step: u64, name: &str) -> Resul
     let to = companion(dir, step, OPENFOAM);
     let _ = std::fs::remove_dir_all(&tmp);
     copy_dir(&case.join(name), &tmp, is_processor).map_err(io_error(&tmp))?;
-    for (k, p) in processors(case) {
+    for (k, p) in processors(case)
+        .into_iter()
+        .filter(|p| p.1.join(name).is_dir())
+    {
         let q = tmp.join(format!("processor{k}"));
         copy_dir(&p.join(name), &q, |_| false).map_err(io_error(&q))?;
     }
@@ -96,6 +99,10 @@ fn keep_only(dir: &Path, keep: &str) -> Result<(), RunError> {
         }
     }
     let (initial, kept) = (dir.join("0"), dir.join(keep));
+    // A rank's folder without `keep`: a serial run's leftover or one decomposed later.
+    if !kept.is_dir() {
+        return Ok(());
+    }
     let Ok(files) = std::fs::read_dir(&initial) else {
         return Ok(()); // a rank decomposed at `keep` only (decomposePar -time)
     };
@@ -163,7 +170,13 @@ pub fn restore_time_folder(
     copy_dir(&from, &to, is_processor).map_err(io_error(&to))?;
     let saved = processors(&from);
     let restored = match ranks {
-        0 | 1 => Restored::Ready,
+        0 | 1 => {
+            // A serial resume of a decomposed run: the ranks' folders are not its own.
+            for (_, p) in processors(case) {
+                std::fs::remove_dir_all(&p).map_err(io_error(&p))?;
+            }
+            Restored::Ready
+        }
         n if saved.len() == n && saved.iter().enumerate().all(|(k, p)| p.0 == k) => {
             for (k, p) in saved {
                 let q = case.join(format!("processor{k}")).join(name);
@@ -220,5 +233,43 @@ mod tests {
         let dict = std::fs::read_to_string(case.join("system/controlDict")).unwrap();
         assert!(dict.contains("startFrom       latestTime;\nstartTime 0;"));
         assert!(restore_time_folder(&case, &ck, 600, "0.02", 1).is_err());
+    }
+
+    #[test]
+    fn a_decomposed_case_keeps_each_ranks_time_and_another_count_decomposes_again() {
+        let d = tempfile::tempdir().unwrap();
+        let case = d.path().join("case");
+        for r in ["", "processor0/", "processor1/"] {
+            for t in ["0", "0.001", "0.002"] {
+                std::fs::create_dir_all(case.join(format!("{r}{t}"))).unwrap();
+                std::fs::write(case.join(format!("{r}{t}/U")), format!("{r}{t}")).unwrap();
+            }
+            std::fs::write(case.join(format!("{r}0/Ksl")), "ksl").unwrap();
+        }
+        std::fs::create_dir_all(case.join("system")).unwrap();
+        std::fs::write(case.join("system/controlDict"), "startFrom startTime;\n").unwrap();
+        assert!(is_processor("processor12") && !is_processor("processor") && !is_processor("p1"));
+        let ck = d.path().join("checkpoint");
+        std::fs::create_dir_all(&ck).unwrap();
+        save_time_folder(&case, &ck, 200, "0.002").unwrap();
+        let saved = companion(&ck, 200, OPENFOAM);
+        assert_eq!(processors(&saved).len(), 2);
+        assert!(!saved.join("processor0/processor0").exists());
+        // The run goes on: each rank keeps "0" and the restored time, with 0's Ksl.
+        start_from(&case, "0.002").unwrap();
+        for r in ["processor0", "processor1"] {
+            let left: Vec<String> = times(&case.join(r)).into_iter().map(|t| t.1).collect();
+            assert_eq!(left, ["0", "0.002"], "{r}");
+            assert!(case.join(r).join("0.002/Ksl").is_file());
+        }
+        // A resume on 2 ranks puts each rank's own files back; on 3 it decomposes again.
+        std::fs::remove_dir_all(case.join("processor1/0.002")).unwrap();
+        let r = restore_time_folder(&case, &ck, 200, "0.002", 2).unwrap();
+        assert_eq!(r, Restored::Ready);
+        let u = std::fs::read_to_string(case.join("processor1/0.002/U")).unwrap();
+        assert_eq!(u, "processor1/0.002");
+        assert!(!case.join("0.002/processor0").exists());
+        let r = restore_time_folder(&case, &ck, 200, "0.002", 3).unwrap();
+        assert_eq!(r, Restored::Decompose);
     }
 }
