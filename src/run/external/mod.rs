@@ -16,7 +16,8 @@
 //!   [`mesh_deviation`], how far each mesh is from its exact surface;
 //! - [`contacts`]: contacts_final.csv from LIGGGHTS' local computes;
 //! - [`groups`]: the engines' process groups, killed when a second signal ends bridge;
-//! - [`counts`]: particles inserted and removed, from LIGGGHTS' pour count;
+//! - [`placement`]: a scene's pour placed by bridge, with the native placement, at each event;
+//! - [`counts`]: particles inserted and removed, from the pour's count variable;
 //! - [`liggghts`]: finding the binary, templates, data files, log parsing.
 
 pub mod accepts;
