@@ -136,6 +136,21 @@ pub fn slope(x: &[f64], y: &[f64]) -> f64 {
 
 /// True when `liggghts` is on the PATH; false (after printing why) when the test must skip.
 /// With BRIDGE_REQUIRE_EXTERNAL=1 a missing LIGGGHTS fails the test instead.
+/// False (after saying so) when this machine cannot run two ranks.
+pub fn two_ranks_possible() -> bool {
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
+    if cores >= 2 {
+        return true;
+    }
+    let msg = "skipped: Open MPI needs 2 cores for 2 ranks, this machine has 1";
+    assert!(
+        std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() != Ok("1"),
+        "BRIDGE_REQUIRE_EXTERNAL=1 but {msg}"
+    );
+    println!("{msg}");
+    false
+}
+
 pub fn need_liggghts(test: &str) -> bool {
     let found = std::env::var_os("PATH")
         .map(|p| std::env::split_paths(&p).any(|d| d.join("liggghts").is_file()))

@@ -16,23 +16,8 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{bridge, Csv};
+use common::{bridge, two_ranks_possible, Csv};
 use serde_json::{json, Value};
-
-/// False (after saying so) when this machine cannot run two ranks.
-fn two_ranks_possible() -> bool {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if cores >= 2 {
-        return true;
-    }
-    let msg = "skipped: Open MPI needs 2 cores for 2 ranks, this machine has 1";
-    assert!(
-        std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() != Ok("1"),
-        "BRIDGE_REQUIRE_EXTERNAL=1 but {msg}"
-    );
-    println!("{msg}");
-    false
-}
 
 /// `bridge run --external SCENE --np NP` into `out`; the summary.
 fn run(scene: &str, np: &str, sets: &[&str], out: &Path) -> Value {

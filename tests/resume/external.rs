@@ -156,6 +156,20 @@ fn same_rows(a: &Path, b: &Path, name: &str) {
     assert_eq!(column(&a, &t), column(&b, &t), "{name}: rows differ");
 }
 
+/// The resumed run took the straight run's steps, exchanges and particles.
+fn same_counts(reference: &Path, out: &Path) {
+    let (a, b) = (summary(reference), summary(out));
+    for k in [
+        "dem_steps",
+        "cfd_steps",
+        "exchanges",
+        "particles",
+        "removed",
+    ] {
+        assert_eq!(a[k], b[k], "{k}");
+    }
+}
+
 #[test]
 #[cfg_attr(
     not(external_engines),
@@ -182,16 +196,7 @@ fn a_coupled_run_killed_and_resumed_ends_within_the_engines_tolerance() {
     // the fluid state (velocity, void fraction) moves the spheres by millimetres.
     let dx = largest_position_difference(&reference, &out);
     assert!(dx < 1e-8, "final positions differ by {dx:e} m");
-    let (a, b) = (summary(&reference), summary(&out));
-    for k in [
-        "dem_steps",
-        "cfd_steps",
-        "exchanges",
-        "particles",
-        "removed",
-    ] {
-        assert_eq!(a[k], b[k], "{k}");
-    }
+    same_counts(&reference, &out);
 }
 
 #[test]

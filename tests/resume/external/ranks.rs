@@ -11,21 +11,6 @@ use super::*;
 
 const NP2: &[&str] = &["--np", "2"];
 
-/// False (after saying so) when this machine cannot run two ranks.
-fn two_ranks_possible() -> bool {
-    let cores = std::thread::available_parallelism().map_or(1, |n| n.get());
-    if cores >= 2 {
-        return true;
-    }
-    let msg = "skipped: Open MPI needs 2 cores for 2 ranks, this machine has 1";
-    assert!(
-        std::env::var("BRIDGE_REQUIRE_EXTERNAL").as_deref() != Ok("1"),
-        "BRIDGE_REQUIRE_EXTERNAL=1 but {msg}"
-    );
-    println!("{msg}");
-    false
-}
-
 /// The resumed run's engines ran on the ranks of the run it continues.
 fn on_two_ranks(out: &Path, fluid: bool) {
     let m = &summary(out)["metrics"];
@@ -70,16 +55,7 @@ fn a_coupled_run_on_two_ranks_killed_and_resumed_ends_within_the_engines_toleran
     let dx = largest_position_difference(&reference, &out);
     println!("resumed on 2 ranks: final positions differ by {dx:e} m");
     assert!(dx < 1e-8, "final positions differ by {dx:e} m");
-    let (a, b) = (summary(&reference), summary(&out));
-    for k in [
-        "dem_steps",
-        "cfd_steps",
-        "exchanges",
-        "particles",
-        "removed",
-    ] {
-        assert_eq!(a[k], b[k], "{k}");
-    }
+    same_counts(&reference, &out);
 }
 
 #[test]
