@@ -48,39 +48,8 @@ impl ExternalEngine {
                 file.display()
             )));
         }
-        let count = self.scene.pour.as_ref().map(|p| p.count as u64);
-        let complete = s.inserted.filter(|&n| count.is_some_and(|c| n >= c));
-        // A pour bridge places: its count set from the checkpoint, its progress restored.
-        let complete = match (&mut self.placement, &s.pour) {
-            (Some(p), Some(state)) => {
-                p.restore(state.clone());
-                s.inserted
-            }
-            _ => complete,
-        };
-        let inp = self.inp.as_ref().expect("inputs written");
-        let io = RunError::output(out);
-        let script_path = self.work.join("in.liggghts");
-        let script = std::fs::read_to_string(&script_path).map_err(&io)?;
-        let script = restart::restart_script(&script, &inp.pour, &file, complete)?;
-        std::fs::write(&script_path, script).map_err(&io)?;
-        // On an exchange step LIGGGHTS computed that step's forces with the sets of the
-        // exchange before: the atomfiles start there, and `next` takes the last one.
-        let on_exchange = self.interval().is_some_and(|k| s.step.is_multiple_of(k));
-        if let (Some(f), Some(fs)) = (&mut self.fluid, &s.fluid) {
-            fs.apply(f)?;
-            let coupling = self.work.join("coupling");
-            std::fs::remove_dir_all(&coupling).map_err(&io)?;
-            std::fs::create_dir_all(&coupling).map_err(&io)?;
-            if on_exchange {
-                f.handed = fs.before.clone();
-                f.write_forces(&fs.before_ids, &self.work).map_err(&io)?;
-                f.handed = fs.handed.clone();
-            }
-            f.write_forces(&fs.handed_ids, &self.work).map_err(&io)?;
-            self.handed_ids.clone_from(&fs.handed_ids);
-            self.before = (fs.before.clone(), fs.before_ids.clone());
-        }
+        self.resumed_script(out, &s, &file)?;
+        let on_exchange = self.resumed_coupling(out, &s)?;
         restart::keep_log(&self.out.join("liggghts.log"));
         let next = match (on_exchange, &self.fluid) {
             (true, Some(_)) => format!("\nnext {}", COUPLING_VARS.join(" ")),
@@ -98,6 +67,58 @@ impl ExternalEngine {
         }
         (self.exchanges, self.chunk) = (s.exchanges, self.chunk.max(s.chunk));
         self.seconds_liggghts += s.seconds_liggghts;
+        self.resumed_fluid(&s, &ck)
+    }
+
+    /// The LIGGGHTS input of a resume: `read_restart` of the checkpoint's file in place of
+    /// the data file, and the pour's count from the checkpoint (its progress restored).
+    fn resumed_script(&mut self, out: &Path, s: &Saved, file: &Path) -> Result<(), RunError> {
+        let count = self.scene.pour.as_ref().map(|p| p.count as u64);
+        let complete = s.inserted.filter(|&n| count.is_some_and(|c| n >= c));
+        // A pour bridge places: its count set from the checkpoint, its progress restored.
+        let complete = match (&mut self.placement, &s.pour) {
+            (Some(p), Some(state)) => {
+                p.restore(state.clone());
+                s.inserted
+            }
+            _ => complete,
+        };
+        let inp = self.inp.as_ref().expect("inputs written");
+        let io = RunError::output(out);
+        let script_path = self.work.join("in.liggghts");
+        let script = std::fs::read_to_string(&script_path).map_err(&io)?;
+        let script = restart::restart_script(&script, &inp.pour, file, complete)?;
+        std::fs::write(&script_path, script).map_err(&io)?;
+        Ok(())
+    }
+
+    /// bridge's coupling state at the checkpoint, and the atomfiles LIGGGHTS reads at its
+    /// first step; true when the checkpoint is on an exchange step.
+    fn resumed_coupling(&mut self, out: &Path, s: &Saved) -> Result<bool, RunError> {
+        let io = RunError::output(out);
+        // On an exchange step LIGGGHTS computed that step's forces with the sets of the
+        // exchange before: the atomfiles start there, and `next` takes the last one.
+        let on_exchange = self.interval().is_some_and(|k| s.step.is_multiple_of(k));
+        if let (Some(f), Some(fs)) = (&mut self.fluid, &s.fluid) {
+            fs.apply(f)?;
+            let coupling = self.work.join("coupling");
+            std::fs::remove_dir_all(&coupling).map_err(&io)?;
+            std::fs::create_dir_all(&coupling).map_err(&io)?;
+            if on_exchange {
+                f.handed = fs.before.clone();
+                f.write_forces(&fs.before_ids, &self.work).map_err(&io)?;
+                f.handed = fs.handed.clone();
+            }
+            f.write_forces(&fs.handed_ids, &self.work).map_err(&io)?;
+            self.handed_ids.clone_from(&fs.handed_ids);
+            self.before = (fs.before.clone(), fs.before_ids.clone());
+        }
+        Ok(on_exchange)
+    }
+
+    /// bridgeInterFoam started from the checkpoint's time folder (decomposed again on ranks).
+    fn resumed_fluid(&mut self, s: &Saved, ck: &Path) -> Result<(), RunError> {
+        let io = RunError::output(&self.out);
         let (Some(f), Some(fs), Some(setup)) = (&mut self.fluid, &s.fluid, &self.foam_setup) else {
             return Ok(());
         };
@@ -109,7 +130,7 @@ impl ExternalEngine {
             openfoam::decompose(setup, &case, f.fc.fluid.grid.n, cfd)?;
         }
         let name = &fs.time_name;
-        if restart::restore_time_folder(&case, &ck, s.step, name, cfd)? == Restored::Decompose {
+        if restart::restore_time_folder(&case, ck, s.step, name, cfd)? == Restored::Decompose {
             openfoam::decompose_time(setup, &case, name)?;
         }
         let log = self.out.join("openfoam.log");
