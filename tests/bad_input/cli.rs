@@ -70,6 +70,27 @@ pub fn cases(dir: &Path) -> Vec<FileCase> {
                 "largest safe interval is",
             ],
         ),
+        (
+            "external mode refuses a pour that starts after t = 0 before the engines start",
+            run(
+                &write(
+                    dir,
+                    "late-pour.json",
+                    &with(
+                        good(),
+                        "pour",
+                        json!({
+                            "region": {"type": "box", "min": [0.002, 0.002, 0.035], "max": [0.018, 0.018, 0.045]},
+                            "count": 8, "rate": 200, "interval": 0.01, "diameter": 0.001,
+                            "material": "sand", "velocity": [0, 0, 0], "seed": 3, "start": 0.005
+                        }),
+                    )
+                    .to_string(),
+                ),
+                &["--external"],
+            ),
+            &["pour.start", "external mode", "set pour.start = 0", "--native"],
+        ),
     ]
 }
 

@@ -213,7 +213,7 @@ pub enum SceneError {
     },
     #[error("pour.region: external mode supports cylinders along x, y or z only")]
     PourAxis,
-    #[error("external mode does not support pour.start > 0 yet")]
+    #[error("pour.start: external mode starts a pour at t = 0 only (LIGGGHTS 3.8 will not run a step with no atoms before a later first event); set pour.start = 0, or run with --native")]
     PourStart,
     #[error("template has no placeholder {0}")]
     UnusedKey(String),
