@@ -19,6 +19,8 @@
 //!
 //! The recorder writes [`Frame`]s and [`ExchangeFrame`]s, whichever engine made them;
 //! [`reader`] reads a recording back for `bridge replay` and `bridge compare`.
+//! About 410 lines, over the project's ~400: the recorder's channels, its segments for
+//! resumed runs and its compression settings are one writer's state.
 
 pub mod foxglove;
 pub mod messages;

@@ -5,9 +5,12 @@
 //! rank, a file per rank joined by id on several). With a fluid, the exchange of
 //! [`FluidSide`] follows every chunk that ends on a coupling step (so an output
 //! at such a step shows the fluid after that exchange). Checkpoints and resume go through the
-//! engines' own restart files ([`restart`]). Starting a resumed run is the child module
-//! `resume`. About 470 lines, over the project's ~400: one struct's state and the
-//! [`Engine`] methods that read it.
+//! engines' own restart files ([`restart`]). A chunk and its exchange are one async fn
+//! that selects over both engines, their deadlines and the signals (child module `step`);
+//! chunks also end at the events of a pour, which bridge places itself
+//! ([`super::placement`]). Starting a resumed run is the child module `resume`. About 470
+//! lines, over the project's ~400: one struct's state and the [`Engine`] methods that read
+//! it.
 
 mod resume;
 mod step;
