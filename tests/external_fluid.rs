@@ -14,7 +14,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-use common::bridge;
+use common::{bridge, processes_mentioning};
 use serde_json::Value;
 
 fn run(mode: &str, scene: &str, sets: &[&str], out: &Path) -> Value {
@@ -138,36 +138,6 @@ fn bridge_interfoam_with_void_fraction_one_matches_stock_interfoam() {
     // The script prints the largest differences; without the continuity correction they
     // are round-off (measured 3e-13 for alpha, 5e-12 m/s for U).
     assert!(text.contains("max"), "{text}");
-}
-
-/// Processes whose command line or working folder mentions `dir`, after giving exiting ones
-/// up to 3 s to go (a process being torn down has an empty command line).
-fn processes_mentioning(dir: &Path) -> Vec<String> {
-    let t0 = Instant::now();
-    loop {
-        let found = processes_now(dir);
-        if found.is_empty() || t0.elapsed() > Duration::from_secs(3) {
-            return found;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-}
-
-fn processes_now(dir: &Path) -> Vec<String> {
-    let d = dir.to_string_lossy().to_string();
-    let mut found = Vec::new();
-    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
-        let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
-        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
-        let cwd = std::fs::read_link(e.path().join("cwd")).unwrap_or_default();
-        if (cmd.contains(&d) || cwd.starts_with(dir))
-            && !cmd.contains("external_fluid")
-            && !cmd.trim().is_empty()
-        {
-            found.push(format!("{} {cmd}", e.file_name().to_string_lossy()));
-        }
-    }
-    found
 }
 
 fn foam_pid(dir: &Path) -> Option<u32> {

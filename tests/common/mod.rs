@@ -118,6 +118,40 @@ pub fn set_path(v: &mut Value, path: &str, x: Value) {
     }
 }
 
+/// The processes (pid and command line) whose command line mentions `dir` or whose working
+/// folder lies under it, other than this test process, after giving exiting ones up to 3 s
+/// to go (a process being torn down has an empty command line).
+pub fn processes_mentioning(dir: &Path) -> Vec<String> {
+    let t0 = std::time::Instant::now();
+    loop {
+        let found = processes_now(dir);
+        if found.is_empty() || t0.elapsed() > std::time::Duration::from_secs(3) {
+            return found;
+        }
+        std::thread::sleep(std::time::Duration::from_millis(100));
+    }
+}
+
+/// [`processes_mentioning`] at once, without waiting.
+pub fn processes_now(dir: &Path) -> Vec<String> {
+    let canonical = std::fs::canonicalize(dir).unwrap_or(dir.to_path_buf());
+    let names = [dir, canonical.as_path()].map(|d| d.to_string_lossy().to_string());
+    let me = std::process::id().to_string();
+    let mut found = Vec::new();
+    for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let pid = e.file_name().to_string_lossy().to_string();
+        let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
+        let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
+        let cwd = std::fs::read_link(e.path().join("cwd")).unwrap_or_default();
+        let mentions = names.iter().any(|d| cmd.contains(d.as_str()));
+        let inside = cwd.starts_with(dir) || cwd.starts_with(&canonical);
+        if (mentions || inside) && pid != me && !cmd.trim().is_empty() {
+            found.push(format!("{pid} {cmd}"));
+        }
+    }
+    found
+}
+
 pub fn material(density: f64, e_mod: f64, nu: f64, e: f64, mu: f64, mu_r: f64) -> Value {
     serde_json::json!({
         "density": density, "youngs_modulus": e_mod, "poisson_ratio": nu,

@@ -5,31 +5,6 @@
 
 use super::*;
 
-/// The processes whose command line or working folder mentions `dir`, after giving exiting
-/// ones up to 3 s to go.
-fn processes_mentioning(dir: &Path) -> Vec<String> {
-    let t0 = Instant::now();
-    let d = dir.to_string_lossy().to_string();
-    loop {
-        let mut found = Vec::new();
-        for e in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
-            let cmd = std::fs::read(e.path().join("cmdline")).unwrap_or_default();
-            let cmd = String::from_utf8_lossy(&cmd).replace('\0', " ");
-            let cwd = std::fs::read_link(e.path().join("cwd")).unwrap_or_default();
-            if (cmd.contains(&d) || cwd.starts_with(dir))
-                && !cmd.contains("external_mpi")
-                && !cmd.trim().is_empty()
-            {
-                found.push(format!("{} {cmd}", e.file_name().to_string_lossy()));
-            }
-        }
-        if found.is_empty() || t0.elapsed() > Duration::from_secs(3) {
-            return found;
-        }
-        std::thread::sleep(Duration::from_millis(100));
-    }
-}
-
 /// The pid of MPI rank `rank` of the engine whose command line holds `engine` and `dir`.
 fn rank_pid(engine: &str, dir: &Path, rank: u32) -> Option<u32> {
     let d = dir.to_string_lossy().to_string();

@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Child, Stdio};
 use std::time::{Duration, Instant};
 
-use common::{bridge, two_ranks_possible, Csv};
+use common::{bridge, processes_mentioning, two_ranks_possible, Csv};
 use serde_json::{json, Value};
 
 /// `bridge run --external SCENE --np NP` into `out`; the summary.

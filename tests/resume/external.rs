@@ -14,53 +14,37 @@ use std::path::{Path, PathBuf};
 use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-use super::support::{checkpoint_steps, resume, with_checkpoints, write_scene};
+use super::support::{self, checkpoint_steps, resume, with_checkpoints, write_scene};
 use crate::common::*;
 use serde_json::{json, Value};
 
-/// Dry: 60 spheres poured into a box (Hertz, friction, EPSD rolling), complete by step 5000
-/// of 10,000, so the checkpoint of step 7000 is taken on a bed in contact with the floor.
+/// Dry: the native resume tests' 60 spheres poured into a box (Hertz, friction, EPSD
+/// rolling), complete by step 5000 of 10,000, so the checkpoint of step 7000 is taken on a
+/// bed in contact with the floor; no trace and no VTK.
 fn dry_scene() -> Value {
-    json!({
-        "name": "resume-external-dry",
-        "gravity": [0, 0, -9.81],
-        "domain": {"min": [0, 0, 0], "max": [0.02, 0.02, 0.04]},
-        "time": {"dt": 2e-5, "end": 0.2, "output_interval": 0.01},
-        "materials": {"sand": material(2650.0, 5e6, 0.3, 0.5, 0.5, 0.1)},
-        "contact": {"model": "hertz", "rolling": "epsd"},
-        "walls": [{"type": "domain", "material": "sand"}],
-        "pour": {
-            "region": {"type": "box", "min": [0.002, 0.002, 0.025], "max": [0.018, 0.018, 0.038]},
-            "count": 60, "rate": 600, "interval": 0.01,
-            "size_distribution": [[0.0015, 0.0], [0.0025, 1.0]], "material": "sand",
-            "velocity": [0, 0, -0.1], "seed": 7
-        }
-    })
+    let mut s = support::dry_scene();
+    s["name"] = json!("resume-external-dry");
+    s["time"]["end"] = json!(0.2);
+    untraced(s)
 }
 
-/// Coupled: two spheres settling through water under air (5x5x10 two-phase grid, an
-/// exchange every 10 DEM steps, 500 fluid steps), with a probe.
+/// Coupled: the native resume tests' two spheres settling through water under air (5x5x10
+/// two-phase grid, an exchange every 10 DEM steps, 500 fluid steps), with a probe, without
+/// their pour; no trace and no VTK.
 fn wet_scene() -> Value {
-    json!({
-        "name": "resume-external-wet",
-        "gravity": [0, 0, -9.81],
-        "domain": {"min": [0, 0, 0], "max": [0.01, 0.01, 0.02]},
-        "time": {"dt": 1e-5, "end": 0.05, "output_interval": 0.005},
-        "materials": {"sand": material(2650.0, 5e6, 0.3, 0.5, 0.5, 0.0)},
-        "contact": {"model": "hertz"},
-        "walls": [{"type": "domain", "material": "sand"}],
-        "particles": [
-            {"id": 1, "position": [0.005, 0.005, 0.015], "diameter": 0.001, "material": "sand"},
-            {"id": 2, "position": [0.005, 0.005, 0.010], "diameter": 0.001, "material": "sand"}
-        ],
-        "fluid": {
-            "cells": [5, 5, 10],
-            "phases": {"water": {"density": 998.2, "viscosity": 1e-3}, "air": {"density": 1.2, "viscosity": 1.8e-5}},
-            "water_level": 0.012,
-            "probes": [{"name": "mid", "position": [0.005, 0.005, 0.005]}]
-        },
-        "coupling": {"interval": 10}
-    })
+    let mut s = support::wet_scene();
+    s["name"] = json!("resume-external-wet");
+    s["time"]["end"] = json!(0.05);
+    s.as_object_mut().unwrap().remove("pour");
+    untraced(s)
+}
+
+/// The scene without its `trace` and `output` settings (their defaults).
+fn untraced(mut s: Value) -> Value {
+    let o = s.as_object_mut().unwrap();
+    o.remove("trace");
+    o.remove("output");
+    s
 }
 
 /// `bridge run --external` of `scene` into `dir/name`, with the `extra` arguments.
