@@ -5,7 +5,8 @@
 //! chunk: results are the same on any number of threads. Sums are taken chunk by chunk and
 //! the chunk sums added in order ([`sum`]), so they too do not depend on the thread count
 //! (they differ from a plain left-to-right sum in the last bits). Without the `parallel`
-//! feature, or on one thread, the same chunks run in a plain loop.
+//! feature, on one thread, or on a loop too short to pay for the hand-over
+//! ([`PARALLEL_FROM`]), the same chunks run in a plain loop.
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
@@ -14,6 +15,20 @@ use rayon::prelude::*;
 /// against its work (a few microseconds of arithmetic), small enough that 10^4-cell grids
 /// still split.
 pub const CHUNK: usize = 4096;
+
+/// Fewest elements a loop must have to be split among the threads. Handing chunks to
+/// another thread and waiting for it costs some microseconds per loop; a fluid step runs
+/// hundreds of loops, and on the paper's 6000-cell settling mesh two threads made the step
+/// slower than one (`bridge bench fluid`: 9.2 against 7.8 ms) while on 80,000 cells they
+/// gained 1.25x. Below this size the same chunks run in a plain loop (same results).
+pub const PARALLEL_FROM: usize = 4 * CHUNK;
+
+/// Whether a loop over `len` elements runs on the threads.
+#[cfg(feature = "parallel")]
+#[inline]
+fn split(len: usize) -> bool {
+    len >= PARALLEL_FROM && rayon::current_num_threads() > 1
+}
 
 /// out[j] = f(j) for every j.
 pub fn fill<F: Fn(usize) -> f64 + Sync>(out: &mut [f64], f: F) {
@@ -32,7 +47,7 @@ pub fn fill2<F: Fn(usize) -> (f64, f64) + Sync>(a: &mut [f64], b: &mut [f64], f:
         }
     };
     #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 && a.len() > CHUNK {
+    if split(a.len()) {
         a.par_chunks_mut(CHUNK)
             .zip(b.par_chunks_mut(CHUNK))
             .enumerate()
@@ -48,7 +63,7 @@ pub fn fill2<F: Fn(usize) -> (f64, f64) + Sync>(a: &mut [f64], b: &mut [f64], f:
 pub fn chunks<T: Send, F: Fn(usize, &mut [T]) + Sync>(out: &mut [T], len: usize, f: F) {
     let len = len.max(1);
     #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 && out.len() > len {
+    if split(out.len()) && out.len() > len {
         out.par_chunks_mut(len)
             .enumerate()
             .for_each(|(c, ch)| f(c * len, ch));
@@ -80,7 +95,7 @@ pub fn sum<F: Fn(usize) -> f64 + Sync>(n: usize, f: F) -> f64 {
     };
     let parts = n.div_ceil(CHUNK);
     #[cfg(feature = "parallel")]
-    if rayon::current_num_threads() > 1 && parts > 1 {
+    if split(n) {
         let v: Vec<f64> = (0..parts).into_par_iter().map(part).collect();
         return v.iter().sum();
     }
