@@ -18,7 +18,14 @@
 //! - `water_entry_time`: when the centre crosses the water level;
 //! - `bounce_velocity`: the largest upward speed after reaching the window's bottom.
 //!
-//! The reference trajectory goes to `reference.csv` (time, z, vz) in the run folder.
+//! The reference trajectory goes to `reference.csv` (time, z, vz) in the run folder. It is
+//! needed only at the end, so on more than one thread it is integrated on a thread of its
+//! own while the run goes on ([`Reference`]): on half-diameter cells its void fractions
+//! (the sphere's overlap with a cell, by quadrature, at every Runge-Kutta stage) cost about
+//! as much as the fluid.
+
+use std::sync::{Mutex, OnceLock};
+use std::thread::JoinHandle;
 
 use serde_json::{json, Value};
 
@@ -36,23 +43,60 @@ use crate::scene::format::Scene;
 pub struct Settling {
     id: u64,
     samples: Vec<(f64, f64, f64)>,
-    reference: Vec<Sample>,
+    reference: Reference,
     water_level: Option<f64>,
     z_hi: f64,
     z_lo: f64,
     balance: f64,
 }
 
-struct Around<'a> {
-    fluid: &'a FluidModel,
-    coupling: &'a CouplingModel,
+/// The lone-particle trajectory: integrating, or done.
+struct Reference {
+    pending: Mutex<Option<JoinHandle<Vec<Sample>>>>,
+    done: OnceLock<Vec<Sample>>,
+}
+
+impl Reference {
+    /// `f` on a thread of its own when the run has more than one, else now.
+    fn start(f: impl FnOnce() -> Vec<Sample> + Send + 'static) -> Self {
+        let r = Self {
+            pending: Mutex::new(None),
+            done: OnceLock::new(),
+        };
+        if rayon::current_num_threads() > 1 {
+            *r.lock() = Some(std::thread::spawn(f));
+        } else {
+            let _ = r.done.set(f());
+        }
+        r
+    }
+
+    fn lock(&self) -> std::sync::MutexGuard<'_, Option<JoinHandle<Vec<Sample>>>> {
+        self.pending.lock().unwrap_or_else(|e| e.into_inner())
+    }
+
+    /// The samples (waiting for the thread if it is still integrating). A thread that
+    /// panicked leaves no samples: the reference metrics are then null.
+    fn samples(&self) -> &[Sample] {
+        self.done.get_or_init(|| {
+            self.lock()
+                .take()
+                .and_then(|h| h.join().ok())
+                .unwrap_or_default()
+        })
+    }
+}
+
+struct Around {
+    fluid: FluidModel,
+    coupling: CouplingModel,
     level: Option<f64>,
     x: f64,
     y: f64,
     r: f64,
 }
 
-impl Surroundings for Around<'_> {
+impl Surroundings for Around {
     fn at(&self, z: f64) -> FluidAt {
         let g: &Grid = &self.fluid.grid;
         let p = Vec3::new(self.x, self.y, z);
@@ -84,8 +128,8 @@ impl Settling {
         let d = p.diameter;
         let g = ctx.gravity.norm();
         let around = Around {
-            fluid: &f.fluid,
-            coupling: &f.coupling,
+            fluid: f.fluid.clone(),
+            coupling: f.coupling,
             level: f.water_level,
             x: p.position[0],
             y: p.position[1],
@@ -110,18 +154,16 @@ impl Settling {
         let z_hi = top - 3.0 * tau * ut;
         let z_lo = floor + 2.0 * f.fluid.grid.h[2] + d;
         let dt = (tau / 200.0).clamp(1e-7, 1e-5);
-        let reference = single_particle::trajectory(
+        let (drag, z0, w0, t_end) = (
             f.coupling.drag,
-            &around,
-            rho_p,
-            d,
-            g,
             p.position[2],
             p.velocity[2],
-            dt,
             scene.time.end,
-            floor + 0.5 * d,
         );
+        let reference = Reference::start(move || {
+            let z_stop = floor + 0.5 * d;
+            single_particle::trajectory(drag, &around, rho_p, d, g, z0, w0, dt, t_end, z_stop)
+        });
         Some(Self {
             id,
             samples: Vec::new(),
@@ -158,7 +200,12 @@ impl Analyser for Settling {
 
     fn metrics(&self) -> Vec<(String, Value)> {
         let zs: Vec<(f64, f64)> = self.samples.iter().map(|s| (s.0, s.1)).collect();
-        let zr: Vec<(f64, f64)> = self.reference.iter().map(|s| (s.t, s.z)).collect();
+        let zr: Vec<(f64, f64)> = self
+            .reference
+            .samples()
+            .iter()
+            .map(|s| (s.t, s.z))
+            .collect();
         let sim = self.window_speed(&zs);
         let reference = self.window_speed(&zr);
         let mut m = vec![
@@ -191,8 +238,9 @@ impl Analyser for Settling {
 
     fn files(&self) -> Vec<(String, String)> {
         let mut s = String::from("time,z,vz\n");
-        let step = (self.reference.len() / 20_000).max(1);
-        for r in self.reference.iter().step_by(step) {
+        let reference = self.reference.samples();
+        let step = (reference.len() / 20_000).max(1);
+        for r in reference.iter().step_by(step) {
             s.push_str(&format!("{},{},{}\n", r.t, r.z, r.w));
         }
         vec![("reference.csv".into(), s)]
