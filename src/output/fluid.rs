@@ -18,6 +18,7 @@ use native_solver::Vec3;
 
 use super::csv::opt;
 use super::frame::{FluidFrame, FluidTotals};
+use super::vtk_writer::{FrameWriter, Job};
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
 pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells,water_outflow";
@@ -137,6 +138,7 @@ pub struct FluidVtk {
     dir: PathBuf,
     /// The frames written (time, file): a checkpoint keeps them, a resumed run goes on.
     pub frames: Vec<(f64, String)>,
+    writer: FrameWriter,
 }
 
 impl FluidVtk {
@@ -146,7 +148,13 @@ impl FluidVtk {
         Ok(Self {
             dir,
             frames: Vec::new(),
+            writer: FrameWriter::new(),
         })
+    }
+
+    /// Waits until every frame is on disk ([`FrameWriter::flush`]).
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.flush()
     }
 
     pub fn write_frame(&mut self, time: f64, fl: &FluidFrame) -> std::io::Result<()> {
@@ -185,10 +193,14 @@ impl FluidVtk {
             },
             file_path: None,
         };
-        vtk.export(self.dir.join(&name))
-            .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?;
+        let file = self.dir.join(&name);
         self.frames.push((time, name));
-        super::vtk::write_pvd(&self.dir.join("fluid.pvd"), &self.frames)
+        self.writer.write(Job {
+            vtk,
+            file,
+            index: self.dir.join("fluid.pvd"),
+            frames: self.frames.clone(),
+        })
     }
 }
 

@@ -8,6 +8,7 @@ pub mod record;
 pub mod state;
 pub mod summary;
 pub mod vtk;
+pub mod vtk_writer;
 
 use std::fs;
 use std::io::Write;

@@ -11,11 +11,13 @@ use vtkio::model::{
 };
 
 use super::frame::ParticlesView;
+use super::vtk_writer::{FrameWriter, Job};
 
 pub struct VtkSeries {
     dir: PathBuf,
     /// The frames written (time, file): a checkpoint keeps them, a resumed run goes on.
     pub frames: Vec<(f64, String)>,
+    writer: FrameWriter,
 }
 
 impl VtkSeries {
@@ -25,7 +27,13 @@ impl VtkSeries {
         Ok(Self {
             dir,
             frames: Vec::new(),
+            writer: FrameWriter::new(),
         })
+    }
+
+    /// Waits until every frame is on disk ([`FrameWriter::flush`]).
+    pub fn flush(&mut self) -> std::io::Result<()> {
+        self.writer.flush()
     }
 
     /// One frame; the force array only where the engine reports forces.
@@ -68,10 +76,14 @@ impl VtkSeries {
             data: DataSet::inline(piece),
             file_path: None,
         };
-        vtk.export(self.dir.join(&name))
-            .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?;
+        let file = self.dir.join(&name);
         self.frames.push((time, name));
-        self.write_index()
+        self.writer.write(Job {
+            vtk,
+            file,
+            index: self.dir.join("particles.pvd"),
+            frames: self.frames.clone(),
+        })
     }
 
     pub fn write_index(&self) -> std::io::Result<()> {

@@ -11,6 +11,7 @@ use super::super::error::RunError;
 use crate::output::csv::{EnergyWriter, TraceWriter};
 use crate::output::fluid::{probe_cells, FluidVtk, FluidWriter, ProbeCell, ProbeWriter};
 use crate::output::frame::Frame;
+use crate::output::summary::Summary;
 use crate::output::vtk::VtkSeries;
 use crate::scene::{v3, Scene};
 
@@ -163,6 +164,17 @@ impl Files {
         }
         Ok(())
     }
+
+    /// Waits until the VTK frames handed to their writing threads are on disk.
+    fn flush_vtk(&mut self) -> std::io::Result<()> {
+        if let Some(v) = &mut self.vtk {
+            v.flush().map_err(named("vtk/ (particles)"))?;
+        }
+        if let Some(v) = &mut self.fluid_vtk {
+            v.flush().map_err(named("vtk/ (fluid)"))?;
+        }
+        Ok(())
+    }
 }
 
 impl Observer for Files {
@@ -171,7 +183,13 @@ impl Observer for Files {
         Ok(Control::Continue)
     }
 
+    fn finish(&mut self, _summary: &mut Summary, _out: &Path) -> Result<(), RunError> {
+        self.flush_vtk().map_err(RunError::output(&self.dir))
+    }
+
     fn save(&mut self) -> Result<Option<Vec<u8>>, RunError> {
+        // The checkpoint lists the frames: they must be on disk.
+        self.flush_vtk().map_err(RunError::output(&self.dir))?;
         let io = RunError::output(&self.dir);
         let at = FilesState {
             trace: self.trace.synced_len().map_err(&io)?,
