@@ -103,14 +103,20 @@ pub fn sphere_box_volume(c: [f64; 3], r: f64, lo: [f64; 3], hi: [f64; 3]) -> f64
         return 4.0 / 3.0 * PI * r * r * r;
     }
     // Break points: |x| where the slice radius equals an edge or corner distance.
-    let mut cuts = vec![x0, x1];
+    // At most 2 ends, 2 x 8 edge and corner points and 0: on the stack (this runs for
+    // every particle and cell it touches at every exchange).
+    let mut cuts = [0.0f64; 19];
+    cuts[0] = x0;
+    cuts[1] = x1;
+    let mut len = 2;
     let mut add = |d2: f64| {
         let s2 = r * r - d2;
         if s2 > 0.0 {
             let s = s2.sqrt();
             for x in [-s, s] {
                 if x > x0 && x < x1 {
-                    cuts.push(x);
+                    cuts[len] = x;
+                    len += 1;
                 }
             }
         }
@@ -126,8 +132,10 @@ pub fn sphere_box_volume(c: [f64; 3], r: f64, lo: [f64; 3], hi: [f64; 3]) -> f64
     }
     // Halving at x = 0 (the widest slice) shortens the pieces: 1e-14 with 20 points.
     if x0 < 0.0 && x1 > 0.0 {
-        cuts.push(0.0);
+        cuts[len] = 0.0;
+        len += 1;
     }
+    let cuts = &mut cuts[..len];
     cuts.sort_by(|a, b| a.total_cmp(b));
     let rule = gauss();
     let mut v = 0.0;
