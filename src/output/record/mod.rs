@@ -18,13 +18,15 @@
 //!   `/exchange/scalars`: at every exchange of a coupled run.
 //!
 //! The recorder writes [`Frame`]s and [`ExchangeFrame`]s, whichever engine made them;
-//! [`reader`] reads a recording back for `bridge replay` and `bridge compare`.
-//! About 410 lines, over the project's ~400: the recorder's channels, its segments for
+//! [`reader`] reads a recording back for `bridge replay` and `bridge compare`; [`sink`]
+//! encodes and writes the messages (on a thread of its own when the run has more than one).
+//! About 420 lines, over the project's ~400: the recorder's channels, its segments for
 //! resumed runs and its compression settings are one writer's state.
 
 pub mod foxglove;
 pub mod messages;
 pub mod reader;
+mod sink;
 
 use std::collections::BTreeMap;
 use std::fs::File;
@@ -38,6 +40,7 @@ use serde_json::Value;
 pub use messages::*;
 
 use super::frame::{ExchangeFrame, FluidFrame, Frame, ParticlesView};
+use sink::Sink;
 
 /// The channels, in the order they are created: (topic, schema name).
 pub const CHANNELS: [(&str, &str); 10] = [
@@ -141,8 +144,6 @@ pub fn fields_msg(time: f64, f: &FluidFrame) -> Option<FluidFieldsMsg> {
     })
 }
 
-type Mcap = mcap::Writer<BufWriter<File>>;
-
 /// The file of recording segment `k`: run.mcap, then run.1.mcap, run.2.mcap, ... for each
 /// `bridge resume` of the run (an mcap file cannot be continued once closed or cut off;
 /// docs/howto/resume.md).
@@ -165,7 +166,7 @@ pub fn remove_segments_after(dir: &Path, segment: u32) -> std::io::Result<()> {
 }
 
 pub struct Recorder {
-    out: Mcap,
+    sink: Sink,
     channels: BTreeMap<&'static str, u16>,
     sequence: u32,
     fields: FieldsEvery,
@@ -215,18 +216,24 @@ impl Recorder {
         })
         .map_err(err)?;
         let mut r = Self {
-            out,
+            sink: Sink::new(out),
             channels,
             sequence: 0,
             fields: opts.fields,
             t0: Instant::now(),
         };
-        r.write("/run/info", info.time, info)?;
+        r.write("/run/info", info.time, info.clone())?;
         Ok(r)
     }
 
-    pub fn write<T: Serialize>(&mut self, topic: &str, time: f64, msg: &T) -> std::io::Result<()> {
-        let data = serde_json::to_vec(msg).map_err(std::io::Error::other)?;
+    /// Hands `msg` to the sink, which encodes and writes it ([`sink`]: on a thread of its
+    /// own when the run has more than one).
+    pub fn write<T: Serialize + Send + 'static>(
+        &mut self,
+        topic: &str,
+        time: f64,
+        msg: T,
+    ) -> std::io::Result<()> {
         let header = mcap::records::MessageHeader {
             channel_id: self.channels[topic],
             sequence: self.sequence,
@@ -234,7 +241,8 @@ impl Recorder {
             publish_time: log_time(time),
         };
         self.sequence += 1;
-        self.out.write_to_known_channel(&header, &data).map_err(err)
+        self.sink
+            .message(header, Box::new(move || serde_json::to_vec(&msg)))
     }
 
     /// How many messages were written so far.
@@ -245,7 +253,7 @@ impl Recorder {
     /// Closes the current chunk and hands it to the file, so that a run killed after this
     /// keeps every message written so far (at a checkpoint).
     pub fn flush(&mut self) -> std::io::Result<()> {
-        self.out.flush().map_err(err)
+        self.sink.sync()
     }
 
     /// Whether exchange frames should carry the fluid's cell fields.
@@ -261,9 +269,9 @@ impl Recorder {
         self.write(
             "/scene/particles",
             t,
-            &foxglove::scene_update(p, log_time(t)),
+            foxglove::scene_update(p, log_time(t)),
         )?;
-        self.write("/output/particles", t, &particles_msg(p, t, f.step, None))?;
+        self.write("/output/particles", t, particles_msg(p, t, f.step, None))?;
         if let Some(e) = &f.energy {
             let msg = EnergyMsg {
                 time: t,
@@ -273,7 +281,7 @@ impl Recorder {
                 elastic: e.elastic,
                 total: e.total(),
             };
-            self.write("/output/energy", t, &msg)?;
+            self.write("/output/energy", t, msg)?;
         }
         if let Some(fl) = &f.fluid {
             let x = &fl.totals;
@@ -291,19 +299,19 @@ impl Recorder {
                 floored_cells: x.floored_cells,
                 water_outflow: x.water_outflow,
             };
-            self.write("/output/fluid", t, &msg)?;
+            self.write("/output/fluid", t, msg)?;
             if let (FieldsEvery::Output, Some(msg)) = (self.fields, fields_msg(t, fl)) {
-                self.write("/fluid/fields", t, &msg)?;
+                self.write("/fluid/fields", t, msg)?;
             }
         }
-        self.out.flush().map_err(err)
+        self.sink.close_chunk()
     }
 
     /// The messages of one exchange.
     pub fn exchange(&mut self, x: &ExchangeFrame) -> std::io::Result<()> {
         let (t, k) = (x.time, x.exchange);
         let parts = particles_msg(&x.particles, t, x.step, Some(k));
-        self.write("/exchange/particles", t, &parts)?;
+        self.write("/exchange/particles", t, parts)?;
         let fr = x.forces;
         let forces = (0..fr.beta.len())
             .map(|i| ForceMsg {
@@ -320,7 +328,7 @@ impl Recorder {
             semi_implicit: x.semi_implicit,
             forces,
         };
-        self.write("/exchange/forces", t, &msg)?;
+        self.write("/exchange/forces", t, msg)?;
         let vf = x.void_fraction;
         let cells: Vec<usize> = (0..vf.eps.len()).filter(|&c| vf.eps[c] < 1.0).collect();
         let msg = VoidFractionMsg {
@@ -332,7 +340,7 @@ impl Recorder {
             eps: cells.iter().map(|&c| vf.eps[c]).collect(),
             cells,
         };
-        self.write("/exchange/void_fraction", t, &msg)?;
+        self.write("/exchange/void_fraction", t, msg)?;
         let s = &x.scalars;
         let msg = ExchangeScalarsMsg {
             time: t,
@@ -354,19 +362,18 @@ impl Recorder {
             seconds_exchange: s.seconds_exchange,
             wall_seconds: self.t0.elapsed().as_secs_f64(),
         };
-        self.write("/exchange/scalars", t, &msg)?;
+        self.write("/exchange/scalars", t, msg)?;
         if let Some(msg) = x.fluid.as_ref().and_then(|fl| fields_msg(t, fl)) {
             if self.fields == FieldsEvery::Exchange {
-                self.write("/fluid/fields", t, &msg)?;
+                self.write("/fluid/fields", t, msg)?;
             }
         }
         Ok(())
     }
 
     /// Writes the summary and index records.
-    pub fn finish(mut self) -> std::io::Result<()> {
-        self.out.finish().map_err(err)?;
-        Ok(())
+    pub fn finish(self) -> std::io::Result<()> {
+        self.sink.finish()
     }
 }
 
