@@ -23,6 +23,30 @@ use crate::scene::Scene;
 /// How often (in steps) a run looks at Ctrl-C between outputs.
 const INTERRUPT_EVERY: u64 = 256;
 
+/// Why [`steps_until_exchange`] returned.
+enum Stop {
+    /// An exchange was made: its frame is to be published.
+    Exchanged,
+    Reached,
+    Interrupted,
+}
+
+/// DEM steps (and the fluid's exchanges) up to `target`, returning at each exchange made and
+/// at Ctrl-C. Runs without the observers, so that it can run on a worker of the pool.
+fn steps_until_exchange(model: &CoupledModel, state: &mut CoupledState, target: u64) -> Stop {
+    while state.dem.steps < target {
+        if coupled::exchange_if_due(model, state) {
+            return Stop::Exchanged;
+        }
+        coupled::dem_only(model, state);
+        let steps = state.dem.steps;
+        if steps.is_multiple_of(INTERRUPT_EVERY) && steps < target && interrupted() {
+            return Stop::Interrupted;
+        }
+    }
+    Stop::Reached
+}
+
 pub struct NativeEngine {
     model: CoupledModel,
     state: CoupledState,
@@ -153,17 +177,22 @@ impl Engine for NativeEngine {
     }
 
     fn advance(&mut self, target: u64, sink: &mut dyn ExchangeSink) -> Result<Advance, RunError> {
-        while self.state.dem.steps < target {
-            if coupled::exchange_if_due(&self.model, &mut self.state) {
-                self.exchanged(sink)?;
-            }
-            coupled::dem_only(&self.model, &mut self.state);
-            let steps = self.state.dem.steps;
-            if steps.is_multiple_of(INTERRUPT_EVERY) && steps < target && interrupted() {
-                return Ok(Advance::Interrupted);
+        loop {
+            let (model, state) = (&self.model, &mut self.state);
+            let stop = if rayon::current_num_threads() > 1 {
+                // On a worker of the pool: the solver's parallel passes then start and end
+                // there, instead of each waking a worker from this thread and sleeping
+                // until it is done (about 12 context switches per DEM step on two threads).
+                rayon::scope(|_| steps_until_exchange(model, state, target))
+            } else {
+                steps_until_exchange(model, state, target)
+            };
+            match stop {
+                Stop::Exchanged => self.exchanged(sink)?,
+                Stop::Reached => return Ok(Advance::Reached),
+                Stop::Interrupted => return Ok(Advance::Interrupted),
             }
         }
-        Ok(Advance::Reached)
     }
 
     fn frame(&mut self) -> Frame<'_> {
