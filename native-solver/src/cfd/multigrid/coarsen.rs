@@ -99,24 +99,26 @@ pub fn operator(fine: &Stencil) -> Owned {
 
 /// coarse[J] = sum over the aggregate J of the residual (b - A x)[j] of `fine`: the
 /// residual computed where it is summed, never stored (the sum in the order of a stored
-/// residual's restriction: row by row, x fastest).
+/// residual's restriction: row by row, x fastest, each fine row's pair summed first). The
+/// fine rows of a coarse row are taken one after the other, each adding its pairs to every
+/// coarse cell of the row, which keeps that order; rows inside the grid in y and z take the
+/// branch-free residual but at their x ends.
 pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
     let nf = fine.n;
     par::rows(nc, coarse, |_, y, z, out| {
-        let (ry, rz) = (children(nf[1], nc[1], y), children(nf[2], nc[2], z));
-        for (i, o) in out.iter_mut().enumerate() {
-            let rx = children(nf[0], nc[0], i);
-            let mut s = 0.0;
-            for k in rz.clone() {
-                for j in ry.clone() {
-                    let row = nf[0] * (j + nf[1] * k);
-                    s += rx
-                        .clone()
-                        .map(|f| fine.residual_at(x, b, row + f, f, j, k))
-                        .sum::<f64>();
+        out.fill(0.0);
+        for k in children(nf[2], nc[2], z) {
+            for j in children(nf[1], nc[1], y) {
+                let base = nf[0] * (j + nf[1] * k);
+                let inner = fine.inner_row(x, b, j, k);
+                let at = |f: usize| match &inner {
+                    Some(row) if f > 0 && f + 1 < nf[0] => row.residual(f),
+                    _ => fine.residual_at(x, b, base + f, f, j, k),
+                };
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o += children(nf[0], nc[0], i).map(at).sum::<f64>();
                 }
             }
-            *o = s;
         }
     });
 }

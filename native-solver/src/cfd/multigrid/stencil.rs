@@ -1,6 +1,8 @@
 //! The 7-point operator of one grid level and its kernels: the residual of a cell and the
 //! in-place red-black Gauss-Seidel sweep. Cells are red where i + j + k is even.
 
+use std::cell::Cell;
+
 use crate::cfd::par;
 
 /// A level's operator, borrowed: `up[a][c]` couples cell c to its +a neighbour (0 at the
@@ -42,34 +44,42 @@ pub fn inverse(diag: &[f64]) -> Vec<f64> {
     )
 }
 
-impl Stencil<'_> {
+impl<'a> Stencil<'a> {
     pub fn cells(&self) -> usize {
         self.n[0] * self.n[1] * self.n[2]
     }
 
-    /// sum over the neighbours of cell c (at x = i, row y, z) of coupling * x_nb.
+    /// sum over the neighbours of cell c (at x = i, row y, z) of coupling * x_nb, in the
+    /// order -x, +x, -y, +y, -z, +z; `x` gives a cell's value.
     #[inline(always)]
-    fn neighbours(&self, x: &[f64], c: usize, i: usize, y: usize, z: usize) -> f64 {
+    fn neighbours_by(
+        &self,
+        x: impl Fn(usize) -> f64,
+        c: usize,
+        i: usize,
+        y: usize,
+        z: usize,
+    ) -> f64 {
         let (nx, sy) = (self.n[0], self.n[0]);
         let sz = self.n[0] * self.n[1];
         let mut v = 0.0;
         if i > 0 {
-            v += self.up[0][c - 1] * x[c - 1];
+            v += self.up[0][c - 1] * x(c - 1);
         }
         if i + 1 < nx {
-            v += self.up[0][c] * x[c + 1];
+            v += self.up[0][c] * x(c + 1);
         }
         if y > 0 {
-            v += self.up[1][c - sy] * x[c - sy];
+            v += self.up[1][c - sy] * x(c - sy);
         }
         if y + 1 < self.n[1] {
-            v += self.up[1][c] * x[c + sy];
+            v += self.up[1][c] * x(c + sy);
         }
         if z > 0 {
-            v += self.up[2][c - sz] * x[c - sz];
+            v += self.up[2][c - sz] * x(c - sz);
         }
         if z + 1 < self.n[2] {
-            v += self.up[2][c] * x[c + sz];
+            v += self.up[2][c] * x(c + sz);
         }
         v
     }
@@ -77,18 +87,80 @@ impl Stencil<'_> {
     /// (b - A x) at cell c (at x = i, row y, z).
     #[inline(always)]
     pub fn residual_at(&self, x: &[f64], b: &[f64], c: usize, i: usize, y: usize, z: usize) -> f64 {
-        b[c] - (self.diag[c] * x[c] - self.neighbours(x, c, i, y, z))
+        b[c] - (self.diag[c] * x[c] - self.neighbours_by(|k| x[k], c, i, y, z))
+    }
+
+    /// The arrays around row (y, z) where the row has neighbours on all four sides in y
+    /// and z (and at least three cells), else None: its cells but the two x ends take the
+    /// branch-free [`Row::neighbours`].
+    #[inline]
+    pub fn inner_row<'x, T>(
+        &self,
+        x: &'x [T],
+        b: &'x [f64],
+        y: usize,
+        z: usize,
+    ) -> Option<Row<'x, T>>
+    where
+        'a: 'x,
+    {
+        let (nx, ny, nz) = (self.n[0], self.n[1], self.n[2]);
+        if !(y > 0 && y + 1 < ny && z > 0 && z + 1 < nz && nx > 2) {
+            return None;
+        }
+        let sz = nx * ny;
+        let c = nx * (y + ny * z);
+        let at = |v: &'x [T], c: usize| &v[c..c + nx];
+        let up = |v: &'a [f64], c: usize| &v[c..c + nx];
+        Some(Row {
+            x: [
+                at(x, c),
+                at(x, c - nx),
+                at(x, c + nx),
+                at(x, c - sz),
+                at(x, c + sz),
+            ],
+            up: [
+                up(self.up[0], c),
+                up(self.up[1], c - nx),
+                up(self.up[1], c),
+                up(self.up[2], c - sz),
+                up(self.up[2], c),
+            ],
+            diag: up(self.diag, c),
+            inv_diag: up(self.inv_diag, c),
+            b: &b[c..c + nx],
+        })
     }
 
     /// Relaxes the cells of `colour` (0 red, 1 black) in plane z, in place: each reads only
-    /// cells of the other colour, so the order within the plane does not matter.
+    /// cells of the other colour, so the order within the plane does not matter. Rows
+    /// inside the grid in y and z take [`Row`]'s branch-free sum but for their x ends.
     fn relax_plane(&self, x: &mut [f64], b: &[f64], z: usize, colour: usize) {
         let (nx, ny) = (self.n[0], self.n[1]);
+        let x = Cell::from_mut(x).as_slice_of_cells();
+        let get = |k: usize| x[k].get();
         for y in 0..ny {
             let base = nx * (y + ny * z);
-            for i in ((colour + y + z) & 1..nx).step_by(2) {
+            let first = (colour + y + z) & 1;
+            let generic = |i: usize| {
                 let c = base + i;
-                x[c] = (b[c] + self.neighbours(x, c, i, y, z)) * self.inv_diag[c];
+                x[c].set((b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c]);
+            };
+            let Some(row) = self.inner_row(x, b, y, z) else {
+                (first..nx).step_by(2).for_each(generic);
+                continue;
+            };
+            if first == 0 {
+                generic(0);
+            }
+            let mut i = 2 - first;
+            while i + 1 < nx {
+                row.x[0][i].set((row.b[i] + row.neighbours(i)) * row.inv_diag[i]);
+                i += 2;
+            }
+            if i + 1 == nx {
+                generic(i);
             }
         }
     }
@@ -133,5 +205,58 @@ impl Stencil<'_> {
                 self.relax_plane(x, b, z - 1, second);
             }
         }
+    }
+}
+
+/// A cell's value, read from a plain or a shared (`Cell`) array.
+pub trait Value {
+    fn value(&self) -> f64;
+}
+
+impl Value for f64 {
+    #[inline(always)]
+    fn value(&self) -> f64 {
+        *self
+    }
+}
+
+impl Value for Cell<f64> {
+    #[inline(always)]
+    fn value(&self) -> f64 {
+        self.get()
+    }
+}
+
+/// One grid row inside the grid in y and z ([`Stencil::inner_row`]): x of the row and of its
+/// -y, +y, -z, +z neighbour rows, the couplings to them (`up[0]` the row's +x ones, then
+/// -y, +y, -z, +z), and the row's diagonal, inverse diagonal and right-hand side.
+pub struct Row<'x, T> {
+    pub x: [&'x [T]; 5],
+    pub up: [&'x [f64]; 5],
+    pub diag: &'x [f64],
+    pub inv_diag: &'x [f64],
+    pub b: &'x [f64],
+}
+
+impl<T: Value> Row<'_, T> {
+    /// [`Stencil::neighbours_by`] of cell i of the row, 0 < i < nx - 1: the same products
+    /// added in the same order, without the tests.
+    #[inline(always)]
+    pub fn neighbours(&self, i: usize) -> f64 {
+        let (x, u) = (&self.x, &self.up);
+        let mut v = 0.0;
+        v += u[0][i - 1] * x[0][i - 1].value();
+        v += u[0][i] * x[0][i + 1].value();
+        v += u[1][i] * x[1][i].value();
+        v += u[2][i] * x[2][i].value();
+        v += u[3][i] * x[3][i].value();
+        v += u[4][i] * x[4][i].value();
+        v
+    }
+
+    /// (b - A x) at cell i of the row, 0 < i < nx - 1, as [`Stencil::residual_at`].
+    #[inline(always)]
+    pub fn residual(&self, i: usize) -> f64 {
+        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.neighbours(i))
     }
 }
