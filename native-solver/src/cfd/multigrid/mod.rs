@@ -28,8 +28,12 @@ use stencil::{Owned, Stencil};
 pub const COARSEST: usize = 256;
 
 /// Gauss-Seidel sweeps (each a red and a black half-sweep) before and after the coarse
-/// correction on every level.
-pub const SWEEPS: usize = 1;
+/// correction on every level. Two halve the conjugate gradient iterations of one (fluid
+/// alone, relative residual 1e-10: 40x20x100 settling 24, 18, 18 -> 12, 9, 9; 100^3 dam
+/// break 33, 21 -> 15, 10) for about 1.5x the cost of a cycle: 18% fewer instructions per
+/// fluid step on 40x20x100 (callgrind), 0.71x the CPU time on 100^3. Three cost as much
+/// as two, four more (BENCHMARKS.md).
+pub const SWEEPS: usize = 2;
 
 /// A coarse level and its work arrays.
 struct Level {
