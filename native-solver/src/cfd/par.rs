@@ -102,6 +102,49 @@ pub fn sum<F: Fn(usize) -> f64 + Sync>(n: usize, f: F) -> f64 {
     (0..parts).map(part).sum()
 }
 
+/// f(start, chunk of a, chunk of b) on the [`CHUNK`]-element pieces of `a` and `b` (of the
+/// same length), the chunk results added in chunk order: a pass that updates two arrays and
+/// returns a sum of theirs, which is [`sum`]'s where each chunk's result is its elements'
+/// sum from left to right.
+pub fn update2<F>(a: &mut [f64], b: &mut [f64], f: F) -> f64
+where
+    F: Fn(usize, &mut [f64], &mut [f64]) -> f64 + Sync,
+{
+    #[cfg(feature = "parallel")]
+    if split(a.len()) {
+        let v: Vec<f64> = a
+            .par_chunks_mut(CHUNK)
+            .zip(b.par_chunks_mut(CHUNK))
+            .enumerate()
+            .map(|(c, (ca, cb))| f(c * CHUNK, ca, cb))
+            .collect();
+        return v.iter().sum();
+    }
+    a.chunks_mut(CHUNK)
+        .zip(b.chunks_mut(CHUNK))
+        .enumerate()
+        .map(|(c, (ca, cb))| f(c * CHUNK, ca, cb))
+        .sum()
+}
+
+/// f(z0, z1) on consecutive blocks [z0, z1) of the planes 0..n of a grid of `cells`
+/// cells: one block per thread (at most one per plane) where the grid is large enough to
+/// split, else one block 0..n. For kernels whose results do not depend on the blocks
+/// (the red-black sweep, [`super::multigrid`]).
+pub fn plane_blocks<F: Fn(usize, usize) + Sync>(n: usize, cells: usize, f: F) {
+    #[cfg(feature = "parallel")]
+    if split(cells) && n > 1 {
+        let blocks = rayon::current_num_threads().min(n);
+        let lo = |k: usize| k * n / blocks;
+        (0..blocks)
+            .into_par_iter()
+            .for_each(|k| f(lo(k), lo(k + 1)));
+        return;
+    }
+    let _ = cells;
+    f(0, n);
+}
+
 /// x . y by [`sum`].
 pub fn dot(x: &[f64], y: &[f64]) -> f64 {
     sum(x.len(), |j| x[j] * y[j])

@@ -138,12 +138,56 @@ pub fn solve(
     match solver {
         PressureSolver::PcgDic => {
             let dic = Dic::factor(grid, op);
-            let seq = |x: &[f64], y: &[f64]| x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>();
-            cg(grid, op, b, p, limits, |r, z| dic.apply(op, r, z), seq)
+            let pre = |r: &[f64], z: &mut [f64]| dic.apply(op, r, z);
+            cg(grid, op, b, p, limits, pre, Dot::Ordered)
         }
         PressureSolver::Multigrid => {
             let mut mg = Multigrid::new(grid.n, op);
-            cg(grid, op, b, p, limits, |r, z| mg.apply(op, r, z), par::dot)
+            let pre = |r: &[f64], z: &mut [f64]| mg.apply(op, r, z);
+            cg(grid, op, b, p, limits, pre, Dot::Chunked)
+        }
+    }
+}
+
+/// How conjugate gradients takes its dot products.
+#[derive(Clone, Copy)]
+enum Dot {
+    /// Left to right over the whole vectors (the PCG/DIC path's, as it always did).
+    Ordered,
+    /// By [`par::dot`]'s chunks, the update of p and r fused with r.r in one pass.
+    Chunked,
+}
+
+impl Dot {
+    fn dot(self, x: &[f64], y: &[f64]) -> f64 {
+        match self {
+            Dot::Ordered => x.iter().zip(y).map(|(a, b)| a * b).sum::<f64>(),
+            Dot::Chunked => par::dot(x, y),
+        }
+    }
+
+    /// p += alpha d, r -= alpha q; returns r.r. Chunked: one pass, each chunk's r.r summed
+    /// left to right as [`par::dot`] sums it, so the same number as the three passes.
+    fn update(self, p: &mut [f64], r: &mut [f64], d: &[f64], q: &[f64], alpha: f64) -> f64 {
+        match self {
+            Dot::Ordered => {
+                axpy(p, alpha, d);
+                axpy(r, -alpha, q);
+                self.dot(r, r)
+            }
+            Dot::Chunked => par::update2(p, r, |st, cp, cr| {
+                let (d, q) = (&d[st..st + cp.len()], &q[st..st + cr.len()]);
+                for (v, w) in cp.iter_mut().zip(d) {
+                    *v += alpha * w;
+                }
+                cr.iter_mut()
+                    .zip(q)
+                    .map(|(v, w)| {
+                        *v += -alpha * w;
+                        *v * *v
+                    })
+                    .sum::<f64>()
+            }),
         }
     }
 }
@@ -165,8 +209,9 @@ fn cg(
     p: &mut [f64],
     (tolerance, max_iterations): (f64, usize),
     mut precondition: impl FnMut(&[f64], &mut [f64]),
-    dot: impl Fn(&[f64], &[f64]) -> f64,
+    how: Dot,
 ) -> SolveStats {
+    let dot = |x: &[f64], y: &[f64]| how.dot(x, y);
     let n = b.len();
     let bnorm = dot(b, b).sqrt();
     let mut r = vec![0.0; n];
@@ -200,9 +245,7 @@ fn cg(
             break;
         }
         let alpha = rz / dq;
-        axpy(p, alpha, &d);
-        axpy(&mut r, -alpha, &q);
-        rnorm = dot(&r, &r).sqrt();
+        rnorm = how.update(p, &mut r, &d, &q, alpha).sqrt();
         stats.iterations = it;
         if rnorm <= tolerance * bnorm {
             stats.converged = true;

@@ -6,9 +6,10 @@
 //! V-cycle from a zero guess: [`SWEEPS`] red-black Gauss-Seidel sweeps (red then black)
 //! before the coarse correction and as many in the reverse colour order after it, the
 //! residual summed onto the coarse cells and the coarse correction copied back. Passes over
-//! a level's arrays per cycle: the pre-smoothing sweep (both colours in one pass, in place,
-//! the first half-sweep against the zero guess reading no neighbour), the residual computed
-//! and restricted in one pass, the prolongation, the post-smoothing sweep. With the
+//! a level's arrays per cycle: the pre-smoothing sweeps (both colours in one pass, in place,
+//! in blocks of planes on the threads, [`sweep`]; the first half-sweep against the zero
+//! guess reading no neighbour), the residual computed and restricted in one pass, the
+//! prolongation, the post-smoothing sweeps. With the
 //! restriction the transpose of the prolongation, the post-smoother the adjoint of the
 //! pre-smoother and an exact coarsest solve, the V-cycle is a symmetric positive definite
 //! operator, as conjugate gradients requires.
@@ -20,6 +21,7 @@
 mod coarsen;
 mod dense;
 mod stencil;
+mod sweep;
 
 use super::pressure::Operator;
 use stencil::{Owned, Stencil};

@@ -1,7 +1,6 @@
-//! The 7-point operator of one grid level and its kernels: the residual of a cell and the
-//! in-place red-black Gauss-Seidel sweep. Cells are red where i + j + k is even.
-
-use std::cell::Cell;
+//! The 7-point operator of one grid level and its kernels: the residual of a cell, and the
+//! branch-free rows that the residual and the sweep ([`super::sweep`]) take inside the grid.
+//! Cells are red where i + j + k is even.
 
 use crate::cfd::par;
 
@@ -52,7 +51,7 @@ impl<'a> Stencil<'a> {
     /// sum over the neighbours of cell c (at x = i, row y, z) of coupling * x_nb, in the
     /// order -x, +x, -y, +y, -z, +z; `x` gives a cell's value.
     #[inline(always)]
-    fn neighbours_by(
+    pub fn neighbours_by(
         &self,
         x: impl Fn(usize) -> f64,
         c: usize,
@@ -132,83 +131,10 @@ impl<'a> Stencil<'a> {
             b: &b[c..c + nx],
         })
     }
-
-    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z, in place: each reads only
-    /// cells of the other colour, so the order within the plane does not matter. Rows
-    /// inside the grid in y and z take [`Row`]'s branch-free sum but for their x ends.
-    fn relax_plane(&self, x: &mut [f64], b: &[f64], z: usize, colour: usize) {
-        let (nx, ny) = (self.n[0], self.n[1]);
-        let x = Cell::from_mut(x).as_slice_of_cells();
-        let get = |k: usize| x[k].get();
-        for y in 0..ny {
-            let base = nx * (y + ny * z);
-            let first = (colour + y + z) & 1;
-            let generic = |i: usize| {
-                let c = base + i;
-                x[c].set((b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c]);
-            };
-            let Some(row) = self.inner_row(x, b, y, z) else {
-                (first..nx).step_by(2).for_each(generic);
-                continue;
-            };
-            if first == 0 {
-                generic(0);
-            }
-            let mut i = 2 - first;
-            while i + 1 < nx {
-                row.x[0][i].set((row.b[i] + row.neighbours(i)) * row.inv_diag[i]);
-                i += 2;
-            }
-            if i + 1 == nx {
-                generic(i);
-            }
-        }
-    }
-
-    /// Plane z of the first half-sweep from a zero guess: the cells of `colour` relaxed
-    /// against zero neighbours ((b + 0) / diag, the half-sweep's arithmetic), the others 0.
-    fn start_plane(&self, x: &mut [f64], b: &[f64], z: usize, colour: usize) {
-        let (nx, ny) = (self.n[0], self.n[1]);
-        for y in 0..ny {
-            let base = nx * (y + ny * z);
-            for i in 0..nx {
-                let c = base + i;
-                x[c] = if (i + y + z) & 1 == colour {
-                    (b[c] + 0.0) * self.inv_diag[c]
-                } else {
-                    0.0
-                };
-            }
-        }
-    }
-
-    /// A symmetric pair of red-black Gauss-Seidel half-sweeps in place: red then black
-    /// (`forward`), or black then red; `from_zero`: x is taken as zero (and overwritten).
-    ///
-    /// One pass over the arrays, plane by plane: the first colour of plane z, then the
-    /// second colour of plane z - 1, whose neighbours of the first colour (planes z - 2 to
-    /// z) are then all relaxed, while the first colour of plane z has read the second
-    /// colour of plane z - 1 before its relaxation. Every cell therefore gets the value of
-    /// two whole half-sweeps, bit for bit, with half the memory traffic. Sequential.
-    pub fn sweep(&self, x: &mut [f64], b: &[f64], forward: bool, from_zero: bool) {
-        let (first, second) = if forward { (0, 1) } else { (1, 0) };
-        let nz = self.n[2];
-        for z in 0..=nz {
-            if z < nz {
-                if from_zero {
-                    self.start_plane(x, b, z, first);
-                } else {
-                    self.relax_plane(x, b, z, first);
-                }
-            }
-            if z > 0 {
-                self.relax_plane(x, b, z - 1, second);
-            }
-        }
-    }
 }
 
-/// A cell's value, read from a plain or a shared (`Cell`) array.
+/// A cell's value, read from a plain array or from the threads' shared one
+/// ([`super::sweep`]).
 pub trait Value {
     fn value(&self) -> f64;
 }
@@ -217,13 +143,6 @@ impl Value for f64 {
     #[inline(always)]
     fn value(&self) -> f64 {
         *self
-    }
-}
-
-impl Value for Cell<f64> {
-    #[inline(always)]
-    fn value(&self) -> f64 {
-        self.get()
     }
 }
 

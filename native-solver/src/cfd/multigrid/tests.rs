@@ -200,3 +200,33 @@ fn in_place_sweep_and_fused_restriction_match_the_two_pass_kernels_bit_for_bit()
         assert!((c - w).abs() <= 1e-12 * (1.0 + w.abs()), "{c} vs {w}");
     }
 }
+
+#[test]
+fn sweep_in_blocks_of_planes_on_two_threads_is_the_sequential_red_black_sweep() {
+    // 18,000 cells: above par::PARALLEL_FROM, so two threads split the planes into two
+    // blocks, whose seams (planes 9 and 10) wait for the second step. Every cell must get
+    // the value of two whole half-sweeps to the bit, on one thread and on two.
+    let n = [30, 30, 20];
+    assert!(n.iter().product::<usize>() >= par::PARALLEL_FROM);
+    let (_, op) = two_phase(n);
+    let inv = stencil::inverse(&op.diag);
+    let a = fine_view(n, &op, &inv);
+    let b = rhs(a.cells());
+    let zero = vec![0.0; a.cells()];
+    let forward = reference_half_sweep(&a, &reference_half_sweep(&a, &zero, &b, 0), &b, 1);
+    let back = reference_half_sweep(&a, &reference_half_sweep(&a, &forward, &b, 1), &b, 0);
+    for threads in [1, 2] {
+        let pool = rayon::ThreadPoolBuilder::new()
+            .num_threads(threads)
+            .build()
+            .unwrap();
+        let mut x = vec![f64::NAN; a.cells()];
+        pool.install(|| a.sweep(&mut x, &b, true, true));
+        assert!(x
+            .iter()
+            .zip(&forward)
+            .all(|(p, q)| p.to_bits() == q.to_bits()));
+        pool.install(|| a.sweep(&mut x, &b, false, false));
+        assert!(x.iter().zip(&back).all(|(p, q)| p.to_bits() == q.to_bits()));
+    }
+}
