@@ -11,6 +11,14 @@ use native_solver::cfd::{self, FluidModel, FluidState, Phase, PressureSolver, So
 use native_solver::math::Aabb;
 use native_solver::Vec3;
 
+const USAGE: &str = "usage: fluid_steps settling|dam STEPS THREADS [OUT]";
+
+/// Prints why the arguments are refused and the usage, and exits with status 2.
+fn refuse(why: &str) -> ! {
+    eprintln!("fluid_steps: {why}\n{USAGE}");
+    std::process::exit(2)
+}
+
 fn model(case: &str) -> (FluidModel, f64, Option<f64>) {
     let (max, n, dt, level, open) = match case {
         "settling" => (
@@ -21,7 +29,7 @@ fn model(case: &str) -> (FluidModel, f64, Option<f64>) {
             true,
         ),
         "dam" => (Vec3::new(0.1, 0.1, 0.1), [100, 100, 100], 2e-4, None, false),
-        _ => panic!("case: settling or dam"),
+        other => refuse(&format!("CASE `{other}`: not settling or dam")),
     };
     let mut boundaries = [Boundary::Wall; 6];
     if open {
@@ -51,13 +59,20 @@ fn model(case: &str) -> (FluidModel, f64, Option<f64>) {
 fn main() {
     let args: Vec<String> = std::env::args().collect();
     let case = args.get(1).map_or("settling", |s| s.as_str());
-    let steps: usize = args.get(2).map_or(5, |s| s.parse().expect("steps"));
-    let threads: usize = args.get(3).map_or(1, |s| s.parse().expect("threads"));
+    let number = |k: usize, name: &str, default: usize| {
+        args.get(k).map_or(default, |s| {
+            s.parse()
+                .unwrap_or_else(|_| refuse(&format!("{name} `{s}`: not a whole number")))
+        })
+    };
+    let (steps, threads) = (number(2, "STEPS", 5), number(3, "THREADS", 1));
     let (m, dt, level) = model(case);
     let g = m.grid.clone();
     let mut s = FluidState::new(&m, level);
     let hi = m.x_top;
-    let a = s.alpha.as_mut().expect("two phases");
+    let Some(a) = s.alpha.as_mut() else {
+        refuse("the case has one phase")
+    };
     for (k, x) in a.iter_mut().enumerate() {
         let ctr = g.centre(g.coords(k));
         *x = match level {
@@ -72,7 +87,7 @@ fn main() {
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()
-        .expect("pool");
+        .unwrap_or_else(|e| refuse(&format!("THREADS {threads}: {e}")));
     let eps = vec![1.0; g.cells()];
     pool.install(|| {
         for _ in 0..steps {
@@ -94,6 +109,8 @@ fn main() {
         {
             bytes.extend_from_slice(&v.to_le_bytes());
         }
-        std::fs::write(out, bytes).expect("write OUT");
+        if let Err(e) = std::fs::write(out, bytes) {
+            refuse(&format!("OUT {out}: {e}"));
+        }
     }
 }
