@@ -6,9 +6,10 @@
 //! V-cycle from a zero guess: [`SWEEPS`] red-black Gauss-Seidel sweeps (red then black)
 //! before the coarse correction and as many in the reverse colour order after it, the
 //! residual summed onto the coarse cells and the coarse correction copied back. Passes over
-//! a level's arrays per cycle: the pre-smoothing sweep (both colours in one pass, in place,
-//! the first half-sweep against the zero guess reading no neighbour), the residual computed
-//! and restricted in one pass, the prolongation, the post-smoothing sweep. With the
+//! a level's arrays per cycle: the pre-smoothing sweeps (both colours in one pass, in place,
+//! in blocks of planes on the threads, [`sweep`]; the first half-sweep against the zero
+//! guess reading no neighbour), the residual computed and restricted in one pass, the
+//! prolongation, the post-smoothing sweeps. With the
 //! restriction the transpose of the prolongation, the post-smoother the adjoint of the
 //! pre-smoother and an exact coarsest solve, the V-cycle is a symmetric positive definite
 //! operator, as conjugate gradients requires.
@@ -20,6 +21,7 @@
 mod coarsen;
 mod dense;
 mod stencil;
+mod sweep;
 
 use super::pressure::Operator;
 use stencil::{Owned, Stencil};
@@ -28,8 +30,12 @@ use stencil::{Owned, Stencil};
 pub const COARSEST: usize = 256;
 
 /// Gauss-Seidel sweeps (each a red and a black half-sweep) before and after the coarse
-/// correction on every level.
-pub const SWEEPS: usize = 1;
+/// correction on every level. Two halve the conjugate gradient iterations of one (fluid
+/// alone, relative residual 1e-10: 40x20x100 settling 24, 18, 18 -> 12, 9, 9; 100^3 dam
+/// break 33, 21 -> 15, 10) for about 1.5x the cost of a cycle: 18% fewer instructions per
+/// fluid step on 40x20x100 (callgrind), 0.71x the CPU time on 100^3. Three cost as much
+/// as two, four more (BENCHMARKS.md).
+pub const SWEEPS: usize = 2;
 
 /// A coarse level and its work arrays.
 struct Level {
