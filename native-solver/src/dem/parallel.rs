@@ -1,10 +1,23 @@
 //! Work over particles split into pieces for the threads.
 //!
 //! A [`Piece`] is the part of the per-particle (and per-pair) arrays that one range of
-//! particles writes; it is cut in two with `split_at_mut`, recursively, and the halves run
-//! under `rayon::join`. Every particle's result is computed the same way whatever the
-//! pieces, so results never depend on the thread count. With one thread (or without the
-//! `parallel` feature) the whole range is one piece: no splitting, no synchronisation.
+//! particles writes; it is cut in two with `split_at_mut`, recursively, into up to
+//! [`PIECES_PER_THREAD`] pieces per thread of about equal work. The threads then take the
+//! pieces one at a time from a shared counter (the first free piece, whoever asks): one
+//! `rayon::join` per pass on two threads, whatever the number of pieces, and a thread that
+//! finishes early takes the next piece instead of waiting (a thread that never starts costs
+//! nothing: the others take its pieces). Every particle's result is computed the same way
+//! whatever the pieces and whoever runs them, so results never depend on the thread count.
+//! With one thread (or without the `parallel` feature) the whole range is one piece: no
+//! splitting, no synchronisation.
+//!
+//! (The previous version ran the pieces as a tree of `rayon::join`s, depth 2 on two
+//! threads: three joins per pass, each a chance for a thread to fall asleep and be woken.)
+
+#[cfg(feature = "parallel")]
+use std::sync::atomic::{AtomicUsize, Ordering};
+#[cfg(feature = "parallel")]
+use std::sync::Mutex;
 
 /// Part of the per-particle work that can be cut in two.
 #[allow(clippy::len_without_is_empty)] // an empty piece is never cut
@@ -19,17 +32,23 @@ pub trait Piece: Send + Sized {
     }
 }
 
-/// Fewest particles worth a piece of their own (below this a piece costs less than the
-/// synchronisation that would hand it to another thread).
+/// Fewest particles worth a piece of their own (a piece of 128 particles is a few
+/// microseconds of contact work, against about 0.1 us to hand it out).
 #[cfg(feature = "parallel")]
-const MIN_PIECE: usize = 256;
+const MIN_PIECE: usize = 128;
 
-/// Pieces per thread: pieces are cut for equal work, so two are enough to even out what
-/// the estimate misses (work stealing takes care of it) without many synchronisations.
+/// Pieces per thread: pieces are cut for equal work, and the threads take them as they
+/// become free, so a thread waits at the end of a pass for at most the piece another is
+/// finishing (1/16 of the pass on two threads), not for what the estimate of work missed.
 #[cfg(feature = "parallel")]
-const PIECES_PER_THREAD: usize = 2;
+pub const PIECES_PER_THREAD: usize = 8;
 
-/// Runs `f` on pieces of `piece` and combines their results with `combine`.
+/// Most pieces of a pass (a fixed array: nothing is allocated per pass).
+#[cfg(feature = "parallel")]
+const MAX_PIECES: usize = 32;
+
+/// Runs `f` on pieces of `piece` and combines their results with `combine`, in piece
+/// order (left to right).
 pub fn run<P, R, F, C>(piece: P, f: &F, combine: &C) -> R
 where
     P: Piece,
@@ -41,35 +60,103 @@ where
     {
         let threads = rayon::current_num_threads();
         if threads > 1 {
-            let depth = (PIECES_PER_THREAD * threads)
-                .next_power_of_two()
-                .trailing_zeros();
-            return go(piece, depth, f, combine);
+            return Pieces::cut(piece, threads).run(threads, f, combine);
         }
     }
     let _ = combine;
     f(piece)
 }
 
+/// The pieces of one pass, taken by the threads in order from a shared counter.
 #[cfg(feature = "parallel")]
-fn go<P, R, F, C>(piece: P, depth: u32, f: &F, combine: &C) -> R
-where
-    P: Piece,
-    R: Send,
-    F: Fn(P) -> R + Sync,
-    C: Fn(R, R) -> R + Sync,
-{
-    let n = piece.len();
-    if depth == 0 || n < 2 * MIN_PIECE {
-        return f(piece);
+struct Pieces<P, R> {
+    count: usize,
+    next: AtomicUsize,
+    pieces: [Mutex<Option<P>>; MAX_PIECES],
+    results: [Mutex<Option<R>>; MAX_PIECES],
+}
+
+/// The value in `m` (a lock is never poisoned here: a panic in a piece ends the pass).
+#[cfg(feature = "parallel")]
+fn take<T>(m: &Mutex<Option<T>>) -> Option<T> {
+    m.lock().unwrap_or_else(|e| e.into_inner()).take()
+}
+
+#[cfg(feature = "parallel")]
+impl<P: Piece, R: Send> Pieces<P, R> {
+    /// `piece` cut for `threads` threads: halves of equal work, recursively, as long as
+    /// both halves keep [`MIN_PIECE`] particles, into at most
+    /// `PIECES_PER_THREAD * threads` (a power of two) pieces.
+    fn cut(piece: P, threads: usize) -> Self {
+        let want = (PIECES_PER_THREAD * threads)
+            .next_power_of_two()
+            .min(MAX_PIECES);
+        let mut s = Pieces {
+            count: 0,
+            next: AtomicUsize::new(0),
+            pieces: std::array::from_fn(|_| Mutex::new(None)),
+            results: std::array::from_fn(|_| Mutex::new(None)),
+        };
+        s.halve(piece, want.trailing_zeros());
+        s
     }
-    let at = piece.middle().clamp(MIN_PIECE, n - MIN_PIECE);
-    let (a, b) = piece.split(at);
-    let (ra, rb) = rayon::join(
-        || go(a, depth - 1, f, combine),
-        || go(b, depth - 1, f, combine),
-    );
-    combine(ra, rb)
+
+    fn halve(&mut self, piece: P, depth: u32) {
+        let n = piece.len();
+        if depth == 0 || n < 2 * MIN_PIECE {
+            *self.pieces[self.count]
+                .get_mut()
+                .unwrap_or_else(|e| e.into_inner()) = Some(piece);
+            self.count += 1;
+            return;
+        }
+        let at = piece.middle().clamp(MIN_PIECE, n - MIN_PIECE);
+        let (a, b) = piece.split(at);
+        self.halve(a, depth - 1);
+        self.halve(b, depth - 1);
+    }
+
+    /// Runs every piece on up to `threads` threads; the results combined in piece order.
+    fn run<F, C>(self, threads: usize, f: &F, combine: &C) -> R
+    where
+        F: Fn(P) -> R + Sync,
+        C: Fn(R, R) -> R,
+    {
+        let team = threads.min(self.count);
+        self.team(team, f);
+        let mut results = self.results.into_iter().take(self.count).map(|m| {
+            m.into_inner()
+                .unwrap_or_else(|e| e.into_inner())
+                .expect("every piece ran")
+        });
+        let first = results.next().expect("a pass has a piece");
+        results.fold(first, combine)
+    }
+
+    /// `threads` threads taking pieces: this one and `threads - 1` others (rayon::join,
+    /// recursively: one join on two threads).
+    fn team<F: Fn(P) -> R + Sync>(&self, threads: usize, f: &F) {
+        if threads <= 1 {
+            self.take_pieces(f);
+            return;
+        }
+        let other = threads / 2;
+        rayon::join(|| self.team(threads - other, f), || self.team(other, f));
+    }
+
+    /// Takes the next free piece and runs it, until none is left.
+    fn take_pieces<F: Fn(P) -> R>(&self, f: &F) {
+        loop {
+            let k = self.next.fetch_add(1, Ordering::Relaxed);
+            if k >= self.count {
+                return;
+            }
+            if let Some(piece) = take(&self.pieces[k]) {
+                let r = f(piece);
+                *self.results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+            }
+        }
+    }
 }
 
 /// True when [`run`] would run its piece whole, on this thread (one thread, or no
