@@ -188,12 +188,14 @@ impl NeighbourList {
         );
         let old = &self.old;
         transfer::sources(old, &sc.old_of_sorted, &l.row, &l.partner, &mut sc.from);
-        transfer::flags(&sc.from, &old.touching, &mut l.touching);
-        transfer::vectors(&sc.from, &old.shear, &mut l.shear);
+        let pairs = transfer::Histories {
+            touching: &old.touching,
+            shear: &old.shear,
+            roll: &old.roll,
+        };
         l.roll.clear();
-        if self.roll_history {
-            transfer::vectors(&sc.from, &old.roll, &mut l.roll);
-        }
+        let roll = self.roll_history.then_some(&mut l.roll);
+        transfer::carry(&sc.from, &pairs, &mut l.touching, &mut l.shear, roll);
 
         search::walls(
             particles,
@@ -205,12 +207,20 @@ impl NeighbourList {
             &mut l.wall,
         );
         transfer::wall_sources(old, &sc.old_of_sorted, &l.wall_row, &l.wall, &mut sc.from);
-        transfer::flags(&sc.from, &old.wall_touching, &mut l.wall_touching);
-        transfer::vectors(&sc.from, &old.wall_shear, &mut l.wall_shear);
+        let walls = transfer::Histories {
+            touching: &old.wall_touching,
+            shear: &old.wall_shear,
+            roll: &old.wall_roll,
+        };
         l.wall_roll.clear();
-        if self.roll_history {
-            transfer::vectors(&sc.from, &old.wall_roll, &mut l.wall_roll);
-        }
+        let roll = self.roll_history.then_some(&mut l.wall_roll);
+        transfer::carry(
+            &sc.from,
+            &walls,
+            &mut l.wall_touching,
+            &mut l.wall_shear,
+            roll,
+        );
 
         self.pos_at_build.clear();
         self.pos_at_build.extend_from_slice(&particles.pos);

@@ -61,34 +61,68 @@ pub(super) fn sources(
     });
 }
 
-/// `new[k]` from `old[from[k]]`, negated for a flipped pair; zero without a source.
-pub(super) fn vectors(from: &[u32], old: &[Vec3], new: &mut Vec<Vec3>) {
-    new.clear();
-    new.resize(from.len(), Vec3::zeros());
-    let piece = Slices {
+/// The histories of one kind of pair (particle pairs or wall candidates), by pair.
+pub(super) struct Histories<'a> {
+    pub touching: &'a [u8],
+    pub shear: &'a [Vec3],
+    /// Empty unless the rolling model keeps a torque per contact.
+    pub roll: &'a [Vec3],
+}
+
+/// One piece of the new histories.
+type HistoryPiece<'a> = (Slices<'a, u8>, (Slices<'a, Vec3>, Option<Slices<'a, Vec3>>));
+
+fn slices<T>(data: &mut Vec<T>, len: usize, zero: T) -> Slices<'_, T>
+where
+    T: Clone,
+{
+    data.clear();
+    data.resize(len, zero);
+    Slices {
         start: 0,
-        data: new.as_mut_slice(),
-    };
-    parallel::for_each(piece, &|c: Slices<Vec3>| {
-        for (v, &f) in c.data.iter_mut().zip(&from[c.start..]) {
-            if f != NONE {
-                let h = old[(f & !FLIPPED) as usize];
-                *v = if f & FLIPPED != 0 { -h } else { h };
+        data: data.as_mut_slice(),
+    }
+}
+
+/// The new pairs' flags and vectors from `old[from[k]]` (vectors negated for a flipped
+/// pair; zero without a source), in one pass; `roll` only when given.
+pub(super) fn carry(
+    from: &[u32],
+    old: &Histories,
+    touching: &mut Vec<u8>,
+    shear: &mut Vec<Vec3>,
+    roll: Option<&mut Vec<Vec3>>,
+) {
+    let n = from.len();
+    let roll = roll.map(|r| slices(r, n, Vec3::zeros()));
+    let piece: HistoryPiece = (
+        slices(touching, n, 0),
+        (slices(shear, n, Vec3::zeros()), roll),
+    );
+    parallel::for_each(piece, &|(t, (s, mut r)): HistoryPiece| {
+        let from = &from[t.start..t.start + t.data.len()];
+        for (k, &f) in from.iter().enumerate() {
+            if f == NONE {
+                continue;
+            }
+            let (q, flipped) = ((f & !FLIPPED) as usize, f & FLIPPED != 0);
+            t.data[k] = old.touching[q];
+            s.data[k] = flip(old.shear[q], flipped);
+            if let Some(r) = r.as_mut() {
+                r.data[k] = flip(old.roll[q], flipped);
             }
         }
     });
 }
 
-/// `new[k]` from `old[from[k]]`; zero without a source.
-pub(super) fn flags(from: &[u32], old: &[u8], new: &mut Vec<u8>) {
-    new.clear();
-    new.extend(from.iter().map(|&f| {
-        if f == NONE {
-            0
-        } else {
-            old[(f & !FLIPPED) as usize]
-        }
-    }));
+/// `-v` for a flipped pair, else `v`.
+#[inline(always)]
+fn flip(v: Vec3, flipped: bool) -> Vec3 {
+    if flipped {
+        -v
+    } else {
+        v
+    }
 }
 
 /// For every new wall candidate, the same particle and wall in `old`, or [`NONE`].
@@ -104,19 +138,29 @@ pub(super) fn wall_sources(
     if old.wall_row.is_empty() {
         return;
     }
-    for i in 0..row.len() - 1 {
-        let oi = old_of[i];
-        if oi == NONE {
-            continue;
-        }
-        let (s, e) = (
-            old.wall_row[oi as usize] as usize,
-            old.wall_row[oi as usize + 1] as usize,
-        );
-        for k in row[i] as usize..row[i + 1] as usize {
-            if let Some(q) = (s..e).find(|&q| old.wall[q] == wall[k]) {
-                from[k] = q as u32;
+    let piece = Csr {
+        start: 0,
+        end: row.len() - 1,
+        row,
+        data: from.as_mut_slice(),
+    };
+    parallel::for_each(piece, &|c: Csr<u32>| {
+        let base = c.base();
+        for i in c.start..c.end {
+            let oi = old_of[i];
+            if oi == NONE {
+                continue;
+            }
+            let (s, e) = (
+                old.wall_row[oi as usize] as usize,
+                old.wall_row[oi as usize + 1] as usize,
+            );
+            let (a, b) = (row[i] as usize, row[i + 1] as usize);
+            for (k, &w) in (a..b).zip(&wall[a..b]) {
+                if let Some(q) = (s..e).find(|&q| old.wall[q] == w) {
+                    c.data[k - base] = q as u32;
+                }
             }
         }
-    }
+    });
 }
