@@ -33,7 +33,8 @@ pub trait Piece: Send + Sized {
 }
 
 /// Fewest particles worth a piece of their own (a piece of 128 particles is a few
-/// microseconds of contact work, against about 0.1 us to hand it out).
+/// microseconds of contact work; handing it out is one atomic increment and one
+/// uncontended lock).
 #[cfg(feature = "parallel")]
 const MIN_PIECE: usize = 128;
 
