@@ -14,6 +14,9 @@
 //!
 //! `fluid`: seconds per fluid step against bridgeInterFoam ([`fluid`]); `coupled`: see
 //! `bench_fluid`.
+//!
+//! `sandpile`: the paper's full sandpile, segments timed at stages of the pour and the whole
+//! run projected ([`sandpile`]).
 
 mod bed;
 mod cases;
@@ -23,6 +26,7 @@ mod growth;
 mod liggghts;
 mod native;
 mod report;
+mod sandpile;
 
 use clap::{Args, Subcommand};
 
@@ -102,6 +106,9 @@ pub enum Which {
         #[command(flatten)]
         opts: DemOptions,
     },
+    /// The paper's full sandpile, dry and wet: segments timed at stages of the pour, the
+    /// whole run projected in hours.
+    Sandpile(sandpile::SandpileArgs),
     /// Cost per particle-step and memory per particle from 1,000 to 200,000 spheres.
     Growth {
         /// Sphere counts.
@@ -207,6 +214,7 @@ pub fn main(a: BenchArgs) -> i32 {
             no_foam,
         } => fluid::run(steps.max(1), big_steps.max(1), no_foam),
         Which::Coupled { scenes } => return super::bench_fluid::coupled(&scenes),
+        Which::Sandpile(a) => return sandpile::main(a),
         Which::Pile { steps, opts } => pile(steps, &opts),
         Which::Collapse {
             particles,
