@@ -7,11 +7,14 @@
 //!   pile): every particle owed is placed, and none leaves the domain (no removal; the
 //!   segments report the particles actually removed so far). After the last insertion N
 //!   stays at the pour's count until the end of the run.
-//! - Cost per particle-step of the DEM, and of the exchange per particle and exchange, are
-//!   functions of N through the measured stages: [`Growth::Flat`] holds the cost of the
-//!   largest stage from there on; [`Growth::Linear`] goes on growing linearly in N with the
-//!   slope between the stages (never below the flat figure). The fluid's cost per exchange
-//!   is treated alike (its mesh is fixed; the particles change its iterations).
+//! - The DEM's cost per particle-step is a function of N through the measured stages
+//!   (piecewise linear between them, the smallest stage's below): [`Growth::Flat`] holds
+//!   the cost of the largest stage from there on; [`Growth::Linear`] goes on growing
+//!   linearly in N with the slope between the last two stages (never below the flat
+//!   figure).
+//! - The exchange's and the fluid's seconds per exchange are a + b N (work per cell and per
+//!   particle): linear through the stages and beyond with the last two stages' slope
+//!   (never below the last stage's figure); with one stage, held at its figure.
 //! - The run ends at the stop's `min_time` (the earliest it can end) or at `time.end` (the
 //!   latest); both are projected.
 
@@ -65,7 +68,7 @@ pub struct Costs {
     pub particles: f64,
     /// DEM seconds per particle-step.
     pub dem: f64,
-    /// Exchange seconds per particle and exchange.
+    /// Exchange seconds per exchange.
     pub exchange: f64,
     /// Fluid seconds per exchange.
     pub fluid: f64,
@@ -144,8 +147,8 @@ pub fn project(
         if let Some(i) = interval {
             let x = s / i.max(1) as f64;
             p.exchanges += x;
-            p.exchange += x * nf * cost_at(&sorted, nf, growth, |c| c.exchange);
-            p.fluid += x * cost_at(&sorted, nf, growth, |c| c.fluid);
+            p.exchange += x * cost_at(&sorted, nf, Growth::Linear, |c| c.exchange);
+            p.fluid += x * cost_at(&sorted, nf, Growth::Linear, |c| c.fluid);
         }
     }
     p
@@ -212,13 +215,16 @@ mod tests {
         let lin = project(&ev, 50, Some(10), &stages, Growth::Linear);
         let dem = 9.0 * 1e-6 + 110.0 * 1.1e-6 + 210.0 * 2.1e-6 + 630.0 * 3e-6;
         assert!((lin.dem - dem).abs() < 1e-15, "{} vs {dem}", lin.dem);
-        // Fluid: exchanges 0.9 at 1 particle, 1 at 11, 1 at 21, 2.1 at 30 (100x the DEM cost).
+        // Fluid and exchange per exchange, linear in N whatever the growth: exchanges 0.9 at
+        // 1 particle, 1 at 11, 1 at 21, 2.1 at 30 (100x and 10x the DEM cost).
         let fluid = 0.9 * 1e-4 + 1.1e-4 + 2.1e-4 + 2.1 * 3e-4;
         assert!(
             (lin.fluid - fluid).abs() < 1e-15,
             "{} vs {fluid}",
             lin.fluid
         );
+        assert!((lin.exchange - 0.1 * fluid).abs() < 1e-15);
+        assert_eq!((flat.fluid, flat.exchange), (lin.fluid, lin.exchange));
         // A dry run has no exchanges.
         let dry = project(&ev, 50, None, &stages, Growth::Flat);
         assert_eq!((dry.exchanges, dry.fluid, dry.exchange), (0.0, 0.0, 0.0));

@@ -62,7 +62,7 @@ fn costs(s: &Segment, on_core: bool) -> Costs {
     Costs {
         particles: n,
         dem: scale * s.dem_seconds / s.particle_steps.max(1.0),
-        exchange: scale * s.exchange_seconds / (x * n.max(1.0)),
+        exchange: scale * s.exchange_seconds / x,
         fluid: scale * s.fluid_seconds / x,
     }
 }
@@ -75,8 +75,8 @@ fn segment_line(s: &Segment, one: Option<&Segment>) {
     let mut fluid = String::new();
     if s.exchanges > 0 {
         fluid = format!(
-            ", exchange {:.1} ns per particle and exchange, fluid {:.2} ms per exchange ({} exchanges, {} fluid steps)",
-            c.exchange * 1e9,
+            ", exchange {:.2} ms and fluid {:.2} ms per exchange ({} exchanges, {} fluid steps)",
+            c.exchange * 1e3,
             c.fluid * 1e3,
             s.exchanges,
             s.fluid_steps
@@ -184,7 +184,7 @@ pub fn scene(scene: &Scene, measured: Vec<(u64, Vec<Segment>)>) -> SceneReport {
     for (step, segs) in measured {
         out.stages.push(stage(step, dt, &events, segs));
     }
-    println!("  projection: N(t) from the pour (all placed, none removed, {full} after the pour); cost per particle-step (DEM, exchange) and fluid cost per exchange through the stages by N; beyond the last stage flat, or growing linearly in N");
+    println!("  projection: N(t) from the pour (all placed, none removed, {full} after the pour); DEM cost per particle-step through the stages by N, beyond the last flat or growing linearly in N; exchange and fluid seconds per exchange linear in N");
     let threads: Vec<usize> = out.stages[0].segments.iter().map(|s| s.threads).collect();
     for (until, t_end) in untils(scene) {
         let steps = (t_end / dt).round() as u64;
