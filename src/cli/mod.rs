@@ -59,25 +59,6 @@ pub enum Command {
     Study(study::StudyArgs),
 }
 
-/// Stack of the pool's threads: a run goes on on one of them ([`in_pool`]), as deep as on
-/// the main thread (8 MiB, Linux's default).
-const POOL_STACK: usize = 8 << 20;
-
-/// Runs `f` on a thread of rayon's global pool (set up first with all cores when `default`,
-/// no --threads), so that the solver's parallel passes start inside the pool: a
-/// `rayon::join` from outside injects its job and blocks the calling thread on a lock,
-/// about 12 context switches per DEM step on two threads against under 1 inside
-/// (BENCHMARKS.md, "Two threads: pieces from a shared counter").
-fn in_pool(default: bool, f: impl FnOnce() -> i32 + Send) -> i32 {
-    if default {
-        // Fails only when a pool exists already: then the run uses that one.
-        let _ = rayon::ThreadPoolBuilder::new()
-            .stack_size(POOL_STACK)
-            .build_global();
-    }
-    rayon::join(f, || ()).0
-}
-
 pub fn main() -> i32 {
     let cli = match Cli::try_parse() {
         Ok(c) => c,
@@ -93,7 +74,6 @@ pub fn main() -> i32 {
         }
         if let Err(e) = rayon::ThreadPoolBuilder::new()
             .num_threads(n)
-            .stack_size(POOL_STACK)
             .build_global()
         {
             eprintln!("error: cannot set up {n} threads: {e}");
@@ -101,7 +81,7 @@ pub fn main() -> i32 {
         }
     }
     match cli.command {
-        Command::Run(a) => in_pool(cli.threads.is_none(), || run::main(a)),
+        Command::Run(a) => run::main(a),
         Command::Resume(a) => resume::main(a, cli.threads),
         Command::Check(a) => check::main(a),
         Command::Scenes(a) => scenes::main(a),
