@@ -1,6 +1,7 @@
 //! What a run leaves in its folder. Every writer appends and flushes as the run goes, so a
 //! killed run keeps what it computed.
 
+pub mod background;
 pub mod csv;
 pub mod fluid;
 pub mod frame;

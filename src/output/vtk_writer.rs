@@ -1,23 +1,18 @@
-//! Writing VTK frames while the run goes on.
+//! Writing VTK frames while the run goes on ([`super::background`]).
 //!
 //! Encoding a frame (vtkio's XML: base64 and escaping) cost about a seventh of a settling
 //! run's CPU on the paper's mesh, all on the thread that steps the solver. On more than one
 //! thread a [`FrameWriter`] hands each frame (the data already copied out of the solver)
-//! to a thread of its own, which writes it and then the `.pvd` index, in order, so the
-//! solver goes on stepping meanwhile (as OpenFOAM's threaded writing does). At most
-//! [`QUEUED`] frames wait; the solver waits beyond that. On one thread, frames are written
-//! at once, as before.
-//!
-//! Nothing is lost: [`FrameWriter::flush`] waits until every frame handed over is on disk
-//! (a checkpoint calls it before recording the frames, and the run's end), and dropping
-//! the writer (a run ended by an error) also waits for them. A failed write is reported,
-//! with the file it was writing, by the next call.
+//! to a thread of its own, which writes it and then the `.pvd` index, in order (as
+//! OpenFOAM's threaded writing does). At most [`QUEUED`] frames wait. [`FrameWriter::flush`]
+//! waits until every frame handed over is on disk (a checkpoint, the run's end); dropping
+//! the writer (a run ended by an error) also waits for them.
 
 use std::path::PathBuf;
-use std::sync::mpsc::{sync_channel, Receiver, SyncSender};
-use std::thread::JoinHandle;
 
 use vtkio::model::Vtk;
+
+use super::background::Background;
 
 /// Frames that may wait for the writing thread.
 const QUEUED: usize = 2;
@@ -40,106 +35,33 @@ impl Job {
     }
 }
 
-enum Message {
-    Frame(Box<Job>),
-    /// Answered once every frame before it is written.
-    Flush(SyncSender<()>),
-}
-
-struct Thread {
-    tx: SyncSender<Message>,
-    /// The first failure, reported by the next call.
-    failed: Receiver<std::io::Error>,
-    handle: JoinHandle<()>,
-}
-
 /// Writes frames now (one thread) or on a thread of its own.
 pub struct FrameWriter {
-    thread: Option<Thread>,
-}
-
-fn serve(rx: Receiver<Message>, failed: SyncSender<std::io::Error>) {
-    let mut ok = true;
-    for m in rx {
-        match m {
-            Message::Frame(job) if ok => {
-                if let Err(e) = job.write() {
-                    ok = false;
-                    let _ = failed.try_send(e);
-                }
-            }
-            Message::Frame(_) => {}
-            Message::Flush(done) => {
-                let _ = done.send(());
-            }
-        }
-    }
+    writer: Background<()>,
 }
 
 impl FrameWriter {
     /// On a thread of its own when the run has more than one.
     pub fn new() -> Self {
-        if rayon::current_num_threads() <= 1 {
-            return Self { thread: None };
-        }
-        let (tx, rx) = sync_channel(QUEUED);
-        let (fail_tx, failed) = sync_channel(1);
-        let handle = std::thread::Builder::new()
-            .name("vtk-writer".into())
-            .spawn(move || serve(rx, fail_tx));
-        match handle {
-            Ok(handle) => Self {
-                thread: Some(Thread { tx, failed, handle }),
-            },
-            // No thread to be had: write at once.
-            Err(_) => Self { thread: None },
+        Self {
+            writer: Background::new("vtk-writer", (), QUEUED),
         }
     }
 
-    fn failure(&self) -> std::io::Result<()> {
-        match self.thread.as_ref().map(|t| t.failed.try_recv()) {
-            Some(Ok(e)) => Err(e),
-            _ => Ok(()),
-        }
-    }
-
-    /// Writes `job`, now or on the writing thread.
+    /// Writes `job`, now or on the writing thread; reports an earlier frame's failure.
     pub fn write(&mut self, job: Job) -> std::io::Result<()> {
-        self.failure()?;
-        match &self.thread {
-            None => job.write(),
-            Some(t) => {
-                t.tx.send(Message::Frame(Box::new(job)))
-                    .map_err(|_| std::io::Error::other("the VTK writing thread stopped"))
-            }
-        }
+        self.writer.run(Box::new(move |_: &mut ()| job.write()))
     }
 
     /// Waits until every frame handed over is written.
     pub fn flush(&mut self) -> std::io::Result<()> {
-        if let Some(t) = &self.thread {
-            let (done, wait) = sync_channel(1);
-            if t.tx.send(Message::Flush(done)).is_ok() {
-                let _ = wait.recv();
-            }
-        }
-        self.failure()
+        self.writer.sync()
     }
 }
 
 impl Default for FrameWriter {
     fn default() -> Self {
         Self::new()
-    }
-}
-
-impl Drop for FrameWriter {
-    /// Waits for the frames handed over (a run ended by an error keeps them).
-    fn drop(&mut self) {
-        if let Some(Thread { tx, handle, .. }) = self.thread.take() {
-            drop(tx);
-            let _ = handle.join();
-        }
     }
 }
 
@@ -183,7 +105,7 @@ mod tests {
         pool.install(|| {
             let dir = tempfile::tempdir().unwrap();
             let mut w = FrameWriter::new();
-            assert!(w.thread.is_some(), "two threads: a writing thread");
+            assert!(w.writer.threaded(), "two threads: a writing thread");
             for k in 0..5 {
                 w.write(job(dir.path(), k)).unwrap();
             }
