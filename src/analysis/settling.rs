@@ -63,7 +63,7 @@ impl Reference {
             pending: Mutex::new(None),
             done: OnceLock::new(),
         };
-        if rayon::current_num_threads() > 1 {
+        if crate::output::background::spare_threads() {
             *r.lock() = Some(std::thread::spawn(f));
         } else {
             let _ = r.done.set(f());

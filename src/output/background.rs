@@ -100,11 +100,17 @@ pub struct Background<S> {
     at: Where<S>,
 }
 
+/// Whether a run has threads to spare for work off its stepping thread (more than one):
+/// `--threads 1` keeps a run to one core.
+pub fn spare_threads() -> bool {
+    rayon::current_num_threads() > 1
+}
+
 impl<S: Send + 'static> Background<S> {
     /// `state` on a thread named `name` when the run has more than one thread, with at most
     /// `queued` jobs waiting.
     pub fn new(name: &'static str, state: S, queued: usize) -> Self {
-        if rayon::current_num_threads() <= 1 {
+        if !spare_threads() {
             return Self {
                 name,
                 at: Where::Here(state),

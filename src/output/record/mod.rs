@@ -40,7 +40,7 @@ use serde_json::Value;
 pub use messages::*;
 
 use super::frame::{ExchangeFrame, FluidFrame, Frame, ParticlesView};
-use sink::Sink;
+use sink::{err, Sink};
 
 /// The channels, in the order they are created: (topic, schema name).
 pub const CHANNELS: [(&str, &str); 10] = [
@@ -175,10 +175,6 @@ pub struct Recorder {
 
 /// zstd level of run.mcap's chunks (1: the fastest of the standard levels).
 const ZSTD_LEVEL: u32 = 1;
-
-fn err(e: mcap::McapError) -> std::io::Error {
-    std::io::Error::other(format!("run.mcap: {e}"))
-}
 
 impl Recorder {
     pub fn create(

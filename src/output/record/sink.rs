@@ -24,7 +24,8 @@ pub type Encode = Box<dyn FnOnce() -> serde_json::Result<Vec<u8>> + Send>;
 /// Messages that may wait for the thread (a few outputs' worth).
 const QUEUED: usize = 64;
 
-fn err(e: mcap::McapError) -> std::io::Error {
+/// An MCAP error as an I/O error naming the file.
+pub(super) fn err(e: mcap::McapError) -> std::io::Error {
     std::io::Error::other(format!("run.mcap: {e}"))
 }
 

@@ -7,17 +7,20 @@ use std::path::{Path, PathBuf};
 use super::{companion, io_error, RestartError, OPENFOAM};
 use crate::run::error::RunError;
 
-/// The case's time folders (numeric names), by time.
-fn times(case: &Path) -> Vec<(f64, String)> {
-    let mut t: Vec<(f64, String)> = std::fs::read_dir(case)
+/// The sub-folders of `dir` (none if it cannot be read): (name, path).
+fn folders(dir: &Path) -> impl Iterator<Item = (String, PathBuf)> {
+    std::fs::read_dir(dir)
         .into_iter()
         .flatten()
         .flatten()
         .filter(|e| e.path().is_dir())
-        .filter_map(|e| {
-            let n = e.file_name().to_string_lossy().to_string();
-            n.parse::<f64>().ok().map(|v| (v, n))
-        })
+        .map(|e| (e.file_name().to_string_lossy().to_string(), e.path()))
+}
+
+/// The case's time folders (numeric names), by time.
+fn times(case: &Path) -> Vec<(f64, String)> {
+    let mut t: Vec<(f64, String)> = folders(case)
+        .filter_map(|(n, _)| n.parse::<f64>().ok().map(|v| (v, n)))
         .collect();
     t.sort_by(|a, b| a.0.total_cmp(&b.0));
     t
@@ -56,15 +59,10 @@ fn is_processor(name: &str) -> bool {
 
 /// The `processorN` folders in `dir`, by N.
 fn processors(dir: &Path) -> Vec<(usize, PathBuf)> {
-    let mut p: Vec<(usize, PathBuf)> = std::fs::read_dir(dir)
-        .into_iter()
-        .flatten()
-        .flatten()
-        .filter(|e| e.path().is_dir())
-        .filter_map(|e| {
-            let n = e.file_name().to_string_lossy().to_string();
+    let mut p: Vec<(usize, PathBuf)> = folders(dir)
+        .filter_map(|(n, path)| {
             let k = n.strip_prefix("processor")?.parse().ok()?;
-            is_processor(&n).then(|| (k, e.path()))
+            is_processor(&n).then_some((k, path))
         })
         .collect();
     p.sort();
