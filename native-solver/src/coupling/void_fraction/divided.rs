@@ -1,10 +1,11 @@
 //! Divided method: the exact volume of the sphere in every cell it overlaps (paper
-//! Fig. 1b), from [`super::overlap::sphere_box_volume`]. A sphere wholly inside one cell
-//! costs nothing more than the centre method. The part of a sphere outside the grid
+//! Fig. 1b), in closed form ([`super::overlap`]). A sphere wholly inside one cell costs
+//! nothing more than the centre method; one spanning several cells evaluates the
+//! overlap function once per shared cell corner. The part of a sphere outside the grid
 //! (a particle pressed into a wall) adds to no cell; its weights are normalised over the
 //! cells it does overlap.
 
-use super::overlap::sphere_box_volume;
+use super::overlap::{beyond, from_corners, reaches, sphere_box_volume};
 use super::Pieces;
 use crate::cfd::grid::Grid;
 use crate::math::Vec3;
@@ -43,10 +44,67 @@ pub(crate) fn pieces(grid: &Grid, x: &Vec3, r: f64) -> Pieces {
     let inside = (0..3).all(|a| {
         lo[a] == hi[a] && x[a] - r >= grid.line(a, lo[a]) && x[a] + r <= grid.line(a, lo[a] + 1)
     });
-    let volume = 4.0 / 3.0 * std::f64::consts::PI * r * r * r;
     if inside {
-        return vec![(grid.idx(lo) as u32, volume)];
+        return vec![(
+            grid.idx(lo) as u32,
+            4.0 / 3.0 * std::f64::consts::PI * r * r * r,
+        )];
     }
+    let n = [hi[0] - lo[0] + 1, hi[1] - lo[1] + 1, hi[2] - lo[2] + 1];
+    if n.iter().any(|&m| m > MAX_SPAN) {
+        return cell_by_cell(grid, x, r, lo, hi);
+    }
+    // The cells' grid lines relative to the centre, clamped to the sphere: the corners of
+    // neighbouring cells are shared, so `beyond` is evaluated once per corner.
+    let mut planes = [[0.0; MAX_SPAN + 1]; 3];
+    for (a, p) in planes.iter_mut().enumerate() {
+        for (m, v) in p.iter_mut().take(n[a] + 1).enumerate() {
+            *v = (grid.line(a, lo[a] + m) - x[a]).clamp(-r, r);
+        }
+    }
+    let side = MAX_SPAN + 1;
+    let mut table = [0.0; (MAX_SPAN + 1) * (MAX_SPAN + 1) * (MAX_SPAN + 1)];
+    for k in 0..=n[2] {
+        for j in 0..=n[1] {
+            for i in 0..=n[0] {
+                table[i + side * (j + side * k)] =
+                    beyond(r, planes[0][i], planes[1][j], planes[2][k]);
+            }
+        }
+    }
+    let mut out = Vec::with_capacity(8);
+    for k in 0..n[2] {
+        for j in 0..n[1] {
+            for i in 0..n[0] {
+                let bl = [planes[0][i], planes[1][j], planes[2][k]];
+                let bh = [planes[0][i + 1], planes[1][j + 1], planes[2][k + 1]];
+                if !reaches(r, bl, bh) {
+                    continue;
+                }
+                let w = |di: usize, dj: usize, dk: usize| {
+                    table[i + di + side * (j + dj + side * (k + dk))]
+                };
+                let v = from_corners([
+                    [[w(0, 0, 0), w(0, 0, 1)], [w(0, 1, 0), w(0, 1, 1)]],
+                    [[w(1, 0, 0), w(1, 0, 1)], [w(1, 1, 0), w(1, 1, 1)]],
+                ])
+                .max(0.0);
+                if v > 0.0 {
+                    let cell = [lo[0] + i, lo[1] + j, lo[2] + k];
+                    out.push((grid.idx(cell) as u32, v));
+                }
+            }
+        }
+    }
+    out
+}
+
+/// Cells spanned along one axis beyond which [`pieces`] goes cell by cell instead of
+/// through its table of shared corners (on the stack): cells under 2/5 of the radius.
+const MAX_SPAN: usize = 5;
+
+/// [`pieces`] one cell at a time, for spheres spanning more than [`MAX_SPAN`] cells.
+fn cell_by_cell(grid: &Grid, x: &Vec3, r: f64, lo: [usize; 3], hi: [usize; 3]) -> Pieces {
     let mut out = Vec::with_capacity(8);
     let c = [x.x, x.y, x.z];
     for k in lo[2]..=hi[2] {

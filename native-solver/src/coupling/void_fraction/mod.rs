@@ -7,6 +7,8 @@
 pub mod centre;
 pub mod divided;
 pub mod overlap;
+#[cfg(test)]
+mod overlap_quadrature;
 
 use crate::cfd::grid::Grid;
 use crate::math::Vec3;
