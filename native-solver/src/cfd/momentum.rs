@@ -12,7 +12,7 @@
 
 use super::grid::{Boundary, Grid};
 use super::open_boundary::inflow_at;
-use super::{face_cells, face_coords, par, FluidModel, FluidState, Sources};
+use super::{face_cells, par, FluidModel, FluidState, Sources};
 
 pub struct Predicted {
     pub u: [Vec<f64>; 3],
@@ -87,7 +87,7 @@ fn transverse(g: &Grid, u: &[f64], a: usize, b: usize, f: [usize; 3]) -> f64 {
     }
 }
 
-/// The predicted velocity and coefficient b of every face, face by face in parallel
+/// The predicted velocity and coefficient b of every face, row by row of faces in parallel
 /// chunks (each face's value is computed alone, so the thread count changes nothing).
 pub fn predict(
     model: &FluidModel,
@@ -103,14 +103,135 @@ pub fn predict(
     let mut out_u: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut out_b: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
-        let nf = g.faces(a);
-        let mut un = vec![0.0; nf];
-        let mut bn = vec![0.0; nf];
-        par::fill2(&mut un, &mut bn, |f| face(model, state, &cells, a, f, dt));
+        let mut m = g.n;
+        m[a] += 1;
+        let mut un = vec![0.0; g.faces(a)];
+        let mut bn = vec![0.0; g.faces(a)];
+        let lattice = Lattice::new(g, a);
+        par::rows2(m, &mut un, &mut bn, |row, j, k, ru, rb| {
+            for (i, (u, b)) in ru.iter_mut().zip(rb.iter_mut()).enumerate() {
+                let f = i + m[0] * row;
+                let fc = [i, j, k];
+                (*u, *b) = if lattice.interior(fc) {
+                    interior_face(model, state, &cells, &lattice, f, fc, dt)
+                } else {
+                    face(model, state, &cells, a, f, fc, dt)
+                };
+            }
+        });
         out_u[a] = un;
         out_b[a] = bn;
     }
     Predicted { u: out_u, b: out_b }
+}
+
+/// Index offsets around the faces of one component `a`, for the faces whose stencil stays
+/// inside the grid ([`Lattice::interior`]): there `face`'s boundary rules never apply, and
+/// [`interior_face`] computes the same expressions from fixed strides.
+struct Lattice {
+    a: usize,
+    n: [usize; 3],
+    /// Stride of the a-face lattice along each axis.
+    own: [usize; 3],
+    /// Stride of the cells along axis a (the cells below and above an a-face).
+    cell_a: usize,
+    /// The strides of every component's face lattice (for the transverse velocities).
+    other: [[usize; 3]; 3],
+}
+
+impl Lattice {
+    fn new(g: &Grid, a: usize) -> Self {
+        let strides = |c: usize| {
+            let mut m = g.n;
+            m[c] += 1;
+            [1, m[0], m[0] * m[1]]
+        };
+        Self {
+            a,
+            n: g.n,
+            own: strides(a),
+            cell_a: [1, g.n[0], g.n[0] * g.n[1]][a],
+            other: [strides(0), strides(1), strides(2)],
+        }
+    }
+
+    /// Whether the a-face at `fc` is inside the grid with all six neighbours of its
+    /// stencil: 0 < fc[a] < n[a], and 0 < fc[d] < n[d] - 1 across.
+    #[inline]
+    fn interior(&self, fc: [usize; 3]) -> bool {
+        (0..3).all(|d| {
+            let top = if d == self.a {
+                self.n[d]
+            } else {
+                self.n[d] - 1
+            };
+            fc[d] > 0 && fc[d] < top
+        })
+    }
+}
+
+/// [`face`] for an interior face (Lattice::interior): the same sums in the same order,
+/// so the same bits, from strides instead of the boundary-aware lookups.
+#[inline]
+fn interior_face(
+    model: &FluidModel,
+    state: &FluidState,
+    cells: &Cells,
+    lat: &Lattice,
+    f: usize,
+    fc: [usize; 3],
+    dt: f64,
+) -> (f64, f64) {
+    let g = &model.grid;
+    let a = lat.a;
+    let src = cells.src;
+    // The cells below and above the face.
+    let hi = fc[0] + g.n[0] * (fc[1] + g.n[1] * fc[2]);
+    let lo = hi - lat.cell_a;
+    let mean = |x: &[f64]| 0.5 * (x[lo] + x[hi]);
+    let (eps_f, rho_f, mu_f) = (mean(cells.eps), mean(cells.rho), mean(cells.mu));
+    let pick = |v: &Vec<crate::math::Vec3>| 0.5 * (v[lo][a] + v[hi][a]);
+    let (k_f, kup_f) = if src.k.is_empty() {
+        (0.0, 0.0)
+    } else {
+        (mean(&src.k), pick(&src.k_up))
+    };
+    let fp_f = if src.f_particles.is_empty() {
+        0.0
+    } else {
+        pick(&src.f_particles)
+    };
+    let ua = &state.u[a];
+    let here = ua[f];
+    let mut adv = 0.0;
+    let mut lap = 0.0;
+    for d in 0..3 {
+        let vel = if d == a {
+            here
+        } else {
+            // transverse(): the d-faces below and above the cells on both sides.
+            let sd = &lat.other[d];
+            let ud = &state.u[d];
+            let base = fc[0] + sd[1] * fc[1] + sd[2] * fc[2];
+            let below = base - sd[a];
+            let mut s = 0.0;
+            s += ud[below] + ud[below + sd[d]];
+            s += ud[base] + ud[base + sd[d]];
+            s / 4.0
+        };
+        let step = lat.own[d];
+        let (plus, minus) = (ua[f + step], ua[f - step]);
+        adv += if vel > 0.0 {
+            vel * (here - minus)
+        } else {
+            vel * (plus - here)
+        } / g.h[d];
+        lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
+    }
+    let m = eps_f * rho_f;
+    let diag = m / dt + k_f;
+    let rhs = m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
+    (rhs / diag, 1.0 / diag)
 }
 
 /// The cell fields the predictor reads.
@@ -129,6 +250,7 @@ fn face(
     cells: &Cells,
     a: usize,
     f: usize,
+    fc: [usize; 3],
     dt: f64,
 ) -> (f64, f64) {
     let g = &model.grid;
@@ -136,7 +258,6 @@ fn face(
     let has_k = !src.k.is_empty();
     let has_f = !src.f_particles.is_empty();
     let ua = &state.u[a];
-    let fc = face_coords(g, a, f);
     let (lo, hi) = face_cells(g, a, fc);
     let boundary = lo.is_none() || hi.is_none();
     if boundary {

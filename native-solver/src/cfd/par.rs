@@ -87,6 +87,32 @@ pub fn rows<F: Fn(usize, usize, usize, &mut [f64]) + Sync>(n: [usize; 3], out: &
     });
 }
 
+/// [`rows`] over two arrays of the same `n` grid at once: f(row, y, z, row of a, row of b).
+pub fn rows2<F>(n: [usize; 3], a: &mut [f64], b: &mut [f64], f: F)
+where
+    F: Fn(usize, usize, usize, &mut [f64], &mut [f64]) + Sync,
+{
+    let nx = n[0].max(1);
+    let per = (CHUNK / nx).max(1) * nx;
+    let work = |start: usize, ca: &mut [f64], cb: &mut [f64]| {
+        for (r, (ra, rb)) in ca.chunks_mut(nx).zip(cb.chunks_mut(nx)).enumerate() {
+            let row = start / nx + r;
+            f(row, row % n[1], row / n[1], ra, rb);
+        }
+    };
+    #[cfg(feature = "parallel")]
+    if split(a.len()) {
+        a.par_chunks_mut(per)
+            .zip(b.par_chunks_mut(per))
+            .enumerate()
+            .for_each(|(c, (ca, cb))| work(c * per, ca, cb));
+        return;
+    }
+    for (c, (ca, cb)) in a.chunks_mut(per).zip(b.chunks_mut(per)).enumerate() {
+        work(c * per, ca, cb);
+    }
+}
+
 /// sum over j < n of f(j): chunk sums added in chunk order.
 pub fn sum<F: Fn(usize) -> f64 + Sync>(n: usize, f: F) -> f64 {
     let part = |c: usize| {
