@@ -20,8 +20,11 @@
 //!   G_c(x) = (R^2 x - x^3 / 3) atan2(c, s_c) / 2 + c (3 R^2 - c^2) atan2(x, s_c) / 6
 //!            + c x s_c / 3 - R^3 atan2(x c, R s_c) / 3,
 //!
-//! so the octant piece is F(xm) - F(a) with F(x) = (R^2 x - x^3 / 3) pi / 4 - G_c - G_b
-//! + b c x. Every inverse sine is written as an `atan2`, which stays well conditioned
+//! so the octant piece is F(xm) - F(a) with
+//!
+//!   F(x) = (R^2 x - x^3 / 3) pi / 4 - G_c(x) - G_b(x) + b c x.
+//!
+//! Every inverse sine is written as an `atan2`, which stays well conditioned
 //! where the slice meets a corner (asin near 1 would lose half the digits); at x = xm,
 //! s_c = b and s_b = c exactly. The tests check the result against an 80-point
 //! Gauss-Legendre quadrature of the slice areas (`overlap_quadrature`) to 1e-13 of the
