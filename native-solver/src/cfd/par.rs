@@ -187,6 +187,28 @@ pub fn collect<T: Send + Default + Clone, F: Fn(usize) -> T + Sync>(n: usize, f:
     v
 }
 
+/// (0..cells).map(|c| f(c, coordinates of c)).collect() over an `n` grid (x fastest), in
+/// chunks of whole rows: the coordinates come from the row, not from a division per element.
+pub fn collect_grid<T, F>(n: [usize; 3], f: F) -> Vec<T>
+where
+    T: Send + Default + Clone,
+    F: Fn(usize, [usize; 3]) -> T + Sync,
+{
+    let mut v = vec![T::default(); n[0] * n[1] * n[2]];
+    let nx = n[0].max(1);
+    let per = (CHUNK / nx).max(1) * nx;
+    chunks(&mut v, per, |start, ch| {
+        for (r, row) in ch.chunks_mut(nx).enumerate() {
+            let index = start / nx + r;
+            let (y, z) = (index % n[1], index / n[1]);
+            for (i, o) in row.iter_mut().enumerate() {
+                *o = f(index * nx + i, [i, y, z]);
+            }
+        }
+    });
+    v
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

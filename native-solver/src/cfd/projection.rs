@@ -7,7 +7,7 @@ use super::grid::{Boundary, Grid};
 use super::momentum::Predicted;
 use super::open_boundary::open_pressure;
 use super::pressure::Operator;
-use super::{face_cells, face_coords, face_mean, par, FluidModel, FluidState};
+use super::{face_cells, face_mean, par, FluidModel, FluidState};
 
 /// Face areas normal to x, y and z.
 fn areas(g: &Grid) -> [f64; 3] {
@@ -31,23 +31,22 @@ pub(crate) fn assemble(
     let cells = g.cells();
     let vol = g.cell_volume();
     let area = areas(g);
-    // The flux eps_f u* A and the coefficient eps_f b A of a face.
-    let face = |a: usize, f: usize| {
-        let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+    let s = [1, g.n[0], g.n[0] * g.n[1]];
+    // The flux eps_f u* A and the coefficient eps_f b A of a face between cells lo and hi.
+    let face = |a: usize, f: usize, lo: Option<usize>, hi: Option<usize>| {
         let eps_f = face_mean(eps1, lo, hi);
         (
             eps_f * pred.u[a][f] * area[a],
             eps_f * pred.b[a][f] * area[a],
         )
     };
-    let rows: Vec<[f64; 5]> = par::collect(cells, |c| {
-        let x = g.coords(c);
+    let rows: Vec<[f64; 5]> = par::collect_grid(g.n, |c, x| {
         let mut b = -(ev1[c] - state.eps_volume[c]) * vol / dt;
         let (mut diag, mut up) = (0.0, [0.0; 3]);
         for a in 0..3 {
             // The -a face: this cell is above it.
             let f = g.fidx(a, x);
-            let (flux, coef) = face(a, f);
+            let (flux, coef) = face(a, f, (x[a] > 0).then(|| c - s[a]), Some(c));
             b += flux;
             if x[a] > 0 {
                 diag += coef / g.h[a];
@@ -60,7 +59,7 @@ pub(crate) fn assemble(
             let mut xu = x;
             xu[a] += 1;
             let f = g.fidx(a, xu);
-            let (flux, coef) = face(a, f);
+            let (flux, coef) = face(a, f, Some(c), (x[a] + 1 < g.n[a]).then(|| c + s[a]));
             b -= flux;
             if x[a] + 1 < g.n[a] {
                 let k = coef / g.h[a];
@@ -96,10 +95,12 @@ pub(crate) fn correct(
     let mut u = pred.u;
     for (a, ua) in u.iter_mut().enumerate() {
         let b = &pred.b[a];
-        par::chunks(ua, par::CHUNK, |start, ch| {
-            for (k, uf) in ch.iter_mut().enumerate() {
-                let f = start + k;
-                let fc = face_coords(g, a, f);
+        let mut m = g.n;
+        m[a] += 1;
+        par::rows(m, ua, |row, j, k, ch| {
+            for (i, uf) in ch.iter_mut().enumerate() {
+                let f = i + m[0] * row;
+                let fc = [i, j, k];
                 match face_cells(g, a, fc) {
                     (Some(l), Some(r)) => {
                         *uf -= b[f] * (state.p[r] - state.p[l]) / g.h[a];
@@ -131,17 +132,17 @@ pub(crate) fn fluxes(
     u: &[Vec<f64>; 3],
     dt: f64,
 ) -> ([Vec<f64>; 3], f64) {
-    let cells = g.cells();
     let vol = g.cell_volume();
     let area = areas(g);
     let phi: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
-        par::collect(g.faces(a), |f| {
-            let (lo, hi) = face_cells(g, a, face_coords(g, a, f));
+        let mut m = g.n;
+        m[a] += 1;
+        par::collect_grid(m, |f, fc| {
+            let (lo, hi) = face_cells(g, a, fc);
             face_mean(eps1, lo, hi) * u[a][f] * area[a]
         })
     });
-    let cont_of = |c: usize| {
-        let x = g.coords(c);
+    let cont_of = |c: usize, x: [usize; 3]| {
         let mut div = 0.0;
         for a in 0..3 {
             let mut xu = x;
@@ -151,6 +152,8 @@ pub(crate) fn fluxes(
         }
         (div + (ev1[c] - state.eps_volume[c]) * vol / dt).abs()
     };
-    let cont = par::collect(cells, cont_of).into_iter().fold(0.0, f64::max);
+    let cont = par::collect_grid(g.n, cont_of)
+        .into_iter()
+        .fold(0.0, f64::max);
     (phi, cont)
 }

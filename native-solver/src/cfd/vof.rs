@@ -11,7 +11,7 @@
 //! energy it added drove the flow further, issue 15.)
 
 use super::grid::Grid;
-use super::{face_cells, face_coords, par, FluidModel};
+use super::{face_cells, par, FluidModel};
 
 /// The water fraction of what enters through an open face: air (interFoam's
 /// `inletOutlet` with `inletValue 0`, as the external mode's alpha.water sets it).
@@ -93,9 +93,9 @@ struct LowOrder {
 fn low_order(g: &Grid, alpha: &[f64], phi: &[Vec<f64>; 3], lambda: f64, dt: f64) -> LowOrder {
     // Per face: the upwind water flux towards +a and the antidiffusive flux. Boundary faces
     // carry a flux only where they are open (phi = 0 on walls).
-    let face = |a: usize, f: usize| -> (f64, f64) {
+    let face = |a: usize, f: usize, fc: [usize; 3]| -> (f64, f64) {
         let ph = phi[a][f];
-        match face_cells(g, a, face_coords(g, a, f)) {
+        match face_cells(g, a, fc) {
             (Some(l), Some(r)) => {
                 let (up, dn) = if ph > 0.0 { (l, r) } else { (r, l) };
                 let low = ph * alpha[up];
@@ -112,12 +112,17 @@ fn low_order(g: &Grid, alpha: &[f64], phi: &[Vec<f64>; 3], lambda: f64, dt: f64)
     for a in 0..3 {
         let mut fl = vec![0.0; phi[a].len()];
         let mut an = vec![0.0; phi[a].len()];
-        par::fill2(&mut fl, &mut an, |f| face(a, f));
+        let mut m = g.n;
+        m[a] += 1;
+        par::rows2(m, &mut fl, &mut an, |row, j, k, rf, ra| {
+            for (i, (x, y)) in rf.iter_mut().zip(ra.iter_mut()).enumerate() {
+                (*x, *y) = face(a, i + m[0] * row, [i, j, k]);
+            }
+        });
         flux[a] = fl;
         anti[a] = an;
     }
-    let net = par::collect(alpha.len(), |c| {
-        let x = g.coords(c);
+    let net = par::collect_grid(g.n, |_, x| {
         let mut v = 0.0;
         for a in 0..3 {
             let ((lo, _), (hi, _)) = faces_of(g, x, a);
@@ -164,10 +169,8 @@ fn outflow(g: &Grid, flux: &[Vec<f64>; 3], dt: f64) -> f64 {
 
 /// Local bounds from the old and upwind values of each cell and its face neighbours.
 fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64]) -> (Vec<f64>, Vec<f64>) {
-    let n = alpha.len();
     let s = [1, g.n[0], g.n[0] * g.n[1]];
-    let bound = |c: usize, pick: fn(f64, f64) -> f64| {
-        let x = g.coords(c);
+    let bound = |c: usize, x: [usize; 3], pick: fn(f64, f64) -> f64| {
         let mut v = pick(alpha[c], td[c]);
         for a in 0..3 {
             if x[a] > 0 {
@@ -180,8 +183,8 @@ fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64]) -> (Vec<f64>, Vec<f64>) {
         v
     };
     (
-        par::collect(n, |c| bound(c, f64::max)),
-        par::collect(n, |c| bound(c, f64::min)),
+        par::collect_grid(g.n, |c, x| bound(c, x, f64::max)),
+        par::collect_grid(g.n, |c, x| bound(c, x, f64::min)),
     )
 }
 
@@ -197,7 +200,6 @@ fn limited_antidiffusion(
     vol: f64,
     dt: f64,
 ) -> Vec<f64> {
-    let n = td.len();
     let ratio = |q: f64, p: f64| {
         if p > 0.0 {
             (q / p).clamp(0.0, 1.0)
@@ -207,8 +209,7 @@ fn limited_antidiffusion(
     };
     // The limiting ratios of the fluxes into and out of each cell, from the sums of the
     // antidiffusive fluxes into (p_in) and out of (p_out) it. x > 0 moves water towards +a.
-    let ratios: Vec<(f64, f64)> = par::collect(n, |c| {
-        let x = g.coords(c);
+    let ratios: Vec<(f64, f64)> = par::collect_grid(g.n, |c, x| {
         let (mut p_in, mut p_out) = (0.0, 0.0);
         for a in 0..3 {
             let ((lo, lo_in), (hi, hi_in)) = faces_of(g, x, a);
@@ -241,8 +242,7 @@ fn limited_antidiffusion(
         c * x
     };
     let s = [1, g.n[0], g.n[0] * g.n[1]];
-    par::collect(n, |c| {
-        let x = g.coords(c);
+    par::collect_grid(g.n, |c, x| {
         let mut v = 0.0;
         for a in 0..3 {
             let ((lo, lo_in), (hi, hi_in)) = faces_of(g, x, a);
