@@ -20,9 +20,9 @@
 //!
 //! The reference trajectory goes to `reference.csv` (time, z, vz) in the run folder. It is
 //! needed only at the end, so on more than one thread it is integrated on a thread of its
-//! own while the run goes on ([`Reference`]): on half-diameter cells its void fractions
-//! (the sphere's overlap with a cell, by quadrature, at every Runge-Kutta stage) cost about
-//! as much as the fluid.
+//! own while the run goes on ([`Reference`]): on half-diameter cells it computes the
+//! sphere's overlap with a cell at every Runge-Kutta stage (in closed form; by quadrature,
+//! before, that cost about as much as the fluid).
 
 use std::sync::{Mutex, OnceLock};
 use std::thread::JoinHandle;

@@ -208,7 +208,7 @@ impl FluidVtk {
 pub fn native_cells(model: &FluidModel, s: &FluidState) -> CellFields {
     let n = model.grid.cells();
     CellFields {
-        u: (0..n).map(|c| s.cell_velocity(&model.grid, c)).collect(),
+        u: s.cell_velocities(&model.grid),
         p: s.p.clone(),
         p_rgh: (0..n).map(|c| s.p_rgh(model, c)).collect(),
         alpha: (0..n).map(|c| s.alpha_at(c)).collect(),

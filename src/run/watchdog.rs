@@ -272,8 +272,8 @@ impl NativeWatch {
             .filter_map(|l| index.get(&l.particle).map(|&k| -l.force.dot(&p.pos[k])))
             .sum();
         let g = &f.fluid.grid;
-        let (fastest, speed) = (0..g.cells())
-            .map(|c| (c, fs.cell_velocity(g, c).norm()))
+        let (fastest, speed) = (fs.cell_velocities(g).iter().enumerate())
+            .map(|(c, u)| (c, u.norm()))
             .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
         let s = Sample {
             time: t,

@@ -208,7 +208,17 @@ impl FluidState {
 
     /// Velocity at a cell centre: the mean of the two faces along each axis.
     pub fn cell_velocity(&self, grid: &Grid, c: usize) -> Vec3 {
-        let x = grid.coords(c);
+        self.velocity_at(grid, grid.coords(c))
+    }
+
+    /// [`Self::cell_velocity`] of every cell, in cell order (the coordinates from the rows).
+    pub fn cell_velocities(&self, grid: &Grid) -> Vec<Vec3> {
+        par::collect_grid(grid.n, |_, x| self.velocity_at(grid, x))
+    }
+
+    /// The velocity of the cell at lattice coordinates `x`.
+    #[inline]
+    fn velocity_at(&self, grid: &Grid, x: [usize; 3]) -> Vec3 {
         let mut v = Vec3::zeros();
         for a in 0..3 {
             let mut f = x;
@@ -237,19 +247,16 @@ impl FluidState {
     pub fn kinetic_energy(&self, model: &FluidModel) -> f64 {
         let g = &model.grid;
         let v = g.cell_volume();
+        let u = self.cell_velocities(g);
         (0..g.cells())
-            .map(|c| {
-                0.5 * self.eps[c]
-                    * self.density(model, c)
-                    * self.cell_velocity(g, c).norm_squared()
-                    * v
-            })
+            .map(|c| 0.5 * self.eps[c] * self.density(model, c) * u[c].norm_squared() * v)
             .sum()
     }
 
     pub fn max_speed(&self, model: &FluidModel) -> f64 {
-        (0..model.grid.cells())
-            .map(|c| self.cell_velocity(&model.grid, c).norm())
+        self.cell_velocities(&model.grid)
+            .iter()
+            .map(|u| u.norm())
             .fold(0.0, f64::max)
     }
 }
