@@ -19,7 +19,7 @@
 //! and `inletOutlet` for the water fraction: [`open_boundary`].
 //! [`FluidState::water_outflow`] sums the water that crossed them.
 //!
-//! About 430 lines: the model, the state and the sub-stepped `advance` that ties the stages
+//! About 440 lines: the model, the state and the sub-stepped `advance` that ties the stages
 //! (momentum, projection, VOF, open boundaries) together; each stage is its own module.
 
 // Loops over the three axes index several per-axis arrays at once.

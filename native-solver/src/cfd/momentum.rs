@@ -221,16 +221,34 @@ fn interior_face(
         };
         let step = lat.own[d];
         let (plus, minus) = (ua[f + step], ua[f - step]);
-        adv += if vel > 0.0 {
-            vel * (here - minus)
-        } else {
-            vel * (plus - here)
-        } / g.h[d];
-        lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
+        let (da, dl) = upwind_and_laplacian(vel, here, plus, minus, g.h[d]);
+        adv += da;
+        lap += dl;
     }
+    let means = [eps_f, rho_f, mu_f, k_f, kup_f, fp_f];
+    balance(means, here, adv, lap, model.gravity[a], dt)
+}
+
+/// The terms of axis d in the advection and the Laplacian of u at a face: first-order
+/// upwind with the advecting velocity `vel`, and the second difference, over spacing h.
+#[inline(always)]
+fn upwind_and_laplacian(vel: f64, here: f64, plus: f64, minus: f64, h: f64) -> (f64, f64) {
+    let adv = if vel > 0.0 {
+        vel * (here - minus)
+    } else {
+        vel * (plus - here)
+    } / h;
+    (adv, (plus - 2.0 * here + minus) / (h * h))
+}
+
+/// (u*, b) of a face from its means [eps, rho, mu, K, K U_p, f_p], its velocity, advection
+/// and Laplacian: the predictor equation of the module doc solved for u*.
+#[inline(always)]
+fn balance(means: [f64; 6], here: f64, adv: f64, lap: f64, gravity: f64, dt: f64) -> (f64, f64) {
+    let [eps_f, rho_f, mu_f, k_f, kup_f, fp_f] = means;
     let m = eps_f * rho_f;
     let diag = m / dt + k_f;
-    let rhs = m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
+    let rhs = m / dt * here - m * adv + eps_f * mu_f * lap + m * gravity + kup_f - fp_f;
     (rhs / diag, 1.0 / diag)
 }
 
@@ -289,16 +307,11 @@ fn face(
             };
             let plus = neighbour(g, model, &state.u, a, fc, d, true, here);
             let minus = neighbour(g, model, &state.u, a, fc, d, false, here);
-            adv += if vel > 0.0 {
-                vel * (here - minus)
-            } else {
-                vel * (plus - here)
-            } / g.h[d];
-            lap += (plus - 2.0 * here + minus) / (g.h[d] * g.h[d]);
+            let (da, dl) = upwind_and_laplacian(vel, here, plus, minus, g.h[d]);
+            adv += da;
+            lap += dl;
         }
     }
-    let m = eps_f * rho_f;
-    let diag = m / dt + k_f;
-    let rhs = m / dt * here - m * adv + eps_f * mu_f * lap + m * model.gravity[a] + kup_f - fp_f;
-    (rhs / diag, 1.0 / diag)
+    let means = [eps_f, rho_f, mu_f, k_f, kup_f, fp_f];
+    balance(means, here, adv, lap, model.gravity[a], dt)
 }
