@@ -131,12 +131,11 @@ pub fn predict(
 struct Lattice {
     a: usize,
     n: [usize; 3],
-    /// Stride of the a-face lattice along each axis.
-    own: [usize; 3],
     /// Stride of the cells along axis a (the cells below and above an a-face).
     cell_a: usize,
-    /// The strides of every component's face lattice (for the transverse velocities).
-    other: [[usize; 3]; 3],
+    /// The strides of every component's face lattice along each axis (`faces[a]` the
+    /// a-faces' own, `faces[d]` for the transverse velocities).
+    faces: [[usize; 3]; 3],
 }
 
 impl Lattice {
@@ -149,9 +148,8 @@ impl Lattice {
         Self {
             a,
             n: g.n,
-            own: strides(a),
             cell_a: [1, g.n[0], g.n[0] * g.n[1]][a],
-            other: [strides(0), strides(1), strides(2)],
+            faces: [strides(0), strides(1), strides(2)],
         }
     }
 
@@ -186,7 +184,7 @@ fn interior_face(
     let a = lat.a;
     let src = cells.src;
     // The cells below and above the face.
-    let hi = fc[0] + g.n[0] * (fc[1] + g.n[1] * fc[2]);
+    let hi = g.idx(fc);
     let lo = hi - lat.cell_a;
     let mean = |x: &[f64]| 0.5 * (x[lo] + x[hi]);
     let (eps_f, rho_f, mu_f) = (mean(cells.eps), mean(cells.rho), mean(cells.mu));
@@ -210,7 +208,7 @@ fn interior_face(
             here
         } else {
             // transverse(): the d-faces below and above the cells on both sides.
-            let sd = &lat.other[d];
+            let sd = &lat.faces[d];
             let ud = &state.u[d];
             let base = fc[0] + sd[1] * fc[1] + sd[2] * fc[2];
             let below = base - sd[a];
@@ -219,7 +217,7 @@ fn interior_face(
             s += ud[base] + ud[base + sd[d]];
             s / 4.0
         };
-        let step = lat.own[d];
+        let step = lat.faces[a][d];
         let (plus, minus) = (ua[f + step], ua[f - step]);
         let (da, dl) = upwind_and_laplacian(vel, here, plus, minus, g.h[d]);
         adv += da;

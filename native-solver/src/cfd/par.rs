@@ -39,26 +39,6 @@ pub fn fill<F: Fn(usize) -> f64 + Sync>(out: &mut [f64], f: F) {
     });
 }
 
-/// (a[j], b[j]) = f(j) for every j (a and b of the same length).
-pub fn fill2<F: Fn(usize) -> (f64, f64) + Sync>(a: &mut [f64], b: &mut [f64], f: F) {
-    let work = |start: usize, ca: &mut [f64], cb: &mut [f64]| {
-        for (k, (x, y)) in ca.iter_mut().zip(cb.iter_mut()).enumerate() {
-            (*x, *y) = f(start + k);
-        }
-    };
-    #[cfg(feature = "parallel")]
-    if split(a.len()) {
-        a.par_chunks_mut(CHUNK)
-            .zip(b.par_chunks_mut(CHUNK))
-            .enumerate()
-            .for_each(|(c, (ca, cb))| work(c * CHUNK, ca, cb));
-        return;
-    }
-    for (c, (ca, cb)) in a.chunks_mut(CHUNK).zip(b.chunks_mut(CHUNK)).enumerate() {
-        work(c * CHUNK, ca, cb);
-    }
-}
-
 /// f(start, chunk) on consecutive pieces of `out` of `len` elements (the last shorter).
 pub fn chunks<T: Send, F: Fn(usize, &mut [T]) + Sync>(out: &mut [T], len: usize, f: F) {
     let len = len.max(1);
