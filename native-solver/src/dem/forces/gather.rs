@@ -255,10 +255,7 @@ impl WallSide<'_> {
     ) -> Option<Contact<'c>> {
         let v = self.view;
         let ri = v.radius[i];
-        let (dist, n) = wall.distance(&v.pos[i], ri)?;
-        if dist >= ri {
-            return None;
-        }
+        let (dist, n) = wall.distance_below(&v.pos[i], ri)?;
         Some(Contact {
             n,
             delta: ri - dist,

@@ -206,7 +206,7 @@ pub(super) fn walls(
             let reach = p.radius[i] + skin;
             let bits = &mut m.data[k * words..(k + 1) * words];
             for (w, x) in walls.iter().enumerate() {
-                if matches!(x.distance(&p.pos[i], reach), Some((d, _)) if d < reach) {
+                if matches!(x.gap(&p.pos[i], reach), Some(d) if d < reach) {
                     bits[w / 64] |= 1 << (w % 64);
                 }
             }

@@ -51,11 +51,34 @@ impl Axisymmetric {
     /// Distance from `p` to the surface and the unit normal from the surface to `p`.
     #[inline]
     pub fn distance(&self, p: &Vec3) -> (f64, Vec3) {
+        let q = self.nearest(p);
+        (q.dist, self.normal(&q))
+    }
+
+    /// The distance alone.
+    #[inline(always)]
+    pub fn gap(&self, p: &Vec3) -> f64 {
+        self.nearest(p).dist
+    }
+
+    /// As [`Self::distance`] where the distance is below `limit` (or NaN), else None: the
+    /// normal is computed only for a contact.
+    #[inline(always)]
+    pub fn distance_below(&self, p: &Vec3, limit: f64) -> Option<(f64, Vec3)> {
+        let q = self.nearest(p);
+        if q.dist >= limit {
+            return None;
+        }
+        Some((q.dist, self.normal(&q)))
+    }
+
+    /// The nearest point of the profile to `p`, in p's meridian half-plane.
+    #[inline(always)]
+    fn nearest(&self, p: &Vec3) -> Nearest {
         let rel = p - self.origin;
         let zeta = rel.dot(&self.axis);
         let radial = rel - zeta * self.axis;
         let rho = radial.norm();
-        // Closest point on the profile segment.
         let (ax, az) = (self.a[0], self.a[1]);
         let (sx, sz) = (self.b[0] - ax, self.b[1] - az);
         let len2 = sx * sx + sz * sz;
@@ -65,21 +88,42 @@ impl Axisymmetric {
             0.0
         };
         let (dx, dz) = (rho - (ax + t * sx), zeta - (az + t * sz));
-        let dist = (dx * dx + dz * dz).sqrt();
-        let e_rho = if rho > 1e-300 {
-            radial / rho
+        Nearest {
+            dist: (dx * dx + dz * dz).sqrt(),
+            dx,
+            dz,
+            radial,
+            rho,
+        }
+    }
+
+    /// The unit normal from the surface to the point of `q`.
+    #[inline(always)]
+    fn normal(&self, q: &Nearest) -> Vec3 {
+        let e_rho = if q.rho > 1e-300 {
+            q.radial / q.rho
         } else {
             perpendicular(&self.axis)
         };
-        let normal = if dist > 1e-300 {
-            (dx * e_rho + dz * self.axis) / dist
+        if q.dist > 1e-300 {
+            (q.dx * e_rho + q.dz * self.axis) / q.dist
         } else {
             // On the surface: use the profile's own normal.
-            let l = len2.sqrt().max(1e-300);
+            let (sx, sz) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+            let l = (sx * sx + sz * sz).sqrt().max(1e-300);
             (sz / l) * e_rho - (sx / l) * self.axis
-        };
-        (dist, normal)
+        }
     }
+}
+
+/// A point's offset from the nearest profile point: (dx, dz) along (e_rho, axis).
+struct Nearest {
+    dist: f64,
+    dx: f64,
+    dz: f64,
+    /// The point's offset from the axis, and its length.
+    radial: Vec3,
+    rho: f64,
 }
 
 #[cfg(test)]

@@ -41,4 +41,25 @@ impl Wall {
             WallGeometry::Axisymmetric(w) => Some(w.distance(p)),
         }
     }
+
+    /// The distance alone, as [`Self::distance`] gives it.
+    #[inline(always)]
+    pub fn gap(&self, p: &Vec3, reach: f64) -> Option<f64> {
+        match &self.geometry {
+            WallGeometry::Plane(w) => w.distance(p, reach).map(|(d, _)| d),
+            WallGeometry::Axisymmetric(w) => Some(w.gap(p)),
+        }
+    }
+
+    /// As [`Self::distance`] with `reach` = `limit`, where the distance is also below
+    /// `limit` (or NaN): a contact's distance and normal, the normal computed only then.
+    #[inline(always)]
+    pub fn distance_below(&self, p: &Vec3, limit: f64) -> Option<(f64, Vec3)> {
+        match &self.geometry {
+            WallGeometry::Plane(w) => w
+                .distance(p, limit)
+                .filter(|&(d, _)| d < limit || d.is_nan()),
+            WallGeometry::Axisymmetric(w) => w.distance_below(p, limit),
+        }
+    }
 }
