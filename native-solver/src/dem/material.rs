@@ -2,8 +2,6 @@
 
 use std::f64::consts::PI;
 
-use super::lanes::F2;
-
 /// A granular material (or a wall material). SI units.
 #[derive(Clone, Debug, PartialEq)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
@@ -40,36 +38,18 @@ impl Material {
 /// Mixing rules (the same LIGGGHTS applies to the per-material values bridge writes for it):
 /// effective moduli from both materials; restitution, friction and rolling friction are the
 /// arithmetic mean of the two materials (equal values give that value).
-///
-/// `S`: one pair's numbers (`f64`) or two pairs' lanes ([`F2`], for the contact kernel).
 #[derive(Clone, Copy, Debug, PartialEq)]
-pub struct PairParams<S = f64> {
+pub struct PairParams {
     /// Effective Young's modulus Y* = 1 / ((1-nu1^2)/E1 + (1-nu2^2)/E2).
-    pub y_star: S,
+    pub y_star: f64,
     /// Effective shear modulus G* = 1 / (2(2-nu1)(1+nu1)/E1 + 2(2-nu2)(1+nu2)/E2).
-    pub g_star: S,
-    pub restitution: S,
+    pub g_star: f64,
+    pub restitution: f64,
     /// beta = ln e / sqrt(ln^2 e + pi^2) (<= 0), LIGGGHTS' damping factor.
-    pub beta: S,
-    pub friction: S,
-    pub rolling_friction: S,
-    pub rolling_viscous_damping: S,
-}
-
-impl PairParams<F2> {
-    /// The lanes of two pairs' parameters.
-    #[inline(always)]
-    pub fn pack(a: &PairParams, b: &PairParams) -> Self {
-        PairParams {
-            y_star: F2::pack(a.y_star, b.y_star),
-            g_star: F2::pack(a.g_star, b.g_star),
-            restitution: F2::pack(a.restitution, b.restitution),
-            beta: F2::pack(a.beta, b.beta),
-            friction: F2::pack(a.friction, b.friction),
-            rolling_friction: F2::pack(a.rolling_friction, b.rolling_friction),
-            rolling_viscous_damping: F2::pack(a.rolling_viscous_damping, b.rolling_viscous_damping),
-        }
-    }
+    pub beta: f64,
+    pub friction: f64,
+    pub rolling_friction: f64,
+    pub rolling_viscous_damping: f64,
 }
 
 impl PairParams {

@@ -10,7 +10,6 @@ pub mod energy;
 pub mod forces;
 pub mod insertion;
 pub mod integrator;
-pub mod lanes;
 pub mod material;
 pub mod neighbours;
 pub mod parallel;

@@ -13,7 +13,6 @@
 //! equation x'' = -x^1.5 - sqrt(5)(-beta) x^0.25 x' returns exactly e).
 
 use super::{ContactCoefficients, ContactLaw, PairParams};
-use crate::dem::lanes::Lane;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct HertzMindlin;
@@ -24,19 +23,19 @@ impl ContactLaw for HertzMindlin {
     const NAME: &'static str = "hertz";
 
     #[inline(always)]
-    fn coefficients<S: Lane>(
+    fn coefficients(
         &self,
-        p: &PairParams<S>,
-        delta: S,
-        r_eff: S,
-        m_eff: S,
-    ) -> ContactCoefficients<S> {
+        p: &PairParams,
+        delta: f64,
+        r_eff: f64,
+        m_eff: f64,
+    ) -> ContactCoefficients {
         let sqrt_rd = (r_eff * delta).sqrt();
-        let sn = S::splat(2.0) * p.y_star * sqrt_rd;
-        let st = S::splat(8.0) * p.g_star * sqrt_rd;
-        let damp = S::splat(-TWO_SQRT_FIVE_SIXTHS) * p.beta;
+        let sn = 2.0 * p.y_star * sqrt_rd;
+        let st = 8.0 * p.g_star * sqrt_rd;
+        let damp = -TWO_SQRT_FIVE_SIXTHS * p.beta;
         ContactCoefficients {
-            kn: S::splat(4.0 / 3.0) * p.y_star * sqrt_rd,
+            kn: 4.0 / 3.0 * p.y_star * sqrt_rd,
             gamma_n: damp * (sn * m_eff).sqrt(),
             kt: st,
             gamma_t: damp * (st * m_eff).sqrt(),

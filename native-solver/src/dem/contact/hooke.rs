@@ -7,7 +7,6 @@
 //! half-period rebound speed exactly e times the impact speed.
 
 use super::{ContactCoefficients, ContactLaw, PairParams};
-use crate::dem::lanes::Lane;
 
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct HookeStiffness {
@@ -21,21 +20,20 @@ impl ContactLaw for HookeStiffness {
     const NAME: &'static str = "hooke";
 
     #[inline(always)]
-    fn coefficients<S: Lane>(
+    fn coefficients(
         &self,
-        p: &PairParams<S>,
-        _delta: S,
-        _r_eff: S,
-        m_eff: S,
-    ) -> ContactCoefficients<S> {
+        p: &PairParams,
+        _delta: f64,
+        _r_eff: f64,
+        m_eff: f64,
+    ) -> ContactCoefficients {
         // beta^2 = 1 / (1 + (pi/ln e)^2), so gamma = 2 |beta| sqrt(m k).
         let b = -p.beta;
-        let (kn, kt) = (S::splat(self.kn), S::splat(self.kt));
         ContactCoefficients {
-            kn,
-            gamma_n: S::splat(2.0) * b * (m_eff * kn).sqrt(),
-            kt,
-            gamma_t: S::splat(2.0) * b * (m_eff * kt).sqrt(),
+            kn: self.kn,
+            gamma_n: 2.0 * b * (m_eff * self.kn).sqrt(),
+            kt: self.kt,
+            gamma_t: 2.0 * b * (m_eff * self.kt).sqrt(),
         }
     }
 

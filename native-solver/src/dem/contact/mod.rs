@@ -16,20 +16,19 @@ pub mod hooke;
 pub use hertz_mindlin::HertzMindlin;
 pub use hooke::HookeStiffness;
 
-use super::lanes::Lane;
 use super::material::PairParams;
 
-/// Stiffness and damping of a contact at the current overlap (`S`: see [`Lane`]).
+/// Stiffness and damping of a contact at the current overlap.
 #[derive(Clone, Copy, Debug)]
-pub struct ContactCoefficients<S = f64> {
+pub struct ContactCoefficients {
     /// Normal stiffness k_n (N/m): elastic normal force = k_n delta.
-    pub kn: S,
+    pub kn: f64,
     /// Normal damping gamma_n (N s/m).
-    pub gamma_n: S,
+    pub gamma_n: f64,
     /// Tangential stiffness k_t (N/m).
-    pub kt: S,
+    pub kt: f64,
     /// Tangential damping gamma_t (N s/m).
-    pub gamma_t: S,
+    pub gamma_t: f64,
 }
 
 /// A normal-tangential contact law.
@@ -38,14 +37,14 @@ pub trait ContactLaw: Sync + Send {
     const NAME: &'static str;
 
     /// Coefficients at overlap `delta` (m), effective radius `r_eff` (m), effective mass
-    /// `m_eff` (kg), for the pair of materials `p`; of one contact or of two in lanes.
-    fn coefficients<S: Lane>(
+    /// `m_eff` (kg), for the pair of materials `p`.
+    fn coefficients(
         &self,
-        p: &PairParams<S>,
-        delta: S,
-        r_eff: S,
-        m_eff: S,
-    ) -> ContactCoefficients<S>;
+        p: &PairParams,
+        delta: f64,
+        r_eff: f64,
+        m_eff: f64,
+    ) -> ContactCoefficients;
 
     /// Elastic energy stored in the normal spring at overlap `delta` (J).
     fn normal_energy(&self, p: &PairParams, delta: f64, r_eff: f64) -> f64;

@@ -5,7 +5,6 @@ use super::kernel::{kernel, share, Contact, History};
 use super::pairs::View;
 use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
 use crate::dem::contact::ContactLaw;
-use crate::dem::lanes::V3;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
 use crate::dem::particles::Particles;
@@ -248,23 +247,28 @@ impl WallSide<'_> {
 
     /// The contact of particle i with `wall`, if they touch.
     #[inline(always)]
-    fn contact<L, R>(&self, ctx: &ForceContext<L, R>, wall: &Wall, i: usize) -> Option<Contact> {
+    fn contact<'c, L, R>(
+        &self,
+        ctx: &'c ForceContext<L, R>,
+        wall: &Wall,
+        i: usize,
+    ) -> Option<Contact<'c>> {
         let v = self.view;
         let ri = v.radius[i];
         let (dist, n) = wall.distance_below(&v.pos[i], ri)?;
         Some(Contact {
-            n: n.into(),
+            n,
             delta: ri - dist,
             r_eff: ri,
             m_eff: v.mass[i],
             arm_i: ri,
             arm_j: 0.0,
-            rel_vel: self.vel.into(),
-            w_i: self.omega.into(),
-            w_j: V3::zeros(),
+            rel_vel: self.vel,
+            w_i: self.omega,
+            w_j: Vec3::zeros(),
             inv_inertia_sum: v.inv_inertia[i],
             share: share(v.contacts[i]),
-            params: *ctx.table.get(v.material[i], wall.material),
+            params: ctx.table.get(v.material[i], wall.material),
         })
     }
 }

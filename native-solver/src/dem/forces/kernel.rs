@@ -2,7 +2,6 @@
 //! history, for any contact law and rolling model (both inlined).
 
 use crate::dem::contact::ContactLaw;
-use crate::dem::lanes::{Lane, V3};
 use crate::dem::material::PairParams;
 use crate::dem::rolling::{RollingInput, RollingLaw};
 use crate::math::Vec3;
@@ -26,38 +25,20 @@ pub struct PairForce {
     pub overlap: f64,
 }
 
-/// Geometry and kinematics of one contact, as the kernel needs them (`S`: of two
-/// contacts in lanes, see [`Lane`]).
-#[derive(Clone, Copy)]
-pub struct Contact<S = f64> {
-    pub n: V3<S>,
-    pub delta: S,
-    pub r_eff: S,
-    pub m_eff: S,
-    pub arm_i: S,
-    pub arm_j: S,
-    pub rel_vel: V3<S>,
-    pub w_i: V3<S>,
-    pub w_j: V3<S>,
-    pub inv_inertia_sum: S,
-    pub share: S,
-    pub params: PairParams<S>,
-}
-
-/// What the kernel returns of a contact: the force on i, the torques on both (`S`: see
-/// [`Lane`]).
-#[derive(Clone, Copy)]
-pub struct Reaction<S> {
-    pub force: V3<S>,
-    pub torque_i: V3<S>,
-    pub torque_j: V3<S>,
-}
-
-/// A contact's history in the kernel's terms.
-#[derive(Clone, Copy)]
-pub struct Memory<S> {
-    pub shear: V3<S>,
-    pub roll: V3<S>,
+/// Geometry and kinematics of one contact, as the kernel needs them.
+pub struct Contact<'a> {
+    pub n: Vec3,
+    pub delta: f64,
+    pub r_eff: f64,
+    pub m_eff: f64,
+    pub arm_i: f64,
+    pub arm_j: f64,
+    pub rel_vel: Vec3,
+    pub w_i: Vec3,
+    pub w_j: Vec3,
+    pub inv_inertia_sum: f64,
+    pub share: f64,
+    pub params: &'a PairParams,
 }
 
 /// 1 / k for k < 64 (entry 0 unused), the same IEEE division as at run time.
@@ -83,7 +64,6 @@ pub fn share(contacts: u32) -> f64 {
     }
 }
 
-/// One contact: force and torques from geometry, kinematics and history (updated).
 #[inline(always)]
 pub fn kernel<L: ContactLaw, R: RollingLaw>(
     law: &L,
@@ -92,56 +72,33 @@ pub fn kernel<L: ContactLaw, R: RollingLaw>(
     h: &mut History,
     dt: f64,
 ) -> PairForce {
-    let mut m = Memory {
-        shear: h.shear.into(),
-        roll: h.roll.into(),
-    };
-    let r = kernel_lanes(law, rolling, c, &mut m, dt);
-    h.shear = m.shear.into();
-    h.roll = m.roll.into();
-    PairForce {
-        force: r.force.into(),
-        torque_i: r.torque_i.into(),
-        torque_j: r.torque_j.into(),
-        overlap: c.delta,
-    }
-}
-
-/// The contact kernel over lanes: the scalar [`kernel`] on `f64`, two contacts on [`F2`]
-/// (each lane the same operations: see [`crate::dem::lanes`]).
-#[inline(always)]
-pub fn kernel_lanes<S: Lane, L: ContactLaw, R: RollingLaw>(
-    law: &L,
-    rolling: &R,
-    c: &Contact<S>,
-    h: &mut Memory<S>,
-    dt: f64,
-) -> Reaction<S> {
-    let k = law.coefficients(&c.params, c.delta, c.r_eff, c.m_eff);
+    let k = law.coefficients(c.params, c.delta, c.r_eff, c.m_eff);
     let n = c.n;
     let vn = c.rel_vel.dot(&n);
-    let w_sum = c.w_i.scale(c.arm_i) + c.w_j.scale(c.arm_j);
-    let vt = c.rel_vel - n.scale(vn) - w_sum.cross(&n);
+    let w_sum = c.arm_i * c.w_i + c.arm_j * c.w_j;
+    let vt = c.rel_vel - vn * n - w_sum.cross(&n);
     let fn_mag = k.kn * c.delta - k.gamma_n * vn;
 
     // Tangential displacement, kept in the current tangent plane.
-    let mut s = h.shear + vt.scale(S::splat(dt));
-    s = s - n.scale(s.dot(&n));
+    let mut s = h.shear + dt * vt;
+    s -= s.dot(&n) * n;
     let fs = k.kt * s.norm();
     let fc = c.params.friction * fn_mag.abs();
-    // Sliding: Coulomb limit, the spring stretched no further than the limit (x 1 keeps
-    // a sticking lane's spring as it is, to the bit).
-    let sliding = fs.gt(fc);
-    let zero = S::splat(0.0);
-    let cap = S::select(fs.gt(zero), fc / fs, zero);
-    s = s.scale(S::select(sliding, cap, S::splat(1.0)));
-    let spring = s.scale(-k.kt);
-    let ft = V3::select(sliding, spring, spring - vt.scale(k.gamma_t));
+    let ft = if fs > fc {
+        // Sliding: Coulomb limit, the spring stretched no further than the limit.
+        s *= if fs > 0.0 { fc / fs } else { 0.0 };
+        -k.kt * s
+    } else {
+        -k.kt * s - k.gamma_t * vt
+    };
     h.shear = s;
 
     let nxft = n.cross(&ft);
+    let mut torque_i = -c.arm_i * nxft;
+    let mut torque_j = -c.arm_j * nxft;
+
     let w_rel = c.w_i - c.w_j;
-    let w_roll = w_rel - n.scale(w_rel.dot(&n));
+    let w_roll = w_rel - w_rel.dot(&n) * n;
     let input = RollingInput {
         mu_r: c.params.rolling_friction,
         damping_ratio: c.params.rolling_viscous_damping,
@@ -154,10 +111,13 @@ pub fn kernel_lanes<S: Lane, L: ContactLaw, R: RollingLaw>(
         dt,
     };
     let m_roll = rolling.torque(&input, &n, &mut h.roll);
+    torque_i += m_roll;
+    torque_j -= m_roll;
 
-    Reaction {
-        force: n.scale(fn_mag) + ft,
-        torque_i: nxft.scale(-c.arm_i) + m_roll,
-        torque_j: nxft.scale(-c.arm_j) - m_roll,
+    PairForce {
+        force: fn_mag * n + ft,
+        torque_i,
+        torque_j,
+        overlap: c.delta,
     }
 }

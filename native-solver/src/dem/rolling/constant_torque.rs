@@ -11,7 +11,7 @@
 //! says.
 
 use super::{RollingInput, RollingLaw};
-use crate::dem::lanes::{Lane, V3};
+use crate::math::Vec3;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct ConstantTorque;
@@ -20,21 +20,17 @@ impl RollingLaw for ConstantTorque {
     const NAME: &'static str = "constant_torque";
 
     #[inline(always)]
-    fn torque<S: Lane>(&self, c: &RollingInput<S>, _n: &V3<S>, _history: &mut V3<S>) -> V3<S> {
-        // mu_r first: no square root for pairs without rolling friction.
-        let zero = S::splat(0.0);
-        let none = c.mu_r.eq(zero);
-        if S::all(none) {
-            return V3::zeros();
+    fn torque(&self, c: &RollingInput, _n: &Vec3, _history: &mut Vec3) -> Vec3 {
+        // mu_r first: no square root for a pair without rolling friction.
+        if c.mu_r == 0.0 {
+            return Vec3::zeros();
         }
         let w = c.w_roll.norm();
-        let none = S::or(none, w.eq(zero));
-        if S::all(none) {
-            return V3::zeros();
+        if w == 0.0 {
+            return Vec3::zeros();
         }
         let full = c.mu_r * c.fn_mag * c.r_roll;
-        let stop = c.share * w / (S::splat(c.dt) * c.inv_inertia_sum);
-        let m = c.w_roll.scale(-(full.min(stop) / w));
-        V3::select(none, V3::zeros(), m)
+        let stop = c.share * w / (c.dt * c.inv_inertia_sum);
+        -(full.min(stop) / w) * c.w_roll
     }
 }

@@ -10,7 +10,7 @@
 //!   applied while the spring is not fully mobilised.
 
 use super::{RollingInput, RollingLaw};
-use crate::dem::lanes::{Lane, V3};
+use crate::math::Vec3;
 
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Epsd;
@@ -19,27 +19,25 @@ impl RollingLaw for Epsd {
     const NAME: &'static str = "epsd";
 
     #[inline(always)]
-    fn torque<S: Lane>(&self, c: &RollingInput<S>, n: &V3<S>, history: &mut V3<S>) -> V3<S> {
-        let zero = S::splat(0.0);
-        let none = c.mu_r.eq(zero);
-        if S::all(none) {
-            *history = V3::zeros();
-            return V3::zeros();
+    fn torque(&self, c: &RollingInput, n: &Vec3, history: &mut Vec3) -> Vec3 {
+        if c.mu_r == 0.0 {
+            *history = Vec3::zeros();
+            return Vec3::zeros();
         }
-        let kr = S::splat(2.25) * c.kn * c.mu_r * c.mu_r * c.r_roll * c.r_roll;
+        let kr = 2.25 * c.kn * c.mu_r * c.mu_r * c.r_roll * c.r_roll;
         // Keep the stored torque in the current tangent plane.
-        let h = *history - n.scale(history.dot(n));
-        let mut mk = h - c.w_roll.scale(kr * S::splat(c.dt));
+        let h = *history - history.dot(n) * n;
+        let mut mk = h - kr * c.dt * c.w_roll;
         let limit = c.mu_r * c.fn_mag * c.r_roll;
         let m = mk.norm();
-        // Fully mobilised: the spring stretched no further than the limit, no damping
-        // (x 1 keeps an elastic lane's spring as it is, to the bit).
-        let plastic = m.gt(limit);
-        let cap = S::select(m.gt(zero), limit / m, zero);
-        mk = mk.scale(S::select(plastic, cap, S::splat(1.0)));
-        let cr = c.damping_ratio * S::splat(2.0) * (kr / c.inv_inertia_sum).sqrt();
-        let torque = V3::select(plastic, mk, mk - c.w_roll.scale(cr));
-        *history = V3::select(none, V3::zeros(), mk);
-        V3::select(none, V3::zeros(), torque)
+        if m > limit {
+            mk *= if m > 0.0 { limit / m } else { 0.0 };
+            *history = mk;
+            mk
+        } else {
+            *history = mk;
+            let cr = c.damping_ratio * 2.0 * (kr / c.inv_inertia_sum).sqrt();
+            mk - cr * c.w_roll
+        }
     }
 }

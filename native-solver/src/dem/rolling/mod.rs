@@ -14,39 +14,34 @@ pub mod epsd;
 pub use constant_torque::ConstantTorque;
 pub use epsd::Epsd;
 
-use super::lanes::{Lane, V3};
+use crate::math::Vec3;
 
-/// What a rolling model sees of one contact (`S`: of two in lanes, see [`Lane`]).
+/// What a rolling model sees of one contact.
 #[derive(Clone, Copy, Debug)]
-pub struct RollingInput<S = f64> {
+pub struct RollingInput {
     /// Rolling friction coefficient of the pair.
-    pub mu_r: S,
+    pub mu_r: f64,
     /// Viscous damping ratio (EPSD only).
-    pub damping_ratio: S,
+    pub damping_ratio: f64,
     /// Normal force magnitude |F_n| (N).
-    pub fn_mag: S,
+    pub fn_mag: f64,
     /// Normal stiffness of the contact (N/m).
-    pub kn: S,
+    pub kn: f64,
     /// Rolling radius R_r (m).
-    pub r_roll: S,
+    pub r_roll: f64,
     /// Rolling relative angular velocity w_r (rad/s), normal part removed.
-    pub w_roll: V3<S>,
+    pub w_roll: Vec3,
     /// 1/I_i + 1/I_j (1/I_i for a wall).
-    pub inv_inertia_sum: S,
+    pub inv_inertia_sum: f64,
     /// 1 / (contacts of the busier of the two particles), from the last step.
-    pub share: S,
+    pub share: f64,
     pub dt: f64,
 }
 
 pub trait RollingLaw: Sync + Send {
     const NAME: &'static str;
     /// Torque on particle i. `history` is this contact's rolling spring torque (EPSD).
-    fn torque<S: Lane>(
-        &self,
-        input: &RollingInput<S>,
-        normal: &V3<S>,
-        history: &mut V3<S>,
-    ) -> V3<S>;
+    fn torque(&self, input: &RollingInput, normal: &Vec3, history: &mut Vec3) -> Vec3;
 }
 
 /// No rolling resistance (used whenever every rolling friction is zero).
@@ -56,8 +51,8 @@ pub struct NoRolling;
 impl RollingLaw for NoRolling {
     const NAME: &'static str = "none";
     #[inline(always)]
-    fn torque<S: Lane>(&self, _: &RollingInput<S>, _: &V3<S>, _: &mut V3<S>) -> V3<S> {
-        V3::zeros()
+    fn torque(&self, _: &RollingInput, _: &Vec3, _: &mut Vec3) -> Vec3 {
+        Vec3::zeros()
     }
 }
 
