@@ -152,6 +152,24 @@ mod tests {
         assert!((n - Vec3::new(-1.0, 0.0, 1.0).normalize()).norm() < 1e-14);
     }
 
+    /// The contact and the build's test give what `distance` gives, bit for bit.
+    #[test]
+    fn distance_below_and_gap_agree_with_distance() {
+        let axis = Vec3::new(0.0, 0.3, 1.0);
+        let c = Axisymmetric::new(Vec3::new(0.1, 0.0, 0.0), axis, [0.5, 0.0], [0.8, 0.4]);
+        let points = [
+            Vec3::new(0.3, 0.2, 0.1),
+            Vec3::new(2.0, -1.0, 0.5),
+            Vec3::new(0.1, 0.0, 0.0), // on the axis
+        ];
+        for p in points {
+            let (d, n) = c.distance(&p);
+            assert_eq!(c.gap(&p).to_bits(), d.to_bits());
+            assert_eq!(c.distance_below(&p, 1.5 * d), Some((d, n)));
+            assert_eq!(c.distance_below(&p, d), None);
+        }
+    }
+
     #[test]
     fn disc_from_both_sides_and_edge() {
         let c = Axisymmetric::disc(Vec3::new(0.0, 0.0, 1.0), Vec3::z(), 1.0);

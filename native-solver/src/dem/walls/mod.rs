@@ -63,3 +63,26 @@ impl Wall {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A plane's contact test: in front within the limit, not beyond it, not far behind.
+    #[test]
+    fn plane_distance_below() {
+        let w = Wall {
+            geometry: WallGeometry::Plane(Plane::new(Vec3::zeros(), Vec3::z())),
+            material: 0,
+            kind: "plane",
+            source: 0,
+        };
+        let at = |z: f64| Vec3::new(0.3, -0.2, z);
+        assert_eq!(w.distance_below(&at(0.4), 0.5), Some((0.4, Vec3::z())));
+        assert_eq!(w.distance_below(&at(-0.4), 0.5), Some((-0.4, Vec3::z())));
+        assert_eq!(w.distance_below(&at(0.5), 0.5), None);
+        assert_eq!(w.distance_below(&at(-0.6), 0.5), None);
+        assert_eq!(w.gap(&at(0.7), 0.5), Some(0.7));
+        assert_eq!(w.gap(&at(-0.6), 0.5), None);
+    }
+}
