@@ -80,7 +80,7 @@ impl Axisymmetric {
         let radial = rel - zeta * self.axis;
         let rho = radial.norm();
         let (ax, az) = (self.a[0], self.a[1]);
-        let (sx, sz) = (self.b[0] - ax, self.b[1] - az);
+        let (sx, sz) = self.segment();
         let len2 = sx * sx + sz * sz;
         let t = if len2 > 0.0 {
             (((rho - ax) * sx + (zeta - az) * sz) / len2).clamp(0.0, 1.0)
@@ -97,6 +97,12 @@ impl Axisymmetric {
         }
     }
 
+    /// The profile segment from `a` to `b`, (rho, zeta).
+    #[inline(always)]
+    fn segment(&self) -> (f64, f64) {
+        (self.b[0] - self.a[0], self.b[1] - self.a[1])
+    }
+
     /// The unit normal from the surface to the point of `q`.
     #[inline(always)]
     fn normal(&self, q: &Nearest) -> Vec3 {
@@ -109,7 +115,7 @@ impl Axisymmetric {
             (q.dx * e_rho + q.dz * self.axis) / q.dist
         } else {
             // On the surface: use the profile's own normal.
-            let (sx, sz) = (self.b[0] - self.a[0], self.b[1] - self.a[1]);
+            let (sx, sz) = self.segment();
             let l = (sx * sx + sz * sz).sqrt().max(1e-300);
             (sz / l) * e_rho - (sx / l) * self.axis
         }
