@@ -428,6 +428,31 @@ pub(crate) fn face_cells(g: &Grid, a: usize, fc: [usize; 3]) -> (Option<usize>, 
     (lo, hi)
 }
 
+/// The a-faces of one face row (y = j, z = k of the a-face lattice) that lie between two
+/// cells: face i of `range` has the cell `base + i` above it and `base + i - below`
+/// below it. None where the whole row lies on the boundary (j or k at an end across a).
+#[derive(Clone, Debug, PartialEq)]
+pub(crate) struct InnerFaces {
+    pub range: std::ops::Range<usize>,
+    pub base: usize,
+    pub below: usize,
+}
+
+#[inline]
+pub(crate) fn inner_faces(g: &Grid, a: usize, j: usize, k: usize) -> Option<InnerFaces> {
+    let n = g.n;
+    let (range, inside) = match a {
+        0 => (1..n[0], true),
+        1 => (0..n[0], j > 0 && j < n[1]),
+        _ => (0..n[0], k > 0 && k < n[2]),
+    };
+    (inside && !range.is_empty()).then(|| InnerFaces {
+        range,
+        base: n[0] * (j + n[1] * k),
+        below: [1, n[0], n[0] * n[1]][a],
+    })
+}
+
 #[inline]
 pub(crate) fn face_mean(x: &[f64], lo: Option<usize>, hi: Option<usize>) -> f64 {
     match (lo, hi) {

@@ -7,7 +7,7 @@ use super::grid::{Boundary, Grid};
 use super::momentum::Predicted;
 use super::open_boundary::open_pressure;
 use super::pressure::Operator;
-use super::{face_cells, face_mean, par, FluidModel, FluidState};
+use super::{face_cells, face_mean, inner_faces, par, FluidModel, FluidState};
 
 /// Face areas normal to x, y and z.
 fn areas(g: &Grid) -> [f64; 3] {
@@ -98,7 +98,20 @@ pub(crate) fn correct(
         let mut m = g.n;
         m[a] += 1;
         par::rows(m, ua, |row, j, k, ch| {
+            let inner = inner_faces(g, a, j, k);
+            let skip = inner.as_ref().map_or(0..0, |c| c.range.clone());
+            if let Some(c) = &inner {
+                // The (Some, Some) arm below from strides: the same expression.
+                for i in c.range.clone() {
+                    let r = c.base + i;
+                    let f = i + m[0] * row;
+                    ch[i] -= b[f] * (state.p[r] - state.p[r - c.below]) / g.h[a];
+                }
+            }
             for (i, uf) in ch.iter_mut().enumerate() {
+                if skip.contains(&i) {
+                    continue;
+                }
                 let f = i + m[0] * row;
                 let fc = [i, j, k];
                 match face_cells(g, a, fc) {
@@ -137,10 +150,26 @@ pub(crate) fn fluxes(
     let phi: [Vec<f64>; 3] = [0, 1, 2].map(|a| {
         let mut m = g.n;
         m[a] += 1;
-        par::collect_grid(m, |f, fc| {
-            let (lo, hi) = face_cells(g, a, fc);
-            face_mean(eps1, lo, hi) * u[a][f] * area[a]
-        })
+        let mut phi_a = vec![0.0; g.faces(a)];
+        par::rows(m, &mut phi_a, |row, j, k, ch| {
+            let inner = inner_faces(g, a, j, k);
+            let skip = inner.as_ref().map_or(0..0, |c| c.range.clone());
+            if let Some(c) = &inner {
+                // face_mean's (Some, Some) arm from strides: the same expression.
+                for i in c.range.clone() {
+                    let r = c.base + i;
+                    let mean = 0.5 * (eps1[r - c.below] + eps1[r]);
+                    ch[i] = mean * u[a][i + m[0] * row] * area[a];
+                }
+            }
+            for (i, o) in ch.iter_mut().enumerate() {
+                if !skip.contains(&i) {
+                    let (lo, hi) = face_cells(g, a, [i, j, k]);
+                    *o = face_mean(eps1, lo, hi) * u[a][i + m[0] * row] * area[a];
+                }
+            }
+        });
+        phi_a
     });
     let cont_of = |c: usize, x: [usize; 3]| {
         let mut div = 0.0;
