@@ -7,6 +7,7 @@ pub mod bench_fluid;
 pub mod check;
 pub mod check_estimate;
 pub mod compare;
+mod malloc;
 pub mod replay;
 pub mod resume;
 pub mod run;
@@ -60,6 +61,7 @@ pub enum Command {
 }
 
 pub fn main() -> i32 {
+    malloc::keep_freed_memory();
     let cli = match Cli::try_parse() {
         Ok(c) => c,
         Err(e) => {
