@@ -228,9 +228,11 @@ fn a_fluid_run_writes_probes_and_fluid_fields() {
     assert_eq!(p.f(k, "alpha"), 1.0);
     let index = std::fs::read_to_string(r.out().join("vtk/fluid.pvd")).unwrap();
     assert_eq!(index.matches("<DataSet").count(), 5);
-    let frame = std::fs::read_to_string(r.out().join("vtk/fluid_000004.vti")).unwrap();
+    // The XML header names the arrays; the raw appended data after it is binary.
+    let frame = std::fs::read(r.out().join("vtk/fluid_000004.vti")).unwrap();
+    let header = String::from_utf8_lossy(&frame);
     for name in ["\"U\"", "\"p_rgh\"", "\"alpha\"", "\"voidfraction\""] {
-        assert!(frame.contains(name), "{name} missing from the fluid frame");
+        assert!(header.contains(name), "{name} missing from the fluid frame");
     }
     let fl = r.csv("fluid.csv");
     assert!(fl.header.join(",").starts_with("time,water_volume"));

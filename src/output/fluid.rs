@@ -7,10 +7,6 @@ use std::fs::File;
 use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
-use vtkio::model::{
-    Attribute, Attributes, ByteOrder, DataSet, Extent, ImageDataPiece, Piece, Version, Vtk,
-};
-
 use native_solver::cfd::grid::Grid;
 use native_solver::cfd::{FluidModel, FluidState};
 use native_solver::coupling::exchange::CellFields;
@@ -18,7 +14,8 @@ use native_solver::Vec3;
 
 use super::csv::opt;
 use super::frame::{FluidFrame, FluidTotals};
-use super::vtk_writer::{FrameWriter, Job};
+use super::vti::{CellArray, ImageFrame};
+use super::vtk_writer::{Frame, FrameWriter, Job};
 
 pub const PROBES_HEADER: &str = "time,probe,ux,uy,uz,p,p_rgh,alpha,voidfraction";
 pub const FLUID_HEADER: &str = "time,water_volume,kinetic_energy,max_speed,courant,substeps,pressure_iterations,pressure_residual,continuity_error,alpha_clipped,floored_cells,water_outflow";
@@ -163,40 +160,30 @@ impl FluidVtk {
             return Ok(());
         };
         let u: Vec<f64> = f.u.iter().flat_map(|v| [v.x, v.y, v.z]).collect();
-        let p_rgh = f.p_rgh.clone();
-        let alpha = f.alpha.clone();
-        let extent = Extent::Ranges([0..=g.n[0] as i32, 0..=g.n[1] as i32, 0..=g.n[2] as i32]);
-        let piece = ImageDataPiece {
-            extent: extent.clone(),
-            data: Attributes {
-                point: vec![],
-                cell: vec![
-                    Attribute::vectors("U").with_data(u),
-                    Attribute::scalars("p", 1).with_data(f.p.clone()),
-                    Attribute::scalars("p_rgh", 1).with_data(p_rgh),
-                    Attribute::scalars("alpha", 1).with_data(alpha),
-                    Attribute::scalars("voidfraction", 1).with_data(eps.to_vec()),
-                ],
-            },
+        let array = |name: &'static str, components: usize, values: Vec<f64>| CellArray {
+            name,
+            components,
+            values,
+        };
+        let image = ImageFrame {
+            n: g.n,
+            origin: [g.origin.x, g.origin.y, g.origin.z],
+            spacing: g.h,
+            scalars: "p",
+            vectors: "U",
+            arrays: vec![
+                array("U", 3, u),
+                array("p", 1, f.p.clone()),
+                array("p_rgh", 1, f.p_rgh.clone()),
+                array("alpha", 1, f.alpha.clone()),
+                array("voidfraction", 1, eps.to_vec()),
+            ],
         };
         let name = format!("fluid_{:06}.vti", self.frames.len());
-        let vtk = Vtk {
-            version: Version::new((1, 0)),
-            title: format!("bridge fluid t = {time}"),
-            byte_order: ByteOrder::LittleEndian,
-            data: DataSet::ImageData {
-                extent,
-                origin: [g.origin.x as f32, g.origin.y as f32, g.origin.z as f32],
-                spacing: [g.h[0] as f32, g.h[1] as f32, g.h[2] as f32],
-                meta: None,
-                pieces: vec![Piece::Inline(Box::new(piece))],
-            },
-            file_path: None,
-        };
         let file = self.dir.join(&name);
         self.frames.push((time, name));
         self.writer.write(Job {
-            vtk,
+            frame: Frame::Image(image),
             file,
             index: self.dir.join("fluid.pvd"),
             frames: self.frames.clone(),

@@ -8,6 +8,7 @@ pub mod frame;
 pub mod record;
 pub mod state;
 pub mod summary;
+pub mod vti;
 pub mod vtk;
 pub mod vtk_writer;
 

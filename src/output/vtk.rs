@@ -11,7 +11,7 @@ use vtkio::model::{
 };
 
 use super::frame::ParticlesView;
-use super::vtk_writer::{FrameWriter, Job};
+use super::vtk_writer::{Frame, FrameWriter, Job};
 
 pub struct VtkSeries {
     dir: PathBuf,
@@ -79,7 +79,7 @@ impl VtkSeries {
         let file = self.dir.join(&name);
         self.frames.push((time, name));
         self.writer.write(Job {
-            vtk,
+            frame: Frame::Vtk(vtk),
             file,
             index: self.dir.join("particles.pvd"),
             frames: self.frames.clone(),

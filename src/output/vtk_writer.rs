@@ -13,13 +13,20 @@ use std::path::PathBuf;
 use vtkio::model::Vtk;
 
 use super::background::Background;
+use super::vti::ImageFrame;
 
 /// Frames that may wait for the writing thread.
 const QUEUED: usize = 2;
 
+/// What a frame holds: particles (vtkio's model) or the fluid's cells ([`ImageFrame`]).
+pub enum Frame {
+    Vtk(Vtk),
+    Image(ImageFrame),
+}
+
 /// One frame to write: the file, then the index listing every frame so far.
 pub struct Job {
-    pub vtk: Vtk,
+    pub frame: Frame,
     pub file: PathBuf,
     pub index: PathBuf,
     pub frames: Vec<(f64, String)>,
@@ -28,9 +35,14 @@ pub struct Job {
 impl Job {
     fn write(self) -> std::io::Result<()> {
         let name = self.file.display().to_string();
-        self.vtk
-            .export(&self.file)
-            .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?;
+        match self.frame {
+            Frame::Vtk(vtk) => vtk
+                .export(&self.file)
+                .map_err(|e| std::io::Error::other(format!("writing {name}: {e:?}")))?,
+            Frame::Image(image) => image
+                .write(&self.file)
+                .map_err(|e| std::io::Error::other(format!("writing {name}: {e}")))?,
+        }
         super::vtk::write_pvd(&self.index, &self.frames)
     }
 }
@@ -73,7 +85,7 @@ mod tests {
     fn job(dir: &std::path::Path, k: usize) -> Job {
         let frames: Vec<(f64, String)> = (0..=k).map(|j| (j as f64, format!("f{j}.vtu"))).collect();
         Job {
-            vtk: Vtk {
+            frame: Frame::Vtk(Vtk {
                 version: Version::new((1, 0)),
                 title: format!("frame {k}"),
                 byte_order: ByteOrder::LittleEndian,
@@ -89,7 +101,7 @@ mod tests {
                     data: vtkio::model::Attributes::new(),
                 }),
                 file_path: None,
-            },
+            }),
             file: dir.join(format!("f{k}.vtu")),
             index: dir.join("all.pvd"),
             frames,
