@@ -32,6 +32,7 @@ pub mod open_boundary;
 pub mod par;
 pub mod pressure;
 pub mod projection;
+mod sides;
 pub mod vof;
 
 use crate::math::Vec3;

@@ -15,6 +15,7 @@
 use super::grid::Grid;
 use super::multigrid::Multigrid;
 use super::par;
+use super::sides::{on_sides, Sides};
 
 /// The preconditioner of the pressure solve (`fluid.pressure_solver`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -55,33 +56,15 @@ impl Operator {
     }
 
     /// y = A x, cell by cell: diag x less the -x, +x, -y, +y, -z, +z neighbours' terms in
-    /// that order (the order the earlier face-by-face loop added them in).
+    /// that order (the order the earlier face-by-face loop added them in); a row's cells
+    /// but its x ends by [`apply_row`].
     pub fn apply(&self, grid: &Grid, x: &[f64], y: &mut [f64]) {
         let n = grid.n;
         let s = Self::strides(grid);
         let (u0, u1, u2) = (&self.up[0], &self.up[1], &self.up[2]);
         par::rows(n, y, |row, j, k, out| {
             let base = row * n[0];
-            let inner = j > 0 && j + 1 < n[1] && k > 0 && k + 1 < n[2];
-            if inner && n[0] > 2 {
-                // Every neighbour but the x ends' exists: the same terms in the same order
-                // without the tests, which lets the loop vectorise.
-                for (i, o) in out.iter_mut().enumerate().take(n[0] - 1).skip(1) {
-                    let c = base + i;
-                    let mut v = self.diag[c] * x[c];
-                    v -= u0[c - 1] * x[c - 1];
-                    v -= u0[c] * x[c + 1];
-                    v -= u1[c - s[1]] * x[c - s[1]];
-                    v -= u1[c] * x[c + s[1]];
-                    v -= u2[c - s[2]] * x[c - s[2]];
-                    v -= u2[c] * x[c + s[2]];
-                    *o = v;
-                }
-            }
-            for (i, o) in out.iter_mut().enumerate() {
-                if inner && i > 0 && i + 1 < n[0] {
-                    continue;
-                }
+            let generic = |i: usize| {
                 let c = base + i;
                 let mut v = self.diag[c] * x[c];
                 if i > 0 {
@@ -102,9 +85,49 @@ impl Operator {
                 if k + 1 < n[2] {
                     v -= u2[c] * x[c + s[2]];
                 }
-                *o = v;
+                v
+            };
+            if n[0] > 2 {
+                on_sides!(
+                    Sides::of(j, k, n[1], n[2]),
+                    apply_row(self, x, base, s, out)
+                );
+                out[0] = generic(0);
+                out[n[0] - 1] = generic(n[0] - 1);
+            } else {
+                for (i, o) in out.iter_mut().enumerate() {
+                    *o = generic(i);
+                }
             }
         });
+    }
+}
+
+/// (A x) on cells 0 < i < nx - 1 of the row starting at cell `base`, whose neighbour rows
+/// are `S` ([`Sides`]): [`Operator::apply`]'s terms in its order, without the tests, which
+/// lets the loop vectorise.
+#[inline(always)]
+fn apply_row<const S: u8>(op: &Operator, x: &[f64], base: usize, s: [usize; 3], out: &mut [f64]) {
+    let (u0, u1, u2) = (&op.up[0], &op.up[1], &op.up[2]);
+    let nx = out.len();
+    for (i, o) in out.iter_mut().enumerate().take(nx - 1).skip(1) {
+        let c = base + i;
+        let mut v = op.diag[c] * x[c];
+        v -= u0[c - 1] * x[c - 1];
+        v -= u0[c] * x[c + 1];
+        if S & 1 != 0 {
+            v -= u1[c - s[1]] * x[c - s[1]];
+        }
+        if S & 2 != 0 {
+            v -= u1[c] * x[c + s[1]];
+        }
+        if S & 4 != 0 {
+            v -= u2[c - s[2]] * x[c - s[2]];
+        }
+        if S & 8 != 0 {
+            v -= u2[c] * x[c + s[2]];
+        }
+        *o = v;
     }
 }
 

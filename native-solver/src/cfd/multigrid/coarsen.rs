@@ -13,7 +13,7 @@
 //! over-correction that makes piecewise-constant aggregation converge like a geometric
 //! multigrid.
 
-use super::stencil::{inverse, Owned, Stencil};
+use super::stencil::{inverse, on_sides, Owned, Row, Stencil};
 use crate::cfd::par;
 
 /// Rediscretisation factor of the coarse operator against R A P.
@@ -110,17 +110,42 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
         for k in children(nf[2], nc[2], z) {
             for j in children(nf[1], nc[1], y) {
                 let base = nf[0] * (j + nf[1] * k);
-                let inner = fine.inner_row(x, b, j, k);
-                let at = |f: usize| match &inner {
-                    Some(row) if f > 0 && f + 1 < nf[0] => row.residual(f),
-                    _ => fine.residual_at(x, b, base + f, f, j, k),
-                };
-                for (i, o) in out.iter_mut().enumerate() {
-                    *o += children(nf[0], nc[0], i).map(at).sum::<f64>();
+                let generic = |f: usize| fine.residual_at(x, b, base + f, f, j, k);
+                match fine.row(x, b, j, k) {
+                    Some((row, sides)) => {
+                        on_sides!(sides, add_row(&row, generic, nf[0], nc[0], out))
+                    }
+                    None => {
+                        for (i, o) in out.iter_mut().enumerate() {
+                            *o += children(nf[0], nc[0], i).map(generic).sum::<f64>();
+                        }
+                    }
                 }
             }
         }
     });
+}
+
+/// out[i] += the residuals of the fine cells of coarse cell i in one fine `row` (neighbour
+/// rows `S`, [`Sides`]), each pair summed first; `generic` gives the x ends' residuals.
+#[inline(always)]
+fn add_row<const S: u8>(
+    row: &Row<f64>,
+    generic: impl Fn(usize) -> f64,
+    nxf: usize,
+    nxc: usize,
+    out: &mut [f64],
+) {
+    let at = |f: usize| {
+        if f > 0 && f + 1 < nxf {
+            row.residual::<S>(f)
+        } else {
+            generic(f)
+        }
+    };
+    for (i, o) in out.iter_mut().enumerate() {
+        *o += children(nxf, nxc, i).map(at).sum::<f64>();
+    }
 }
 
 /// fine[j] += coarse[aggregate of j].

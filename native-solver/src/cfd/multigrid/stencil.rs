@@ -3,6 +3,8 @@
 //! Cells are red where i + j + k is even.
 
 use crate::cfd::par;
+pub(crate) use crate::cfd::sides::on_sides;
+pub use crate::cfd::sides::Sides;
 
 /// A level's operator, borrowed: `up[a][c]` couples cell c to its +a neighbour (0 at the
 /// +a end of the grid), `inv_diag` is 1 / diag (0 where diag is not positive: a cell
@@ -89,47 +91,55 @@ impl<'a> Stencil<'a> {
         b[c] - (self.diag[c] * x[c] - self.neighbours_by(|k| x[k], c, i, y, z))
     }
 
-    /// The arrays around row (y, z) where the row has neighbours on all four sides in y
-    /// and z (and at least three cells), else None: its cells but the two x ends take the
-    /// branch-free [`Row::neighbours`].
+    /// The arrays around row (y, z) and which of its -y, +y, -z, +z neighbour rows exist
+    /// ([`Sides`]), for rows of at least three cells (else None): their cells but the two
+    /// x ends take [`Row::neighbours`], the same sum without the tests. A missing
+    /// neighbour row's slices are the row's own, never read.
     #[inline]
-    pub fn inner_row<'x, T>(
+    pub fn row<'x, T>(
         &self,
         x: &'x [T],
         b: &'x [f64],
         y: usize,
         z: usize,
-    ) -> Option<Row<'x, T>>
+    ) -> Option<(Row<'x, T>, Sides)>
     where
         'a: 'x,
     {
         let (nx, ny, nz) = (self.n[0], self.n[1], self.n[2]);
-        if !(y > 0 && y + 1 < ny && z > 0 && z + 1 < nz && nx > 2) {
+        if nx <= 2 {
             return None;
         }
+        let sides = Sides::of(y, z, ny, nz);
         let sz = nx * ny;
         let c = nx * (y + ny * z);
         let at = |v: &'x [T], c: usize| &v[c..c + nx];
         let up = |v: &'a [f64], c: usize| &v[c..c + nx];
-        Some(Row {
-            x: [
-                at(x, c),
-                at(x, c - nx),
-                at(x, c + nx),
-                at(x, c - sz),
-                at(x, c + sz),
-            ],
-            up: [
-                up(self.up[0], c),
-                up(self.up[1], c - nx),
-                up(self.up[1], c),
-                up(self.up[2], c - sz),
-                up(self.up[2], c),
-            ],
-            diag: up(self.diag, c),
-            inv_diag: up(self.inv_diag, c),
-            b: &b[c..c + nx],
-        })
+        let below = |has: bool, stride: usize| if has { c - stride } else { c };
+        let above = |has: bool, stride: usize| if has { c + stride } else { c };
+        let [my, py, mz, pz] = sides.has();
+        Some((
+            Row {
+                x: [
+                    at(x, c),
+                    at(x, below(my, nx)),
+                    at(x, above(py, nx)),
+                    at(x, below(mz, sz)),
+                    at(x, above(pz, sz)),
+                ],
+                up: [
+                    up(self.up[0], c),
+                    up(self.up[1], below(my, nx)),
+                    up(self.up[1], c),
+                    up(self.up[2], below(mz, sz)),
+                    up(self.up[2], c),
+                ],
+                diag: up(self.diag, c),
+                inv_diag: up(self.inv_diag, c),
+                b: &b[c..c + nx],
+            },
+            sides,
+        ))
     }
 }
 
@@ -146,9 +156,9 @@ impl Value for f64 {
     }
 }
 
-/// One grid row inside the grid in y and z ([`Stencil::inner_row`]): x of the row and of its
-/// -y, +y, -z, +z neighbour rows, the couplings to them (`up[0]` the row's +x ones, then
-/// -y, +y, -z, +z), and the row's diagonal, inverse diagonal and right-hand side.
+/// One grid row ([`Stencil::row`]): x of the row and of its -y, +y, -z, +z neighbour rows,
+/// the couplings to them (`up[0]` the row's +x ones, then -y, +y, -z, +z), and the row's
+/// diagonal, inverse diagonal and right-hand side.
 pub struct Row<'x, T> {
     pub x: [&'x [T]; 5],
     pub up: [&'x [f64]; 5],
@@ -158,24 +168,26 @@ pub struct Row<'x, T> {
 }
 
 impl<T: Value> Row<'_, T> {
-    /// [`Stencil::neighbours_by`] of cell i of the row, 0 < i < nx - 1: the same products
-    /// added in the same order, without the tests.
+    /// [`Stencil::neighbours_by`] of cell i of the row, 0 < i < nx - 1, where the neighbour
+    /// rows of `S` ([`Sides`]) exist: the same products added in the same order, without
+    /// the tests.
     #[inline(always)]
-    pub fn neighbours(&self, i: usize) -> f64 {
+    pub fn neighbours<const S: u8>(&self, i: usize) -> f64 {
         let (x, u) = (&self.x, &self.up);
         let mut v = 0.0;
         v += u[0][i - 1] * x[0][i - 1].value();
         v += u[0][i] * x[0][i + 1].value();
-        v += u[1][i] * x[1][i].value();
-        v += u[2][i] * x[2][i].value();
-        v += u[3][i] * x[3][i].value();
-        v += u[4][i] * x[4][i].value();
+        for k in 1..5 {
+            if S & (1 << (k - 1)) != 0 {
+                v += u[k][i] * x[k][i].value();
+            }
+        }
         v
     }
 
     /// (b - A x) at cell i of the row, 0 < i < nx - 1, as [`Stencil::residual_at`].
     #[inline(always)]
-    pub fn residual(&self, i: usize) -> f64 {
-        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.neighbours(i))
+    pub fn residual<const S: u8>(&self, i: usize) -> f64 {
+        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.neighbours::<S>(i))
     }
 }

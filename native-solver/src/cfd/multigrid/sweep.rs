@@ -19,7 +19,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
-use super::stencil::{Stencil, Value};
+use super::stencil::{on_sides, Row, Stencil, Value};
 use crate::cfd::par;
 
 impl Value for AtomicU64 {
@@ -49,6 +49,21 @@ fn shared(x: &mut [f64]) -> &[AtomicU64] {
     unsafe { &*(x as *mut [f64] as *const [AtomicU64]) }
 }
 
+/// Relaxes cells i0, i0 + 2, ... < nx - 1 of `row`, whose neighbour rows are `S`
+/// ([`Sides`]); returns the first index not relaxed.
+#[inline(always)]
+fn relax_row<const S: u8>(row: &Row<AtomicU64>, i0: usize, nx: usize) -> usize {
+    let mut i = i0;
+    while i + 1 < nx {
+        store(
+            &row.x[0][i],
+            (row.b[i] + row.neighbours::<S>(i)) * row.inv_diag[i],
+        );
+        i += 2;
+    }
+    i
+}
+
 impl Stencil<'_> {
     /// Relaxes the cells of `colour` (0 red, 1 black) in plane z. Rows inside the grid in
     /// y and z take [`super::stencil::Row`]'s branch-free sum but for their x ends.
@@ -63,21 +78,14 @@ impl Stencil<'_> {
                 let v = (b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c];
                 store(&x[c], v);
             };
-            let Some(row) = self.inner_row(x, b, y, z) else {
+            let Some((row, sides)) = self.row(x, b, y, z) else {
                 (first..nx).step_by(2).for_each(generic);
                 continue;
             };
             if first == 0 {
                 generic(0);
             }
-            let mut i = 2 - first;
-            while i + 1 < nx {
-                store(
-                    &row.x[0][i],
-                    (row.b[i] + row.neighbours(i)) * row.inv_diag[i],
-                );
-                i += 2;
-            }
+            let i = on_sides!(sides, relax_row(&row, 2 - first, nx));
             if i + 1 == nx {
                 generic(i);
             }
