@@ -432,11 +432,31 @@ pub(crate) fn face_cells(g: &Grid, a: usize, fc: [usize; 3]) -> (Option<usize>, 
 /// The a-faces of one face row (y = j, z = k of the a-face lattice) that lie between two
 /// cells: face i of `range` has the cell `base + i` above it and `base + i - below`
 /// below it. None where the whole row lies on the boundary (j or k at an end across a).
-#[derive(Clone, Debug, PartialEq)]
+#[derive(Debug)]
 pub(crate) struct InnerFaces {
-    pub range: std::ops::Range<usize>,
-    pub base: usize,
-    pub below: usize,
+    range: std::ops::Range<usize>,
+    base: usize,
+    below: usize,
+}
+
+impl InnerFaces {
+    /// [`face_cells`] of face i of the row: from the strides inside `range`, else from
+    /// the face's coordinates.
+    #[inline]
+    pub fn cells_of(
+        this: Option<&Self>,
+        g: &Grid,
+        a: usize,
+        fc: [usize; 3],
+    ) -> (Option<usize>, Option<usize>) {
+        match this {
+            Some(c) if c.range.contains(&fc[0]) => {
+                let hi = c.base + fc[0];
+                (Some(hi - c.below), Some(hi))
+            }
+            _ => face_cells(g, a, fc),
+        }
+    }
 }
 
 #[inline]

@@ -7,7 +7,7 @@ use super::grid::{Boundary, Grid};
 use super::momentum::Predicted;
 use super::open_boundary::open_pressure;
 use super::pressure::Operator;
-use super::{face_cells, face_mean, inner_faces, par, FluidModel, FluidState};
+use super::{face_mean, inner_faces, par, FluidModel, FluidState, InnerFaces};
 
 /// Face areas normal to x, y and z.
 fn areas(g: &Grid) -> [f64; 3] {
@@ -99,22 +99,10 @@ pub(crate) fn correct(
         m[a] += 1;
         par::rows(m, ua, |row, j, k, ch| {
             let inner = inner_faces(g, a, j, k);
-            let skip = inner.as_ref().map_or(0..0, |c| c.range.clone());
-            if let Some(c) = &inner {
-                // The (Some, Some) arm below from strides: the same expression.
-                for i in c.range.clone() {
-                    let r = c.base + i;
-                    let f = i + m[0] * row;
-                    ch[i] -= b[f] * (state.p[r] - state.p[r - c.below]) / g.h[a];
-                }
-            }
             for (i, uf) in ch.iter_mut().enumerate() {
-                if skip.contains(&i) {
-                    continue;
-                }
                 let f = i + m[0] * row;
                 let fc = [i, j, k];
-                match face_cells(g, a, fc) {
+                match InnerFaces::cells_of(inner.as_ref(), g, a, fc) {
                     (Some(l), Some(r)) => {
                         *uf -= b[f] * (state.p[r] - state.p[l]) / g.h[a];
                     }
@@ -153,20 +141,9 @@ pub(crate) fn fluxes(
         let mut phi_a = vec![0.0; g.faces(a)];
         par::rows(m, &mut phi_a, |row, j, k, ch| {
             let inner = inner_faces(g, a, j, k);
-            let skip = inner.as_ref().map_or(0..0, |c| c.range.clone());
-            if let Some(c) = &inner {
-                // face_mean's (Some, Some) arm from strides: the same expression.
-                for i in c.range.clone() {
-                    let r = c.base + i;
-                    let mean = 0.5 * (eps1[r - c.below] + eps1[r]);
-                    ch[i] = mean * u[a][i + m[0] * row] * area[a];
-                }
-            }
             for (i, o) in ch.iter_mut().enumerate() {
-                if !skip.contains(&i) {
-                    let (lo, hi) = face_cells(g, a, [i, j, k]);
-                    *o = face_mean(eps1, lo, hi) * u[a][i + m[0] * row] * area[a];
-                }
+                let (lo, hi) = InnerFaces::cells_of(inner.as_ref(), g, a, [i, j, k]);
+                *o = face_mean(eps1, lo, hi) * u[a][i + m[0] * row] * area[a];
             }
         });
         phi_a

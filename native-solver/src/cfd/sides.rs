@@ -7,7 +7,8 @@
 //! sums are the same to the bit.
 
 /// Which of a row's -y, +y, -z, +z neighbour rows exist: bits 0 to 3. The row kernels
-/// (the multigrid's `Row`, the pressure operator's `apply_row`) take it as a constant ([`on_sides`]), so each of the 16 cases is a loop without tests.
+/// (the multigrid's `Row`, the pressure operator's `apply_row`) take it as a constant
+/// ([`on_sides`]), so each of the 16 cases is a loop without tests.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sides(pub u8);
 
