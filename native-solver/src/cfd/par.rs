@@ -1,27 +1,35 @@
-//! Loops over the fluid's cells and faces split into chunks for the threads.
+//! Loops over the fluid's cells and faces split into pieces for the threads.
 //!
-//! Every chunk has a fixed size ([`CHUNK`] elements, or whole grid rows), never one that
+//! Every piece has a fixed size ([`PIECE`] elements, or whole grid rows), never one that
 //! depends on the thread count, and each element is computed the same way whatever the
-//! chunk: results are the same on any number of threads. Sums are taken chunk by chunk and
-//! the chunk sums added in order ([`sum`]), so they too do not depend on the thread count
-//! (they differ from a plain left-to-right sum in the last bits). Without the `parallel`
-//! feature, on one thread, or on a loop too short to pay for the hand-over
-//! ([`PARALLEL_FROM`]), the same chunks run in a plain loop.
+//! piece: results are the same on any number of threads. Sums are taken chunk by chunk
+//! ([`CHUNK`] elements) and the chunk sums added in order ([`sum`]), so they too do not
+//! depend on the thread count (they differ from a plain left-to-right sum in the last
+//! bits). Without the `parallel` feature, on one thread, or on a loop too short to pay for
+//! the hand-over ([`PARALLEL_FROM`]), the same pieces run in a plain loop.
 
 #[cfg(feature = "parallel")]
 use rayon::prelude::*;
 
-/// Elements per chunk: large enough that handing a chunk to another thread costs little
-/// against its work (a few microseconds of arithmetic), small enough that 10^4-cell grids
-/// still split.
+/// Elements per chunk of a sum ([`sum`], [`dot`], [`update2`]): the chunks fix the order
+/// in which a sum's terms are added, so this size is part of the results (changing it
+/// changes sums in their last bits).
 pub const CHUNK: usize = 4096;
 
-/// Fewest elements a loop must have to be split among the threads. Handing chunks to
-/// another thread and waiting for it costs some microseconds per loop; a fluid step runs
-/// hundreds of loops, and on the paper's 6000-cell settling mesh two threads made the step
-/// slower than one (`bridge bench fluid`: 9.2 against 7.8 ms) while on 80,000 cells they
-/// gained 1.25x. Below this size the same chunks run in a plain loop (same results).
-pub const PARALLEL_FROM: usize = 4 * CHUNK;
+/// Elements per piece of a loop that computes each element on its own ([`fill`],
+/// [`collect`], [`rows`], ...), where the pieces do not change any result: about 10-50 us
+/// of arithmetic, so that handing one to another thread costs little against it, and the
+/// paper's 6000-cell settling mesh splits into six.
+pub const PIECE: usize = 1024;
+
+/// Fewest elements a loop must have to be split among the threads. Handing pieces to
+/// another thread and waiting for it costs some microseconds per loop, and a fluid step
+/// runs hundreds of loops. With 16,384 here (and pieces of 4096) the 6000-cell settling
+/// mesh ran on one thread: two had made its step slower (9.2 against 7.8 ms, before the
+/// allocator kept freed memory, src/cli/malloc.rs). Split from 2048 elements in pieces of
+/// 1024, two threads take `bridge run settling --native` from 5.1-5.7 s to 3.3-3.6 s
+/// (without the recording, BENCHMARKS.md); below this the same pieces run in a plain loop.
+pub const PARALLEL_FROM: usize = 2048;
 
 /// Whether a loop over `len` elements runs on the threads.
 #[cfg(feature = "parallel")]
@@ -32,7 +40,7 @@ fn split(len: usize) -> bool {
 
 /// out[j] = f(j) for every j.
 pub fn fill<F: Fn(usize) -> f64 + Sync>(out: &mut [f64], f: F) {
-    chunks(out, CHUNK, |start, ch| {
+    chunks(out, PIECE, |start, ch| {
         for (k, o) in ch.iter_mut().enumerate() {
             *o = f(start + k);
         }
@@ -55,10 +63,10 @@ pub fn chunks<T: Send, F: Fn(usize, &mut [T]) + Sync>(out: &mut [T], len: usize,
 }
 
 /// f(row, y, z, values of the row) on every x-row of an `n` grid: `out` holds one value
-/// per cell, x fastest. Rows are grouped into chunks of about [`CHUNK`] cells.
+/// per cell, x fastest. Rows are grouped into pieces of about [`PIECE`] cells.
 pub fn rows<F: Fn(usize, usize, usize, &mut [f64]) + Sync>(n: [usize; 3], out: &mut [f64], f: F) {
     let nx = n[0].max(1);
-    let per = (CHUNK / nx).max(1) * nx;
+    let per = (PIECE / nx).max(1) * nx;
     chunks(out, per, |start, ch| {
         for (r, row) in ch.chunks_mut(nx).enumerate() {
             let row_index = start / nx + r;
@@ -73,7 +81,7 @@ where
     F: Fn(usize, usize, usize, &mut [f64], &mut [f64]) + Sync,
 {
     let nx = n[0].max(1);
-    let per = (CHUNK / nx).max(1) * nx;
+    let per = (PIECE / nx).max(1) * nx;
     let work = |start: usize, ca: &mut [f64], cb: &mut [f64]| {
         for (r, (ra, rb)) in ca.chunks_mut(nx).zip(cb.chunks_mut(nx)).enumerate() {
             let row = start / nx + r;
@@ -159,7 +167,7 @@ pub fn dot(x: &[f64], y: &[f64]) -> f64 {
 /// (0..n).map(f).collect(), in parallel chunks.
 pub fn collect<T: Send + Default + Clone, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
     let mut v = vec![T::default(); n];
-    chunks(&mut v, CHUNK, |start, ch| {
+    chunks(&mut v, PIECE, |start, ch| {
         for (k, o) in ch.iter_mut().enumerate() {
             *o = f(start + k);
         }
@@ -168,7 +176,7 @@ pub fn collect<T: Send + Default + Clone, F: Fn(usize) -> T + Sync>(n: usize, f:
 }
 
 /// (0..cells).map(|c| f(c, coordinates of c)).collect() over an `n` grid (x fastest), in
-/// chunks of whole rows: the coordinates come from the row, not from a division per element.
+/// pieces of whole rows: the coordinates come from the row, not from a division per element.
 pub fn collect_grid<T, F>(n: [usize; 3], f: F) -> Vec<T>
 where
     T: Send + Default + Clone,
@@ -176,7 +184,7 @@ where
 {
     let mut v = vec![T::default(); n[0] * n[1] * n[2]];
     let nx = n[0].max(1);
-    let per = (CHUNK / nx).max(1) * nx;
+    let per = (PIECE / nx).max(1) * nx;
     chunks(&mut v, per, |start, ch| {
         for (r, row) in ch.chunks_mut(nx).enumerate() {
             let index = start / nx + r;

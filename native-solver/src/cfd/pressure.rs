@@ -217,7 +217,7 @@ impl Dot {
 
 /// x += s y.
 fn axpy(x: &mut [f64], s: f64, y: &[f64]) {
-    par::chunks(x, par::CHUNK, |st, ch| {
+    par::chunks(x, par::PIECE, |st, ch| {
         for (k, v) in ch.iter_mut().enumerate() {
             *v += s * y[st + k];
         }
@@ -239,7 +239,7 @@ fn cg(
     let bnorm = dot(b, b).sqrt();
     let mut r = vec![0.0; n];
     op.apply(grid, p, &mut r);
-    par::chunks(&mut r, par::CHUNK, |st, ch| {
+    par::chunks(&mut r, par::PIECE, |st, ch| {
         for (k, v) in ch.iter_mut().enumerate() {
             *v = b[st + k] - *v;
         }
@@ -278,7 +278,7 @@ fn cg(
         let rz_new = dot(&r, &z);
         let beta = rz_new / rz;
         rz = rz_new;
-        par::chunks(&mut d, par::CHUNK, |st, ch| {
+        par::chunks(&mut d, par::PIECE, |st, ch| {
             for (k, v) in ch.iter_mut().enumerate() {
                 *v = z[st + k] + beta * *v;
             }
