@@ -15,7 +15,7 @@
 use super::grid::Grid;
 use super::multigrid::Multigrid;
 use super::par;
-use super::sides::{on_sides, Sides};
+use super::sides::{on_sides, span, Sides};
 
 /// The preconditioner of the pressure solve (`fluid.pressure_solver`).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
@@ -104,30 +104,45 @@ impl Operator {
 }
 
 /// (A x) on cells 0 < i < nx - 1 of the row starting at cell `base`, whose neighbour rows
-/// are `S` ([`Sides`]): [`Operator::apply`]'s terms in its order, without the tests, which
-/// lets the loop vectorise.
+/// are `S` ([`Sides`]): [`Operator::apply`]'s terms in its order, without the tests. Every
+/// array is taken as a slice of the row's inner cells, all of one length, so the loop has
+/// no bounds checks and vectorises (each cell's products and differences as before: the
+/// same bits).
 #[inline(always)]
 fn apply_row<const S: u8>(op: &Operator, x: &[f64], base: usize, s: [usize; 3], out: &mut [f64]) {
-    let (u0, u1, u2) = (&op.up[0], &op.up[1], &op.up[2]);
     let nx = out.len();
-    for (i, o) in out.iter_mut().enumerate().take(nx - 1).skip(1) {
-        let c = base + i;
-        let mut v = op.diag[c] * x[c];
-        v -= u0[c - 1] * x[c - 1];
-        v -= u0[c] * x[c + 1];
+    let (c0, m) = (base + 1, nx - 2);
+    // The first inner cell of a neighbour row; a missing one is never read, and its
+    // slices are the row's own.
+    let nb = |has: bool, at: usize| if has { at } else { c0 };
+    let [u0, u1, u2] = [&op.up[0][..], &op.up[1][..], &op.up[2][..]];
+    let o = &mut out[1..nx - 1];
+    let (d, xc) = (span(&op.diag, c0, m), span(x, c0, m));
+    let (uw, xw) = (span(u0, c0 - 1, m), span(x, c0 - 1, m));
+    let (ue, xe) = (span(u0, c0, m), span(x, c0 + 1, m));
+    let ys = nb(S & 1 != 0, c0.wrapping_sub(s[1]));
+    let (us, xs) = (span(u1, ys, m), span(x, ys, m));
+    let (un, xn) = (span(u1, c0, m), span(x, nb(S & 2 != 0, c0 + s[1]), m));
+    let zs = nb(S & 4 != 0, c0.wrapping_sub(s[2]));
+    let (ub, xb) = (span(u2, zs, m), span(x, zs, m));
+    let (ut, xt) = (span(u2, c0, m), span(x, nb(S & 8 != 0, c0 + s[2]), m));
+    for k in 0..m {
+        let mut v = d[k] * xc[k];
+        v -= uw[k] * xw[k];
+        v -= ue[k] * xe[k];
         if S & 1 != 0 {
-            v -= u1[c - s[1]] * x[c - s[1]];
+            v -= us[k] * xs[k];
         }
         if S & 2 != 0 {
-            v -= u1[c] * x[c + s[1]];
+            v -= un[k] * xn[k];
         }
         if S & 4 != 0 {
-            v -= u2[c - s[2]] * x[c - s[2]];
+            v -= ub[k] * xb[k];
         }
         if S & 8 != 0 {
-            v -= u2[c] * x[c + s[2]];
+            v -= ut[k] * xt[k];
         }
-        *o = v;
+        o[k] = v;
     }
 }
 

@@ -25,6 +25,13 @@ impl Sides {
     }
 }
 
+/// `m` values of `v` from index `at`: the row kernels take every array as a slice of the
+/// cells they compute, all of one length, so their loops have no bounds checks.
+#[inline(always)]
+pub fn span(v: &[f64], at: usize, m: usize) -> &[f64] {
+    &v[at..at + m]
+}
+
 /// `$f::<S>($args)` with the constant S = `$sides`.0, for each of the 16 [`Sides`].
 macro_rules! on_sides {
     ($sides:expr, $f:ident($($arg:expr),* $(,)?)) => {

@@ -101,8 +101,8 @@ pub fn operator(fine: &Stencil) -> Owned {
 /// residual computed where it is summed, never stored (the sum in the order of a stored
 /// residual's restriction: row by row, x fastest, each fine row's pair summed first). The
 /// fine rows of a coarse row are taken one after the other, each adding its pairs to every
-/// coarse cell of the row, which keeps that order; rows inside the grid in y and z take the
-/// branch-free residual but at their x ends.
+/// coarse cell of the row, which keeps that order; rows of more than two cells take the
+/// row kernels ([`Row::residuals`], [`Row::end_residual`]).
 pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
     let nf = fine.n;
     par::rows(nc, coarse, |_, y, z, out| {
@@ -110,12 +110,10 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
         for k in children(nf[2], nc[2], z) {
             for j in children(nf[1], nc[1], y) {
                 let base = nf[0] * (j + nf[1] * k);
-                let generic = |f: usize| fine.residual_at(x, b, base + f, f, j, k);
                 match fine.row(x, b, j, k) {
-                    Some((row, sides)) => {
-                        on_sides!(sides, add_row(&row, generic, nf[0], nc[0], out))
-                    }
+                    Some((row, sides)) => on_sides!(sides, add_row(&row, nf[0], out)),
                     None => {
+                        let generic = |f: usize| fine.residual_at(x, b, base + f, f, j, k);
                         for (i, o) in out.iter_mut().enumerate() {
                             *o += children(nf[0], nc[0], i).map(generic).sum::<f64>();
                         }
@@ -126,25 +124,32 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
     });
 }
 
+/// Fine cells whose residuals [`add_row`] holds at once.
+const BLOCK: usize = 64;
+
 /// out[i] += the residuals of the fine cells of coarse cell i in one fine `row` (neighbour
-/// rows `S`, [`Sides`]), each pair summed first; `generic` gives the x ends' residuals.
+/// rows `S`, [`Sides`]), each pair summed first.
+/// The residuals are computed a block of fine cells at a time ([`Row::residuals`]), then
+/// summed in pairs: the sums of the pairs as the aggregates' (the row has nxf > 2 cells,
+/// so every coarse cell but an odd row's last has two).
 #[inline(always)]
-fn add_row<const S: u8>(
-    row: &Row<f64>,
-    generic: impl Fn(usize) -> f64,
-    nxf: usize,
-    nxc: usize,
-    out: &mut [f64],
-) {
-    let at = |f: usize| {
-        if f > 0 && f + 1 < nxf {
-            row.residual::<S>(f)
-        } else {
-            generic(f)
+fn add_row<const S: u8>(row: &Row<f64>, nxf: usize, out: &mut [f64]) {
+    let mut r = [0.0; BLOCK];
+    for f0 in (0..nxf).step_by(BLOCK) {
+        let f1 = (f0 + BLOCK).min(nxf);
+        let (lo, hi) = (f0.max(1), f1.min(nxf - 1));
+        row.residuals::<S>(lo, &mut r[lo - f0..hi - f0]);
+        if f0 == 0 {
+            r[0] = row.end_residual::<S>(0);
         }
-    };
-    for (i, o) in out.iter_mut().enumerate() {
-        *o += children(nxf, nxc, i).map(at).sum::<f64>();
+        if f1 == nxf {
+            r[nxf - 1 - f0] = row.end_residual::<S>(nxf - 1);
+        }
+        let len = f1 - f0;
+        for (i, o) in out[f0 / 2..f1.div_ceil(2)].iter_mut().enumerate() {
+            let f = 2 * i;
+            *o += if f + 1 < len { r[f] + r[f + 1] } else { r[f] };
+        }
     }
 }
 

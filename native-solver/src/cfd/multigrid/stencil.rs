@@ -4,7 +4,7 @@
 
 use crate::cfd::par;
 pub(crate) use crate::cfd::sides::on_sides;
-pub use crate::cfd::sides::Sides;
+pub use crate::cfd::sides::{span, Sides};
 
 /// A level's operator, borrowed: `up[a][c]` couples cell c to its +a neighbour (0 at the
 /// +a end of the grid), `inv_diag` is 1 / diag (0 where diag is not positive: a cell
@@ -185,9 +185,59 @@ impl<T: Value> Row<'_, T> {
         v
     }
 
-    /// (b - A x) at cell i of the row, 0 < i < nx - 1, as [`Stencil::residual_at`].
+    /// [`Row::neighbours`] of the row's first or last cell (i = 0 or nx - 1), whose -x or
+    /// +x neighbour is missing: [`Stencil::neighbours_by`]'s sum with only the x tests.
     #[inline(always)]
-    pub fn residual<const S: u8>(&self, i: usize) -> f64 {
-        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.neighbours::<S>(i))
+    pub fn end_neighbours<const S: u8>(&self, i: usize) -> f64 {
+        let (x, u, nx) = (&self.x, &self.up, self.b.len());
+        let mut v = 0.0;
+        if i > 0 {
+            v += u[0][i - 1] * x[0][i - 1].value();
+        }
+        if i + 1 < nx {
+            v += u[0][i] * x[0][i + 1].value();
+        }
+        for k in 1..5 {
+            if S & (1 << (k - 1)) != 0 {
+                v += u[k][i] * x[k][i].value();
+            }
+        }
+        v
+    }
+
+    /// (b - A x) at the row's first or last cell, as [`Stencil::residual_at`].
+    #[inline(always)]
+    pub fn end_residual<const S: u8>(&self, i: usize) -> f64 {
+        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.end_neighbours::<S>(i))
+    }
+}
+
+impl Row<'_, f64> {
+    /// out[j] = (b - A x) at cell lo + j of the row, for cells 0 < lo + j < nx - 1: the
+    /// terms of [`Stencil::residual_at`] in its order, without the tests, and with every
+    /// array taken as a slice of out's length, so the loop has no bounds checks and
+    /// vectorises.
+    #[inline(always)]
+    pub fn residuals<const S: u8>(&self, lo: usize, out: &mut [f64]) {
+        let m = out.len();
+        let (b, d, xc) = (
+            span(self.b, lo, m),
+            span(self.diag, lo, m),
+            span(self.x[0], lo, m),
+        );
+        let (uw, xw) = (span(self.up[0], lo - 1, m), span(self.x[0], lo - 1, m));
+        let (ue, xe) = (span(self.up[0], lo, m), span(self.x[0], lo + 1, m));
+        let nb = [1, 2, 3, 4].map(|k| (span(self.up[k], lo, m), span(self.x[k], lo, m)));
+        for (j, o) in out.iter_mut().enumerate() {
+            let mut v = 0.0;
+            v += uw[j] * xw[j];
+            v += ue[j] * xe[j];
+            for (k, (u, x)) in nb.iter().enumerate() {
+                if S & (1 << k) != 0 {
+                    v += u[j] * x[j];
+                }
+            }
+            *o = b[j] - (d[j] * xc[j] - v);
+        }
     }
 }

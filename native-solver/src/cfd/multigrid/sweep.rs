@@ -49,24 +49,29 @@ fn shared(x: &mut [f64]) -> &[AtomicU64] {
     unsafe { &*(x as *mut [f64] as *const [AtomicU64]) }
 }
 
-/// Relaxes cells i0, i0 + 2, ... < nx - 1 of `row`, whose neighbour rows are `S`
-/// ([`Sides`]); returns the first index not relaxed.
+/// Relaxes the cells i0, i0 + 2, ... of `row` (i0 = 0 or 1; nx > 2 cells), whose neighbour
+/// rows are `S` ([`Sides`]): the x ends by [`Row::end_neighbours`], the others by
+/// [`Row::neighbours`].
 #[inline(always)]
-fn relax_row<const S: u8>(row: &Row<AtomicU64>, i0: usize, nx: usize) -> usize {
+fn relax_row<const S: u8>(row: &Row<AtomicU64>, i0: usize, nx: usize) {
+    let relax = |i: usize, nb: f64| store(&row.x[0][i], (row.b[i] + nb) * row.inv_diag[i]);
     let mut i = i0;
+    if i == 0 {
+        relax(0, row.end_neighbours::<S>(0));
+        i = 2;
+    }
     while i + 1 < nx {
-        store(
-            &row.x[0][i],
-            (row.b[i] + row.neighbours::<S>(i)) * row.inv_diag[i],
-        );
+        relax(i, row.neighbours::<S>(i));
         i += 2;
     }
-    i
+    if i + 1 == nx {
+        relax(i, row.end_neighbours::<S>(i));
+    }
 }
 
 impl Stencil<'_> {
-    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z. Rows inside the grid in
-    /// y and z take [`super::stencil::Row`]'s branch-free sum but for their x ends.
+    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z. Rows of more than two
+    /// cells take the row kernels ([`relax_row`]).
     fn relax_plane(&self, x: &[AtomicU64], b: &[f64], z: usize, colour: usize) {
         let (nx, ny) = (self.n[0], self.n[1]);
         let get = |k: usize| x[k].value();
@@ -78,16 +83,9 @@ impl Stencil<'_> {
                 let v = (b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c];
                 store(&x[c], v);
             };
-            let Some((row, sides)) = self.row(x, b, y, z) else {
-                (first..nx).step_by(2).for_each(generic);
-                continue;
-            };
-            if first == 0 {
-                generic(0);
-            }
-            let i = on_sides!(sides, relax_row(&row, 2 - first, nx));
-            if i + 1 == nx {
-                generic(i);
+            match self.row(x, b, y, z) {
+                Some((row, sides)) => on_sides!(sides, relax_row(&row, first, nx)),
+                None => (first..nx).step_by(2).for_each(generic),
             }
         }
     }
