@@ -192,6 +192,11 @@ impl Recorder {
             // (JSON numbers) were 17% of a settling run's time at level 3; any level reads
             // back the same (replay, Foxglove, the mcap CLI).
             .compression_level(ZSTD_LEVEL)
+            // Chunks compressed on the recorder's own thread, not by zstd's workers (the
+            // library starts one per physical core): on two cores those took a core from the
+            // fluid's second thread at random moments, and every parallel loop waited for it.
+            // `bridge run settling --native`: 3.4-3.8 s against 3.9-4.3 s, the same file size.
+            .compression_threads(0)
             .create(file)
             .map_err(err)?;
         let mut channels = BTreeMap::new();
