@@ -242,8 +242,10 @@ impl Recorder {
             publish_time: log_time(time),
         };
         self.sequence += 1;
-        self.sink
-            .message(header, Box::new(move || serde_json::to_vec(&msg)))
+        self.sink.message(
+            header,
+            Box::new(move |buf| serde_json::to_writer(buf, &msg)),
+        )
     }
 
     /// How many messages were written so far.

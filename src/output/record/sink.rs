@@ -18,8 +18,8 @@ use crate::output::background::Background;
 
 pub type Mcap = mcap::Writer<BufWriter<File>>;
 
-/// A message's encoding, done where the message is written.
-pub type Encode = Box<dyn FnOnce() -> serde_json::Result<Vec<u8>> + Send>;
+/// A message's encoding into the buffer given (empty), done where the message is written.
+pub type Encode = Box<dyn FnOnce(&mut Vec<u8>) -> serde_json::Result<()> + Send>;
 
 /// Messages that may wait for the thread (a few outputs' worth).
 const QUEUED: usize = 64;
@@ -29,23 +29,38 @@ pub(super) fn err(e: mcap::McapError) -> std::io::Error {
     std::io::Error::other(format!("run.mcap: {e}"))
 }
 
-/// Closes the current chunk, so that a run killed after this keeps every message so far.
-fn close_chunk(out: &mut Mcap) -> std::io::Result<()> {
-    out.flush().map_err(err)
+/// The MCAP writer and the buffer the messages are encoded into, kept from one message to
+/// the next: a fluid fields message is about a megabyte of JSON, and a fresh vector grew
+/// to it by doubling, copying it about twice over.
+struct Writer {
+    mcap: Mcap,
+    buf: Vec<u8>,
 }
 
-pub struct Sink(Background<Mcap>);
+/// Closes the current chunk, so that a run killed after this keeps every message so far.
+fn close_chunk(out: &mut Writer) -> std::io::Result<()> {
+    out.mcap.flush().map_err(err)
+}
+
+pub struct Sink(Background<Writer>);
 
 impl Sink {
     /// On a thread of its own when the run has more than one.
-    pub fn new(out: Mcap) -> Self {
+    pub fn new(mcap: Mcap) -> Self {
+        let out = Writer {
+            mcap,
+            buf: Vec::new(),
+        };
         Sink(Background::new("mcap-writer", out, QUEUED))
     }
 
     pub fn message(&mut self, header: MessageHeader, encode: Encode) -> std::io::Result<()> {
-        self.0.run(Box::new(move |out: &mut Mcap| {
-            let data = encode().map_err(std::io::Error::other)?;
-            out.write_to_known_channel(&header, &data).map_err(err)
+        self.0.run(Box::new(move |out: &mut Writer| {
+            out.buf.clear();
+            encode(&mut out.buf).map_err(std::io::Error::other)?;
+            out.mcap
+                .write_to_known_channel(&header, &out.buf)
+                .map_err(err)
         }))
     }
 
@@ -62,7 +77,7 @@ impl Sink {
 
     /// Writes everything handed over, then the summary and index records.
     pub fn finish(self) -> std::io::Result<()> {
-        self.0.finish()?.finish().map(|_| ()).map_err(err)
+        self.0.finish()?.mcap.finish().map(|_| ()).map_err(err)
     }
 }
 
@@ -97,7 +112,10 @@ mod tests {
                     publish_time: u64::from(k),
                 };
                 let x = [f64::from(k) / 3.0; 50];
-                sink.message(header, Box::new(move || serde_json::to_vec(&x.to_vec())))?;
+                sink.message(
+                    header,
+                    Box::new(move |buf| serde_json::to_writer(buf, &x.to_vec())),
+                )?;
                 if k % 10 == 9 {
                     sink.close_chunk()?;
                 }
@@ -141,8 +159,14 @@ mod tests {
                 log_time: 0,
                 publish_time: 0,
             };
-            sink.message(header, Box::new(|| Ok(b"{}".to_vec())))
-                .unwrap();
+            sink.message(
+                header,
+                Box::new(|buf| {
+                    buf.extend_from_slice(b"{}");
+                    Ok(())
+                }),
+            )
+            .unwrap();
             let e = sink.sync().expect_err("the unknown channel is reported");
             assert!(e.to_string().contains("run.mcap"), "{e}");
         });
