@@ -93,7 +93,7 @@ impl<'a> Stencil<'a> {
 
     /// The arrays around row (y, z) and which of its -y, +y, -z, +z neighbour rows exist
     /// ([`Sides`]), for rows of at least three cells (else None): their cells but the two
-    /// x ends take [`Row::neighbours`], the same sum without the tests. A missing
+    /// x ends take the row kernels, the same sums without the tests. A missing
     /// neighbour row's slices are the row's own, never read.
     #[inline]
     pub fn row<'x, T>(
@@ -168,25 +168,9 @@ pub struct Row<'x, T> {
 }
 
 impl<T: Value> Row<'_, T> {
-    /// [`Stencil::neighbours_by`] of cell i of the row, 0 < i < nx - 1, where the neighbour
-    /// rows of `S` ([`Sides`]) exist: the same products added in the same order, without
-    /// the tests.
-    #[inline(always)]
-    pub fn neighbours<const S: u8>(&self, i: usize) -> f64 {
-        let (x, u) = (&self.x, &self.up);
-        let mut v = 0.0;
-        v += u[0][i - 1] * x[0][i - 1].value();
-        v += u[0][i] * x[0][i + 1].value();
-        for k in 1..5 {
-            if S & (1 << (k - 1)) != 0 {
-                v += u[k][i] * x[k][i].value();
-            }
-        }
-        v
-    }
-
-    /// [`Row::neighbours`] of the row's first or last cell (i = 0 or nx - 1), whose -x or
-    /// +x neighbour is missing: [`Stencil::neighbours_by`]'s sum with only the x tests.
+    /// [`Stencil::neighbours_by`] of the row's first or last cell (i = 0 or nx - 1), whose
+    /// -x or +x neighbour is missing, where the neighbour rows of `S` ([`Sides`]) exist: the
+    /// same products added in the same order, with only the x tests.
     #[inline(always)]
     pub fn end_neighbours<const S: u8>(&self, i: usize) -> f64 {
         let (x, u, nx) = (&self.x, &self.up, self.b.len());
