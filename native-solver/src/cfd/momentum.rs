@@ -108,16 +108,17 @@ pub fn predict(
         let mut un = vec![0.0; g.faces(a)];
         let mut bn = vec![0.0; g.faces(a)];
         let lattice = Lattice::new(g, a);
-        par::rows2(m, &mut un, &mut bn, |row, j, k, ru, rb| {
-            for (i, (u, b)) in ru.iter_mut().zip(rb.iter_mut()).enumerate() {
-                let f = i + m[0] * row;
-                let fc = [i, j, k];
-                (*u, *b) = if lattice.interior(fc) {
-                    interior_face(model, state, &cells, &lattice, f, fc, dt)
-                } else {
-                    face(model, state, &cells, a, f, fc, dt)
-                };
-            }
+        let rows = Rows {
+            model,
+            state,
+            cells: &cells,
+            lat: &lattice,
+            dt,
+        };
+        par::rows2(m, &mut un, &mut bn, |row, j, k, ru, rb| match a {
+            0 => rows.predict::<0>(row, j, k, ru, rb),
+            1 => rows.predict::<1>(row, j, k, ru, rb),
+            _ => rows.predict::<2>(row, j, k, ru, rb),
         });
         out_u[a] = un;
         out_b[a] = bn;
@@ -153,25 +154,65 @@ impl Lattice {
         }
     }
 
-    /// Whether the a-face at `fc` is inside the grid with all six neighbours of its
-    /// stencil: 0 < fc[a] < n[a], and 0 < fc[d] < n[d] - 1 across.
+    /// The faces i of row (y, z) of the a-faces that are inside the grid with all six
+    /// neighbours of their stencil (0 < fc[a] < n[a], and 0 < fc[d] < n[d] - 1 across),
+    /// as a range (empty where the row lies on the grid's side).
     #[inline]
-    fn interior(&self, fc: [usize; 3]) -> bool {
-        (0..3).all(|d| {
-            let top = if d == self.a {
+    fn interior(&self, y: usize, z: usize) -> std::ops::Range<usize> {
+        let top = |d: usize| {
+            if d == self.a {
                 self.n[d]
             } else {
                 self.n[d] - 1
+            }
+        };
+        let inside = |d: usize, v: usize| v > 0 && v < top(d);
+        if inside(1, y) && inside(2, z) {
+            1..top(0).max(1)
+        } else {
+            0..0
+        }
+    }
+}
+
+/// What the predictor of one row of faces reads.
+struct Rows<'a> {
+    model: &'a FluidModel,
+    state: &'a FluidState,
+    cells: &'a Cells<'a>,
+    lat: &'a Lattice,
+    dt: f64,
+}
+
+impl Rows<'_> {
+    /// (u*, b) of the faces of row `row` = (y, z) of the A-faces (A = lat.a, a constant
+    /// here so that [`interior_face`]'s loop over the axes resolves which is A).
+    #[inline(always)]
+    fn predict<const A: usize>(
+        &self,
+        row: usize,
+        y: usize,
+        z: usize,
+        ru: &mut [f64],
+        rb: &mut [f64],
+    ) {
+        let m0 = ru.len();
+        let inner = self.lat.interior(y, z);
+        for (i, (u, b)) in ru.iter_mut().zip(rb.iter_mut()).enumerate() {
+            let (f, fc) = (i + m0 * row, [i, y, z]);
+            (*u, *b) = if inner.contains(&i) {
+                interior_face::<A>(self.model, self.state, self.cells, self.lat, f, fc, self.dt)
+            } else {
+                face(self.model, self.state, self.cells, A, f, fc, self.dt)
             };
-            fc[d] > 0 && fc[d] < top
-        })
+        }
     }
 }
 
 /// [`face`] for an interior face (Lattice::interior): the same sums in the same order,
 /// so the same bits, from strides instead of the boundary-aware lookups.
-#[inline]
-fn interior_face(
+#[inline(always)]
+fn interior_face<const A: usize>(
     model: &FluidModel,
     state: &FluidState,
     cells: &Cells,
@@ -181,7 +222,7 @@ fn interior_face(
     dt: f64,
 ) -> (f64, f64) {
     let g = &model.grid;
-    let a = lat.a;
+    let a = A;
     let src = cells.src;
     // The cells below and above the face.
     let hi = g.idx(fc);
