@@ -117,6 +117,33 @@ fn results_do_not_depend_on_the_thread_count_and_pour_is_reproducible() {
 }
 
 #[test]
+fn coupled_results_do_not_depend_on_the_thread_count() {
+    // The settling scene's 6000-cell fluid: on two threads its loops split into pieces
+    // (cfd::par, from 2048 elements) and the multigrid sweeps into blocks of planes; every
+    // cell must still be computed as on one thread, so the files are the same to the byte.
+    // To 0.1 s: the sphere enters the water at 0.065 s and sets it moving.
+    let args = |threads| {
+        let mut a = vec!["--threads", threads, "--native", "--no-record"];
+        a.extend(["--set", "output.vtk=false", "--set", "time.end=0.1"]);
+        a
+    };
+    let one = run_builtin("settling", &args("1"));
+    let two = run_builtin("settling", &args("2"));
+    assert_eq!(one.code(), 0, "{}", one.stderr());
+    assert_eq!(two.code(), 0, "{}", two.stderr());
+    let read = |r: &Run, f: &str| std::fs::read_to_string(r.out().join(f)).unwrap();
+    let moved = read(&one, "fluid.csv")
+        .lines()
+        .skip(1)
+        .filter_map(|l| l.split(',').nth(3)?.parse::<f64>().ok())
+        .fold(0.0, f64::max);
+    assert!(moved > 1e-3, "the water moves (max speed {moved} m/s)");
+    for f in ["trace.csv", "fluid.csv", "probes.csv", "energy.csv"] {
+        assert_eq!(read(&one, f), read(&two, f), "{f}: 1 and 2 threads differ");
+    }
+}
+
+#[test]
 fn scene_json_reproduces_the_run() {
     let first = run_builtin("drop", &["--set", "time.end=0.12"]);
     assert_eq!(first.code(), 0, "{}", first.stderr());
