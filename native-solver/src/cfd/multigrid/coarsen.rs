@@ -128,10 +128,9 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
 const BLOCK: usize = 64;
 
 /// out[i] += the residuals of the fine cells of coarse cell i in one fine `row` (neighbour
-/// rows `S`, [`Sides`]), each pair summed first.
-/// The residuals are computed a block of fine cells at a time ([`Row::residuals`]), then
-/// summed in pairs: the sums of the pairs as the aggregates' (the row has nxf > 2 cells,
-/// so every coarse cell but an odd row's last has two).
+/// rows `S`, [`Sides`]), each pair summed first: the residuals of a block of fine cells at
+/// a time ([`Row::residuals`], the x ends by [`Row::end_residual`]), then their sums in
+/// pairs (the row has nxf > 2 cells, so every coarse cell but an odd row's last has two).
 #[inline(always)]
 fn add_row<const S: u8>(row: &Row<f64>, nxf: usize, out: &mut [f64]) {
     let mut r = [0.0; BLOCK];
