@@ -105,8 +105,6 @@ pub fn predict(
     for a in 0..3 {
         let mut m = g.n;
         m[a] += 1;
-        let mut un = vec![0.0; g.faces(a)];
-        let mut bn = vec![0.0; g.faces(a)];
         let lattice = Lattice::new(g, a);
         let rows = Rows {
             model,
@@ -115,7 +113,7 @@ pub fn predict(
             lat: &lattice,
             dt,
         };
-        par::rows2(m, &mut un, &mut bn, |row, j, k, ru, rb| match a {
+        let (un, bn) = par::collect_rows2(m, |row, j, k, ru, rb| match a {
             0 => rows.predict::<0>(row, j, k, ru, rb),
             1 => rows.predict::<1>(row, j, k, ru, rb),
             _ => rows.predict::<2>(row, j, k, ru, rb),
@@ -193,18 +191,20 @@ impl Rows<'_> {
         row: usize,
         y: usize,
         z: usize,
-        ru: &mut [f64],
-        rb: &mut [f64],
+        ru: &mut [par::Slot],
+        rb: &mut [par::Slot],
     ) {
         let m0 = ru.len();
         let inner = self.lat.interior(y, z);
         for (i, (u, b)) in ru.iter_mut().zip(rb.iter_mut()).enumerate() {
             let (f, fc) = (i + m0 * row, [i, y, z]);
-            (*u, *b) = if inner.contains(&i) {
+            let (uf, bf) = if inner.contains(&i) {
                 interior_face::<A>(self.model, self.state, self.cells, self.lat, f, fc, self.dt)
             } else {
                 face(self.model, self.state, self.cells, A, f, fc, self.dt)
             };
+            u.write(uf);
+            b.write(bf);
         }
     }
 }

@@ -75,14 +75,41 @@ pub fn rows<F: Fn(usize, usize, usize, &mut [f64]) + Sync>(n: [usize; 3], out: &
     });
 }
 
-/// [`rows`] over two arrays of the same `n` grid at once: f(row, y, z, row of a, row of b).
-pub fn rows2<F>(n: [usize; 3], a: &mut [f64], b: &mut [f64], f: F)
+/// Two new arrays of one value per cell or face of an `n` grid, written row by row:
+/// f(row, y, z, row of a, row of b) must write every element of both rows (memory not
+/// zeroed first, as [`collect`]).
+pub fn collect_rows2<F>(n: [usize; 3], f: F) -> (Vec<f64>, Vec<f64>)
 where
-    F: Fn(usize, usize, usize, &mut [f64], &mut [f64]) + Sync,
+    F: Fn(usize, usize, usize, &mut [Slot], &mut [Slot]) + Sync,
+{
+    let len = n[0] * n[1] * n[2];
+    let (mut a, mut b) = (Vec::with_capacity(len), Vec::with_capacity(len));
+    rows2(
+        n,
+        &mut a.spare_capacity_mut()[..len],
+        &mut b.spare_capacity_mut()[..len],
+        f,
+    );
+    // SAFETY: the rows cover 0..len of both, and `f` wrote every element of each row (if it
+    // panicked, this is not reached and the vectors stay empty).
+    unsafe {
+        a.set_len(len);
+        b.set_len(len);
+    }
+    (a, b)
+}
+
+/// An element of an array being written ([`collect_rows2`]).
+pub type Slot = std::mem::MaybeUninit<f64>;
+
+/// [`rows`] over two arrays of the same `n` grid at once: f(row, y, z, row of a, row of b).
+fn rows2<T: Send, F>(n: [usize; 3], a: &mut [T], b: &mut [T], f: F)
+where
+    F: Fn(usize, usize, usize, &mut [T], &mut [T]) + Sync,
 {
     let nx = n[0].max(1);
     let per = (PIECE / nx).max(1) * nx;
-    let work = |start: usize, ca: &mut [f64], cb: &mut [f64]| {
+    let work = |start: usize, ca: &mut [T], cb: &mut [T]| {
         for (r, (ra, rb)) in ca.chunks_mut(nx).zip(cb.chunks_mut(nx)).enumerate() {
             let row = start / nx + r;
             f(row, row % n[1], row / n[1], ra, rb);
@@ -165,35 +192,48 @@ pub fn dot(x: &[f64], y: &[f64]) -> f64 {
 }
 
 /// (0..n).map(f).collect(), in parallel chunks.
-pub fn collect<T: Send + Default + Clone, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
-    let mut v = vec![T::default(); n];
-    chunks(&mut v, PIECE, |start, ch| {
+pub fn collect<T: Send, F: Fn(usize) -> T + Sync>(n: usize, f: F) -> Vec<T> {
+    written(n, PIECE, |start, ch| {
         for (k, o) in ch.iter_mut().enumerate() {
-            *o = f(start + k);
+            o.write(f(start + k));
         }
-    });
-    v
+    })
 }
 
 /// (0..cells).map(|c| f(c, coordinates of c)).collect() over an `n` grid (x fastest), in
 /// pieces of whole rows: the coordinates come from the row, not from a division per element.
 pub fn collect_grid<T, F>(n: [usize; 3], f: F) -> Vec<T>
 where
-    T: Send + Default + Clone,
+    T: Send,
     F: Fn(usize, [usize; 3]) -> T + Sync,
 {
-    let mut v = vec![T::default(); n[0] * n[1] * n[2]];
     let nx = n[0].max(1);
     let per = (PIECE / nx).max(1) * nx;
-    chunks(&mut v, per, |start, ch| {
+    written(n[0] * n[1] * n[2], per, |start, ch| {
         for (r, row) in ch.chunks_mut(nx).enumerate() {
             let index = start / nx + r;
             let (y, z) = (index % n[1], index / n[1]);
             for (i, o) in row.iter_mut().enumerate() {
-                *o = f(index * nx + i, [i, y, z]);
+                o.write(f(index * nx + i, [i, y, z]));
             }
         }
-    });
+    })
+}
+
+/// A vector of `n` elements that `fill` writes, piece by piece of `per` elements
+/// ([`chunks`]), into memory that is not zeroed first: a fluid step built about 45 arrays
+/// this way, and zeroing them was 4% of the 6000-cell mesh's step (calloc). `fill` must
+/// write every element of the piece it is given.
+fn written<T, F>(n: usize, per: usize, fill: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize, &mut [std::mem::MaybeUninit<T>]) + Sync,
+{
+    let mut v = Vec::with_capacity(n);
+    chunks(&mut v.spare_capacity_mut()[..n], per, fill);
+    // SAFETY: the pieces that `chunks` gives cover 0..n, and `fill` wrote every element of
+    // each (if it panicked, this is not reached and the vector stays empty).
+    unsafe { v.set_len(n) };
     v
 }
 

@@ -110,13 +110,13 @@ fn low_order(g: &Grid, alpha: &[f64], phi: &[Vec<f64>; 3], lambda: f64, dt: f64)
     let mut flux: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     let mut anti: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
     for a in 0..3 {
-        let mut fl = vec![0.0; phi[a].len()];
-        let mut an = vec![0.0; phi[a].len()];
         let mut m = g.n;
         m[a] += 1;
-        par::rows2(m, &mut fl, &mut an, |row, j, k, rf, ra| {
+        let (fl, an) = par::collect_rows2(m, |row, j, k, rf, ra| {
             for (i, (x, y)) in rf.iter_mut().zip(ra.iter_mut()).enumerate() {
-                (*x, *y) = face(a, i + m[0] * row, [i, j, k]);
+                let (low, high) = face(a, i + m[0] * row, [i, j, k]);
+                x.write(low);
+                y.write(high);
             }
         });
         flux[a] = fl;
@@ -167,25 +167,29 @@ fn outflow(g: &Grid, flux: &[Vec<f64>; 3], dt: f64) -> f64 {
     out
 }
 
-/// Local bounds from the old and upwind values of each cell and its face neighbours.
+/// Local bounds from the old and upwind values of each cell and its face neighbours: the
+/// largest and the smallest, in one pass over the cells.
 fn local_bounds(g: &Grid, alpha: &[f64], td: &[f64]) -> (Vec<f64>, Vec<f64>) {
     let s = [1, g.n[0], g.n[0] * g.n[1]];
-    let bound = |c: usize, x: [usize; 3], pick: fn(f64, f64) -> f64| {
-        let mut v = pick(alpha[c], td[c]);
-        for a in 0..3 {
-            if x[a] > 0 {
-                v = pick(v, pick(alpha[c - s[a]], td[c - s[a]]));
+    let both = |c: usize| (alpha[c].max(td[c]), alpha[c].min(td[c]));
+    par::collect_rows2(g.n, |row, y, z, rmax, rmin| {
+        for (i, (hi, lo)) in rmax.iter_mut().zip(rmin.iter_mut()).enumerate() {
+            let (c, x) = (i + g.n[0] * row, [i, y, z]);
+            let (mut vmax, mut vmin) = both(c);
+            for a in 0..3 {
+                if x[a] > 0 {
+                    let (h, l) = both(c - s[a]);
+                    (vmax, vmin) = (vmax.max(h), vmin.min(l));
+                }
+                if x[a] + 1 < g.n[a] {
+                    let (h, l) = both(c + s[a]);
+                    (vmax, vmin) = (vmax.max(h), vmin.min(l));
+                }
             }
-            if x[a] + 1 < g.n[a] {
-                v = pick(v, pick(alpha[c + s[a]], td[c + s[a]]));
-            }
+            hi.write(vmax);
+            lo.write(vmin);
         }
-        v
-    };
-    (
-        par::collect_grid(g.n, |c, x| bound(c, x, f64::max)),
-        par::collect_grid(g.n, |c, x| bound(c, x, f64::min)),
-    )
+    })
 }
 
 /// Zalesak's limiter: the net limited antidiffusive flux out of each cell (m^3/s).
