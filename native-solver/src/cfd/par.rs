@@ -257,4 +257,36 @@ mod tests {
         });
         assert!(out.iter().enumerate().all(|(j, &v)| v == j as f64));
     }
+
+    #[test]
+    fn collected_arrays_hold_every_element_on_one_and_two_threads() {
+        // 10,500 cells in rows of 7: split into pieces on two threads (from PARALLEL_FROM),
+        // one loop on one; every element must be written, with its own index.
+        let g = [7, 5, 300];
+        let cells = g[0] * g[1] * g[2];
+        for threads in [1, 2] {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let (grid, (a, b), flat) = pool.install(|| {
+                let grid = collect_grid(g, |c, x| (c, x[0] + g[0] * (x[1] + g[1] * x[2])));
+                let pair = collect_rows2(g, |row, _, _, ra, rb| {
+                    for (i, (x, y)) in ra.iter_mut().zip(rb.iter_mut()).enumerate() {
+                        x.write((i + g[0] * row) as f64);
+                        y.write(-((i + g[0] * row) as f64));
+                    }
+                });
+                (grid, pair, collect(cells, |c| c))
+            });
+            assert!(grid.iter().enumerate().all(|(j, &(c, x))| c == j && x == j));
+            assert!(a.iter().enumerate().all(|(j, &v)| v == j as f64));
+            assert!(b.iter().enumerate().all(|(j, &v)| v == -(j as f64)));
+            assert!(flat.iter().enumerate().all(|(j, &c)| c == j));
+            assert_eq!(
+                (grid.len(), a.len(), b.len(), flat.len()),
+                (cells, cells, cells, cells)
+            );
+        }
+    }
 }
