@@ -28,7 +28,7 @@ impl Sides {
 /// `m` values of `v` from index `at`: the row kernels take every array as a slice of the
 /// cells they compute, all of one length, so their loops have no bounds checks.
 #[inline(always)]
-pub fn span(v: &[f64], at: usize, m: usize) -> &[f64] {
+pub fn span<T>(v: &[T], at: usize, m: usize) -> &[T] {
     &v[at..at + m]
 }
 

@@ -211,15 +211,24 @@ impl Row<'_, f64> {
         );
         let (uw, xw) = (span(self.up[0], lo - 1, m), span(self.x[0], lo - 1, m));
         let (ue, xe) = (span(self.up[0], lo, m), span(self.x[0], lo + 1, m));
-        let nb = [1, 2, 3, 4].map(|k| (span(self.up[k], lo, m), span(self.x[k], lo, m)));
+        let side = |k: usize| (span(self.up[k], lo, m), span(self.x[k], lo, m));
+        let ((us, xs), (un, xn)) = (side(1), side(2));
+        let ((ub, xb), (ut, xt)) = (side(3), side(4));
         for (j, o) in out.iter_mut().enumerate() {
             let mut v = 0.0;
             v += uw[j] * xw[j];
             v += ue[j] * xe[j];
-            for (k, (u, x)) in nb.iter().enumerate() {
-                if S & (1 << k) != 0 {
-                    v += u[j] * x[j];
-                }
+            if S & 1 != 0 {
+                v += us[j] * xs[j];
+            }
+            if S & 2 != 0 {
+                v += un[j] * xn[j];
+            }
+            if S & 4 != 0 {
+                v += ub[j] * xb[j];
+            }
+            if S & 8 != 0 {
+                v += ut[j] * xt[j];
             }
             *o = b[j] - (d[j] * xc[j] - v);
         }

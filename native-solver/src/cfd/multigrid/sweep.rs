@@ -19,7 +19,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
-use super::stencil::{on_sides, Row, Stencil, Value};
+use super::stencil::{on_sides, span, Row, Stencil, Value};
 use crate::cfd::par;
 
 impl Value for AtomicU64 {
@@ -80,12 +80,12 @@ fn relax_row<const S: u8>(row: &Row<AtomicU64>, i0: usize, nx: usize) {
 fn inner_cells<const S: u8>(row: &Row<AtomicU64>, lo: usize, count: usize) {
     let len = 2 * count - 1;
     let (x, u) = (&row.x, &row.up);
-    let (xw, uw) = (&x[0][lo - 1..][..len], &u[0][lo - 1..][..len]);
-    let (xe, ue) = (&x[0][lo + 1..][..len], &u[0][lo..][..len]);
-    let xc = &x[0][lo..][..len];
-    let (b, inv) = (&row.b[lo..][..len], &row.inv_diag[lo..][..len]);
+    let (xw, uw) = (span(x[0], lo - 1, len), span(u[0], lo - 1, len));
+    let (xe, ue) = (span(x[0], lo + 1, len), span(u[0], lo, len));
+    let xc = span(x[0], lo, len);
+    let (b, inv) = (span(row.b, lo, len), span(row.inv_diag, lo, len));
     // A missing neighbour row's slices are the row's own (never read).
-    let side = |k: usize| (&x[k][lo..][..len], &u[k][lo..][..len]);
+    let side = |k: usize| (span(x[k], lo, len), span(u[k], lo, len));
     let ((xs, us), (xn, un)) = (side(1), side(2));
     let ((xb, ub), (xt, ut)) = (side(3), side(4));
     for k in 0..count {
