@@ -16,8 +16,8 @@ use rayon::prelude::*;
 /// changes sums in their last bits).
 pub const CHUNK: usize = 4096;
 
-/// Elements per piece of a loop that computes each element on its own ([`fill`],
-/// [`collect`], [`rows`], ...), where the pieces do not change any result: about 10-50 us
+/// Elements per piece of a loop that computes each element on its own ([`collect`],
+/// [`rows`], ...), where the pieces do not change any result: about 10-50 us
 /// of arithmetic, so that handing one to another thread costs little against it, and the
 /// paper's 6000-cell settling mesh splits into six.
 pub const PIECE: usize = 1024;
@@ -36,15 +36,6 @@ pub const PARALLEL_FROM: usize = 2048;
 #[inline]
 fn split(len: usize) -> bool {
     len >= PARALLEL_FROM && rayon::current_num_threads() > 1
-}
-
-/// out[j] = f(j) for every j.
-pub fn fill<F: Fn(usize) -> f64 + Sync>(out: &mut [f64], f: F) {
-    chunks(out, PIECE, |start, ch| {
-        for (k, o) in ch.iter_mut().enumerate() {
-            *o = f(start + k);
-        }
-    });
 }
 
 /// f(start, chunk) on consecutive pieces of `out` of `len` elements (the last shorter).

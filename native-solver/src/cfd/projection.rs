@@ -73,14 +73,12 @@ pub(crate) fn assemble(
         }
         [diag, up[0], up[1], up[2], b]
     });
-    let mut op = Operator::zeros(cells);
-    let mut b = vec![0.0; cells];
-    par::fill(&mut op.diag, |c| rows[c][0]);
-    for a in 0..3 {
-        par::fill(&mut op.up[a], |c| rows[c][1 + a]);
-    }
-    par::fill(&mut b, |c| rows[c][4]);
-    (op, b)
+    let column = |k: usize| par::collect(cells, |c| rows[c][k]);
+    let op = Operator {
+        diag: column(0),
+        up: [column(1), column(2), column(3)],
+    };
+    (op, column(4))
 }
 
 /// The corrected face velocities u = u* - b grad p (state.p solved, state.u the old ones
