@@ -3,11 +3,14 @@
 //! A [`Piece`] is the part of the per-particle (and per-pair) arrays that one range of
 //! particles writes; it is cut in two with `split_at_mut`, recursively, into up to
 //! [`PIECES_PER_THREAD`] pieces per thread of about equal work. The threads then take the
-//! pieces one at a time from a shared counter (the first free piece, whoever asks): one
-//! `rayon::join` per pass on two threads, whatever the number of pieces, and a thread that
-//! finishes early takes the next piece instead of waiting (a thread that never starts costs
-//! nothing: the others take its pieces). Every particle's result is computed the same way
-//! whatever the pieces and whoever runs them, so results never depend on the thread count.
+//! pieces one at a time (the first free piece, whoever asks): one `rayon::join` per pass on
+//! two threads, whatever the number of pieces, and a thread that finishes early takes the
+//! next piece instead of waiting (a thread that never starts costs nothing: the others
+//! take its pieces). On two threads one takes pieces from the front and the other from the
+//! back until they meet, so each works on about the same particles in every pass and
+//! their data stays in its core's cache; on more, all take from a shared counter. Every
+//! particle's result is computed the same way whatever the pieces and whoever runs them,
+//! so results never depend on the thread count.
 //! With one thread (or without the `parallel` feature) the whole range is one piece: no
 //! splitting, no synchronisation.
 //!
@@ -135,28 +138,57 @@ impl<P: Piece, R: Send> Pieces<P, R> {
     }
 
     /// `threads` threads taking pieces: this one and `threads - 1` others (rayon::join,
-    /// recursively: one join on two threads).
+    /// recursively: one join on two threads). On two threads this one takes pieces from
+    /// the front and the other from the back, so that each keeps to its end of the
+    /// particles from one pass to the next (their data stays in its core's cache).
     fn team<F: Fn(P) -> R + Sync>(&self, threads: usize, f: &F) {
+        if threads == 2 {
+            rayon::join(|| self.take_from_front(f), || self.take_from_back(f));
+        } else {
+            self.front_team(threads, f);
+        }
+    }
+
+    /// `threads` threads all taking pieces from the front.
+    fn front_team<F: Fn(P) -> R + Sync>(&self, threads: usize, f: &F) {
         if threads <= 1 {
-            self.take_pieces(f);
+            self.take_from_front(f);
             return;
         }
         let other = threads / 2;
-        rayon::join(|| self.team(threads - other, f), || self.team(other, f));
+        rayon::join(
+            || self.front_team(threads - other, f),
+            || self.front_team(other, f),
+        );
     }
 
-    /// Takes the next free piece and runs it, until none is left.
-    fn take_pieces<F: Fn(P) -> R>(&self, f: &F) {
+    /// Takes the next free piece from the front and runs it, until none is left.
+    fn take_from_front<F: Fn(P) -> R>(&self, f: &F) {
         loop {
             let k = self.next.fetch_add(1, Ordering::Relaxed);
-            if k >= self.count {
+            if k >= self.count || !self.run_piece(k, f) {
                 return;
             }
-            if let Some(piece) = take(&self.pieces[k]) {
-                let r = f(piece);
-                *self.results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+        }
+    }
+
+    /// Takes pieces from the back, until it meets one the front has taken.
+    fn take_from_back<F: Fn(P) -> R>(&self, f: &F) {
+        for k in (0..self.count).rev() {
+            if !self.run_piece(k, f) {
+                return;
             }
         }
+    }
+
+    /// Runs piece `k` if no thread has taken it yet (false if one has).
+    fn run_piece<F: Fn(P) -> R>(&self, k: usize, f: &F) -> bool {
+        let Some(piece) = take(&self.pieces[k]) else {
+            return false;
+        };
+        let r = f(piece);
+        *self.results[k].lock().unwrap_or_else(|e| e.into_inner()) = Some(r);
+        true
     }
 }
 
