@@ -87,30 +87,35 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
                 *w += (h * ii) * t;
                 *x += dt * *v;
             }
-            let mut d = Drift {
-                moved_too_far: stale,
-                outside: false,
-            };
-            if !stale {
-                d.moved_too_far = x
-                    .data
-                    .iter()
-                    .zip(&built[r])
-                    .any(|(p, q)| (p - q).norm_squared() > lim2);
+            Drift {
+                moved_too_far: stale || moved_too_far(x.data, &built[r], lim2),
+                outside: outside(x.data, &lo, &hi),
             }
-            // As Aabb::contains (a NaN position is outside).
-            d.outside = !x.data.iter().all(|p| {
-                p.x >= lo.x
-                    && p.x <= hi.x
-                    && p.y >= lo.y
-                    && p.y <= hi.y
-                    && p.z >= lo.z
-                    && p.z <= hi.z
-            });
-            d
         },
         &Drift::or,
     )
+}
+
+/// Has a particle at `x` (at `built` at the last build) moved more than sqrt(`lim2`)?
+/// Every particle is looked at (no early exit: the loop vectorises).
+fn moved_too_far(x: &[Vec3], built: &[Vec3], lim2: f64) -> bool {
+    x.iter()
+        .zip(built)
+        .fold(false, |far, (p, q)| far | ((p - q).norm_squared() > lim2))
+}
+
+/// Is a particle outside the box `lo`..`hi`? As `Aabb::contains`: a NaN position is
+/// outside. Every particle is looked at (no early exit: the loop vectorises).
+fn outside(x: &[Vec3], lo: &Vec3, hi: &Vec3) -> bool {
+    x.iter().fold(false, |out, p| {
+        let inside = (p.x >= lo.x)
+            & (p.x <= hi.x)
+            & (p.y >= lo.y)
+            & (p.y <= hi.y)
+            & (p.z >= lo.z)
+            & (p.z <= hi.z);
+        out | !inside
+    })
 }
 
 /// v += dt/2 F/m, w += dt/2 T/I with the new forces.

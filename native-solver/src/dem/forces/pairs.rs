@@ -39,7 +39,10 @@ pub(super) struct View<'a> {
 /// (R*, m*) = (r r / (r + r), m m / (m + m)) when every particle has radius r and mass m.
 pub(super) fn uniform(radius: &[f64], mass: &[f64]) -> Option<(f64, f64)> {
     let (&r, &m) = (radius.first()?, mass.first()?);
-    let same = radius.iter().all(|&x| x == r) && mass.iter().all(|&x| x == m);
+    // Every element looked at (no early exit): the loops vectorise, and a pass runs this
+    // on one thread before the pieces start.
+    let same = |v: &[f64], a: f64| v.iter().fold(true, |s, &x| s & (x == a));
+    let same = same(radius, r) && same(mass, m);
     same.then(|| (r * r / (r + r), m * m / (m + m)))
 }
 
