@@ -16,7 +16,7 @@
 
 use std::any::Any;
 use std::sync::atomic::{AtomicBool, AtomicU64, Ordering};
-use std::sync::{Mutex, MutexGuard, OnceLock};
+use std::sync::{Mutex, MutexGuard, OnceLock, TryLockError};
 use std::thread::Thread;
 use std::time::{Duration, Instant};
 
@@ -120,9 +120,14 @@ pub fn join<A: FnOnce() + Send, B: Fn() + Sync>(a: A, b: B) {
         rayon::join(a, &b);
         return;
     };
-    let Ok(_user) = h.user.try_lock() else {
-        rayon::join(a, &b);
-        return;
+    // A lock poisoned by a panic in an earlier pass is still the helper's only lock.
+    let _user = match h.user.try_lock() {
+        Ok(g) => g,
+        Err(TryLockError::Poisoned(e)) => e.into_inner(),
+        Err(TryLockError::WouldBlock) => {
+            rayon::join(a, &b);
+            return;
+        }
     };
     let erased: &(dyn Fn() + Sync) = &b;
     // Safety (lifetime erasure): `Wait` below does not let this function return, nor
