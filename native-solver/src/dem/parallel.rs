@@ -3,9 +3,8 @@
 //! A [`Piece`] is the part of the per-particle (and per-pair) arrays that one range of
 //! particles writes; it is cut in two with `split_at_mut`, recursively, into up to
 //! [`PIECES_PER_THREAD`] pieces per thread of about equal work. The threads then take the
-//! pieces one at a time (the first free piece, whoever asks): one join per pass on two
-//! threads, whatever the number of pieces (with the `helper` thread, which spins between
-//! passes instead of falling asleep as rayon's workers do), and a thread that finishes early takes the
+//! pieces one at a time (the first free piece, whoever asks): one `rayon::join` per pass on
+//! two threads, whatever the number of pieces, and a thread that finishes early takes the
 //! next piece instead of waiting (a thread that never starts costs nothing: the others
 //! take its pieces). On two threads one takes pieces from the front and the other from the
 //! back until they meet, so each works on about the same particles in every pass and
@@ -17,9 +16,6 @@
 //!
 //! (The previous version ran the pieces as a tree of `rayon::join`s, depth 2 on two
 //! threads: three joins per pass, each a chance for a thread to fall asleep and be woken.)
-
-#[cfg(feature = "parallel")]
-mod helper;
 
 #[cfg(feature = "parallel")]
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -141,13 +137,13 @@ impl<P: Piece, R: Send> Pieces<P, R> {
         results.fold(first, combine)
     }
 
-    /// `threads` threads taking pieces: on two, this one from the front and the helper
-    /// thread from the back, so that each keeps to its end of the particles from one pass
-    /// to the next (their data stays in its core's cache); on more, this one and
-    /// `threads - 1` rayon workers from the front.
+    /// `threads` threads taking pieces: this one and `threads - 1` others (rayon::join,
+    /// recursively: one join on two threads). On two threads this one takes pieces from
+    /// the front and the other from the back, so that each keeps to its end of the
+    /// particles from one pass to the next (their data stays in its core's cache).
     fn team<F: Fn(P) -> R + Sync>(&self, threads: usize, f: &F) {
         if threads == 2 {
-            helper::join(|| self.take_from_front(f), || self.take_from_back(f));
+            rayon::join(|| self.take_from_front(f), || self.take_from_back(f));
         } else {
             self.front_team(threads, f);
         }
