@@ -15,8 +15,12 @@ impl Aabb {
         Self { min, max }
     }
 
+    /// Is `p` inside (or on) the box? A NaN position is outside. Every comparison is made
+    /// (no early exit), so that loops over many points vectorise.
     pub fn contains(&self, p: &Vec3) -> bool {
-        (0..3).all(|k| p[k] >= self.min[k] && p[k] <= self.max[k])
+        (0..3).fold(true, |inside, k| {
+            inside & (p[k] >= self.min[k]) & (p[k] <= self.max[k])
+        })
     }
 
     pub fn extent(&self) -> Vec3 {

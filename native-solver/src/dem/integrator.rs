@@ -46,10 +46,7 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
         inv_inertia,
         ..
     } = p;
-    let built = nl.pos_at_build();
-    let stale = built.len() != pos.len();
-    let lim2 = (0.5 * nl.skin).powi(2);
-    let (lo, hi) = (domain.min, domain.max);
+    let stale = !nl.built_for(pos.len());
     let (force, torque, inv_mass, inv_inertia) =
         (&force[..], &torque[..], &inv_mass[..], &inv_inertia[..]);
     let piece = (
@@ -74,7 +71,7 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
             // Local slices of the piece: no bounds checks, no reloads in the loop.
             let r = x.start..x.start + x.data.len();
             let (f, t) = (&force[r.clone()], &torque[r.clone()]);
-            let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r.clone()]);
+            let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r]);
             let moving = x
                 .data
                 .iter_mut()
@@ -88,34 +85,16 @@ pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb)
                 *x += dt * *v;
             }
             Drift {
-                moved_too_far: stale || moved_too_far(x.data, &built[r], lim2),
-                outside: outside(x.data, &lo, &hi),
+                moved_too_far: stale || nl.moved_too_far(x.data, x.start),
+                // Every particle looked at (no early exit: the loop vectorises).
+                outside: x
+                    .data
+                    .iter()
+                    .fold(false, |out, p| out | !domain.contains(p)),
             }
         },
         &Drift::or,
     )
-}
-
-/// Has a particle at `x` (at `built` at the last build) moved more than sqrt(`lim2`)?
-/// Every particle is looked at (no early exit: the loop vectorises).
-fn moved_too_far(x: &[Vec3], built: &[Vec3], lim2: f64) -> bool {
-    x.iter()
-        .zip(built)
-        .fold(false, |far, (p, q)| far | ((p - q).norm_squared() > lim2))
-}
-
-/// Is a particle outside the box `lo`..`hi`? As `Aabb::contains`: a NaN position is
-/// outside. Every particle is looked at (no early exit: the loop vectorises).
-fn outside(x: &[Vec3], lo: &Vec3, hi: &Vec3) -> bool {
-    x.iter().fold(false, |out, p| {
-        let inside = (p.x >= lo.x)
-            & (p.x <= hi.x)
-            & (p.y >= lo.y)
-            & (p.y <= hi.y)
-            & (p.z >= lo.z)
-            & (p.z <= hi.z);
-        out | !inside
-    })
 }
 
 /// v += dt/2 F/m, w += dt/2 T/I with the new forces.

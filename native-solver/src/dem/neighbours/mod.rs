@@ -135,23 +135,23 @@ impl NeighbourList {
 
     /// True when the lists no longer cover every possible contact.
     pub fn needs_rebuild(&self, particles: &Particles) -> bool {
-        self.pos_at_build.len() != particles.len()
-            || particles
-                .pos
-                .iter()
-                .zip(&self.pos_at_build)
-                .any(|(p, q)| self.moved_too_far(p, q))
+        !self.built_for(particles.len()) || self.moved_too_far(&particles.pos, 0)
     }
 
-    /// Positions at the last build (for [`NeighbourList::moved_too_far`]).
-    pub fn pos_at_build(&self) -> &[Vec3] {
-        &self.pos_at_build
+    /// Were the lists built for `n` particles? (If not, they are stale whatever the
+    /// positions.)
+    pub fn built_for(&self, n: usize) -> bool {
+        self.pos_at_build.len() == n
     }
 
-    /// Has a particle at `p`, at `q` at the last build, used up half the skin?
-    #[inline(always)]
-    pub fn moved_too_far(&self, p: &Vec3, q: &Vec3) -> bool {
-        (p - q).norm_squared() > (0.5 * self.skin).powi(2)
+    /// Has one of the particles `from..from + x.len()`, now at `x`, used up half the skin
+    /// since the last build? Every particle is looked at (no early exit: the loop
+    /// vectorises). The lists must be [`built_for`](Self::built_for) them.
+    pub fn moved_too_far(&self, x: &[Vec3], from: usize) -> bool {
+        let lim2 = (0.5 * self.skin).powi(2);
+        x.iter()
+            .zip(&self.pos_at_build[from..from + x.len()])
+            .fold(false, |far, (p, q)| far | ((p - q).norm_squared() > lim2))
     }
 
     /// Rebuilds the lists, reordering `particles` by cell. Histories follow their pairs.
