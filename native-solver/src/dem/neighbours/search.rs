@@ -105,40 +105,39 @@ pub(super) fn pairs(
     transpose(n, row, partner, fill, col, col_pairs);
 }
 
-/// The rows in two parallel passes: count, then fill in at offsets from the counts.
+/// The rows in one parallel pass: each piece lists the neighbours of its particles in a
+/// list of its own (and their counts), and the lists are joined in particle order. (The
+/// lists had been counted in one pass and filled in at offsets from the counts in a
+/// second: twice the distance tests, so two threads searched no faster than one.)
 fn upper_rows(space: &Space, counts: &mut Vec<u32>, row: &mut Vec<u32>, partner: &mut Vec<u32>) {
     let n = space.p.len();
+    // Room for each piece's list from the previous lists' neighbours per particle.
+    let per = partner.len() / n.max(1) + 1;
     counts.clear();
     counts.resize(n, 0);
     let piece = Slices {
         start: 0,
         data: counts.as_mut_slice(),
     };
-    parallel::for_each(piece, &|u: Slices<u32>| {
-        for (k, c) in u.data.iter_mut().enumerate() {
-            let mut m = 0;
-            space.upper(u.start + k, |_| m += 1);
-            *c = m;
-        }
-    });
+    let listed = parallel::run(
+        piece,
+        &|u: Slices<u32>| {
+            let mut list = Vec::with_capacity(per * u.data.len());
+            for (k, c) in u.data.iter_mut().enumerate() {
+                let before = list.len();
+                space.upper(u.start + k, |j| list.push(j as u32));
+                *c = (list.len() - before) as u32;
+            }
+            list
+        },
+        &|mut a: Vec<u32>, mut b: Vec<u32>| {
+            a.append(&mut b);
+            a
+        },
+    );
     offsets(counts, row);
     partner.clear();
-    partner.resize(row[n] as usize, 0);
-    let piece = Csr {
-        start: 0,
-        end: n,
-        row,
-        data: partner.as_mut_slice(),
-    };
-    parallel::for_each(piece, &|u: Csr<u32>| {
-        let mut a = 0;
-        for i in u.start..u.end {
-            space.upper(i, |j| {
-                u.data[a] = j as u32;
-                a += 1;
-            });
-        }
-    });
+    partner.extend_from_slice(&listed);
 }
 
 /// `col`/`col_pairs` from `row`/`partner` by a counting sort (stable: each particle's pairs
