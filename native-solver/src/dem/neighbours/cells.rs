@@ -37,8 +37,11 @@ impl CellGrid {
         }
     }
 
+    /// The cell coordinate along k, clamped to the grid. Truncation (`as i64`) instead of
+    /// `floor`, which is a library call on the baseline x86-64 target: the two differ only
+    /// below zero, where both clamp to 0 (and both give 0 for NaN).
     fn coord(&self, p: &Vec3, k: usize) -> i64 {
-        (((p[k] - self.min[k]) * self.inv).floor() as i64).clamp(0, self.dims[k] - 1)
+        (((p[k] - self.min[k]) * self.inv) as i64).clamp(0, self.dims[k] - 1)
     }
 
     pub fn cell(&self, p: &Vec3) -> usize {
@@ -96,11 +99,12 @@ impl CellOrder {
             self.order[*f as usize] = k as u32;
             *f += 1;
         }
-        // The cells in place order.
-        for c in 0..grid.count {
-            let (a, b) = (self.start[c] as usize, self.start[c + 1] as usize);
-            self.cell[a..b].fill(c as u32);
-        }
+        // The cells in place order, from the particles (not a pass over every cell: most
+        // of the up to 8 per particle are empty). `fill` is done with and takes them.
+        let (cell, fill) = (&self.cell, &mut self.fill);
+        fill.clear();
+        fill.extend(self.order.iter().map(|&k| cell[k as usize]));
+        std::mem::swap(&mut self.cell, &mut self.fill);
     }
 
     pub fn is_identity(&self) -> bool {
