@@ -14,6 +14,7 @@ pub mod material;
 pub mod neighbours;
 pub mod parallel;
 pub mod particles;
+pub mod phases;
 pub mod rolling;
 pub mod stability;
 pub mod walls;

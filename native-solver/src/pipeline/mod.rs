@@ -8,6 +8,7 @@
 pub mod coupled;
 
 use std::collections::HashMap;
+use std::time::Instant;
 
 use crate::dem::contact::{ContactLaw, ContactModel};
 use crate::dem::energy::{energy, Energy};
@@ -17,6 +18,7 @@ use crate::dem::integrator::{self, kick_drag, kick_drift, Drift};
 use crate::dem::material::{Material, PairTable};
 use crate::dem::neighbours::NeighbourList;
 use crate::dem::particles::{ParticleInit, Particles};
+use crate::dem::phases::{Phase, Phases};
 use crate::dem::rolling::{ConstantTorque, Epsd, NoRolling, RollingLaw, RollingModel};
 use crate::dem::walls::Wall;
 use crate::math::{Aabb, Vec3};
@@ -124,6 +126,9 @@ pub struct DemState {
     pub pour: Option<PourState>,
     load_index: Vec<Option<usize>>,
     initialised: bool,
+    /// Wall seconds of the steps so far, by phase (not saved: a resumed run counts anew).
+    #[cfg_attr(feature = "serde", serde(skip))]
+    pub phases: Phases,
 }
 
 impl DemState {
@@ -144,6 +149,7 @@ impl DemState {
             pour: model.pour.as_ref().map(|s| PourState::new(s, first_id)),
             load_index: Vec::new(),
             initialised: false,
+            phases: Phases::default(),
         }
     }
 
@@ -234,9 +240,14 @@ pub struct ContactRecord {
 }
 
 fn rebuild(model: &DemModel, state: &mut DemState) {
-    state
-        .neighbours
-        .rebuild(&mut state.particles, &model.walls, &model.domain);
+    let start = Instant::now();
+    state.neighbours.rebuild(
+        &mut state.particles,
+        &model.walls,
+        &model.domain,
+        &mut state.phases,
+    );
+    state.phases.add(Phase::Lists, start);
     if !model.loads.is_empty() {
         let index = state.index_of();
         state.load_index = model
@@ -271,6 +282,7 @@ fn compute_forces(model: &DemModel, state: &mut DemState, kick: bool) {
             &mut s.neighbours,
             &mut s.forces,
             kick,
+            &mut s.phases,
         );
     }
     let k = kick && model.loads.is_empty();
@@ -344,6 +356,7 @@ fn insert_and_remove(model: &DemModel, state: &mut DemState, outside: Option<boo
 /// Advances the state by one DEM step of `model.dt`.
 pub fn step(model: &DemModel, state: &mut DemState) {
     initialise(model, state);
+    let start = Instant::now();
     let drift = if model.implicit_drag {
         kick_drag(&mut state.particles, model.dt, true);
         None
@@ -355,6 +368,7 @@ pub fn step(model: &DemModel, state: &mut DemState) {
             &model.domain,
         ))
     };
+    state.phases.add(Phase::Drift, start);
     state.steps += 1;
     // Time from the step count: no drift from summing dt.
     state.time = state.start_time + state.steps as f64 * model.dt;

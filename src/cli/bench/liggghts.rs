@@ -101,6 +101,7 @@ pub fn time(
         builds: None,
         bytes_per_particle: None,
         cpu_seconds: None,
+        phases: lg::parse_last_breakdown(&text),
     })
 }
 

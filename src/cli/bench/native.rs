@@ -5,6 +5,7 @@
 use std::time::Instant;
 
 use native_solver::dem::particles::ParticleInit;
+use native_solver::dem::phases::{Phase, Phases};
 use native_solver::pipeline::{self, DemModel, DemState};
 
 use super::BenchError;
@@ -20,7 +21,7 @@ pub struct Snapshot {
 }
 
 /// One timed run (native or LIGGGHTS).
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Debug, Default)]
 pub struct Timing {
     /// Wall time of the timed steps (s).
     pub seconds: f64,
@@ -36,6 +37,26 @@ pub struct Timing {
     /// /proc/thread-self/schedstat): with one thread, the run's own cost whatever else
     /// the machine does.
     pub cpu_seconds: Option<f64>,
+    /// Wall seconds by phase of the timed steps: native's [`Phase`]s (a list build's parts
+    /// named `lists.sort` and so on), LIGGGHTS' breakdown under its `Loop time`.
+    pub phases: Vec<(String, f64)>,
+}
+
+/// Native's phases of the timed steps, named as [`Timing::phases`] has them.
+fn phases(p: &Phases) -> Vec<(String, f64)> {
+    Phase::ALL
+        .iter()
+        .map(|&ph| {
+            let name = match ph {
+                Phase::ListsSort
+                | Phase::ListsSearch
+                | Phase::ListsHistories
+                | Phase::ListsWalls => format!("lists.{}", ph.name()),
+                _ => ph.name().to_string(),
+            };
+            (name, p.seconds(ph))
+        })
+        .collect()
 }
 
 /// Seconds this thread has spent on a core (None where /proc does not say).
@@ -83,6 +104,7 @@ pub fn time(
         }
         let before = snapshot(model, &s);
         let builds = s.neighbours.builds;
+        let phases0 = s.phases;
         let mut particle_steps = 0.0;
         let cpu0 = thread_cpu();
         let t0 = Instant::now();
@@ -100,6 +122,7 @@ pub fn time(
             builds: Some(s.neighbours.builds - builds),
             bytes_per_particle: Some(s.memory_bytes() as f64 / s.particles.len().max(1) as f64),
             cpu_seconds,
+            phases: phases(&s.phases.since(&phases0)),
         }
     }))
 }

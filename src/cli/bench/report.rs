@@ -52,6 +52,40 @@ pub fn line(name: &str, t: &Timing) {
         t.before.particles,
         t.after.particles,
     );
+    phases_line(t);
+}
+
+/// `t`'s phases on a line of their own: `name seconds`, the parts of a phase (named
+/// `phase.part`) in brackets after it.
+fn phases_line(t: &Timing) {
+    if t.phases.is_empty() {
+        return;
+    }
+    let mut out = String::new();
+    let mut open = false;
+    for (name, s) in &t.phases {
+        match name.split_once('.') {
+            Some((_, part)) => {
+                out.push_str(if open { ", " } else { " (" });
+                out.push_str(&format!("{part} {s:.2}"));
+                open = true;
+            }
+            None => {
+                if open {
+                    out.push(')');
+                    open = false;
+                }
+                if !out.is_empty() {
+                    out.push_str(", ");
+                }
+                out.push_str(&format!("{name} {s:.2}"));
+            }
+        }
+    }
+    if open {
+        out.push(')');
+    }
+    println!("  {:<24} phases (s): {out}", "");
 }
 
 /// Speed ratio of two runs of the same steps: time of `b` over time of `a`.

@@ -118,6 +118,25 @@ pub fn parse_loop_times(log: &str) -> Vec<LoopTime> {
         .collect()
 }
 
+/// The time breakdown under the last `Loop time` line: (category, seconds) for each
+/// `Pair  time (%) = 35.4 (46.6)` line (Pair, Neigh, Comm, Outpt, Modify, Other: the
+/// categories LIGGGHTS 3.8 prints), in its order; empty without one.
+pub fn parse_last_breakdown(log: &str) -> Vec<(String, f64)> {
+    let Some(at) = log.rfind("Loop time of") else {
+        return Vec::new();
+    };
+    log[at..]
+        .lines()
+        .skip(1)
+        .map(|l| l.split_whitespace().collect::<Vec<_>>())
+        .skip_while(|w| w.is_empty())
+        .map_while(|w| match w.as_slice() {
+            [name, "time", "(%)", "=", secs, ..] => Some((name.to_string(), secs.parse().ok()?)),
+            _ => None,
+        })
+        .collect()
+}
+
 /// Thermo rows under a header starting with `Step`: (step, the other columns). A block
 /// ends at its `Loop time` line; other lines inside it (the `INFO:` lines of a pour's
 /// insertions, warnings) are skipped, not taken as its end.
@@ -239,6 +258,27 @@ mod tests {
         assert_eq!(th.len(), 2);
         assert_eq!(th[1].0, 2000);
         assert_eq!(th[1].1[1], 4.5998021e-08);
+    }
+
+    #[test]
+    fn breakdown_of_the_last_loop() {
+        // As LIGGGHTS 3.8 writes it (bench pile, serial): two loops, the timed one last.
+        let log = "Loop time of 2.4e-07 on 1 procs for 0 steps with 0 atoms\n\n\n\
+                   Pair  time (%) = 0 (0)\n\
+                   Other time (%) = 2.4e-07 (100)\n\n\
+                   Loop time of 75.9394 on 1 procs for 135000 steps with 2190 atoms, finish\n\n\n\
+                   Pair  time (%) = 35.4135 (46.6338)\n\
+                   Neigh time (%) = 6.53844 (8.61006)\n\
+                   Comm  time (%) = 0.0847008 (0.111537)\n\
+                   Outpt time (%) = 0.000521929 (0.000687296)\n\
+                   Other time (%) = 33.9023 (44.6439)\n\n\
+                   Nlocal:    2190 ave 2190 max 2190 min\n";
+        let b = parse_last_breakdown(log);
+        let names: Vec<&str> = b.iter().map(|(n, _)| n.as_str()).collect();
+        assert_eq!(names, ["Pair", "Neigh", "Comm", "Outpt", "Other"]);
+        assert_eq!(b[0].1, 35.4135);
+        assert_eq!(b[4].1, 33.9023);
+        assert!(parse_last_breakdown("no loop here").is_empty());
     }
 
     #[test]

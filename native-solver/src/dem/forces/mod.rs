@@ -26,9 +26,11 @@ use super::contact::ContactLaw;
 use super::material::TableView;
 use super::neighbours::NeighbourList;
 use super::particles::{vec_bytes, Particles};
+use super::phases::{Phase, Phases};
 use super::rolling::RollingLaw;
 use super::walls::Wall;
 use crate::math::Vec3;
+use std::time::Instant;
 
 /// The force on the first particle of a touching pair, the torque on the second, and the
 /// overlap (m, <= 0 at a touch without overlap). Valid where the pair is touching.
@@ -95,12 +97,16 @@ pub fn evaluate<L: ContactLaw, R: RollingLaw>(
     nl: &mut NeighbourList,
     out: &mut ForceBuffers,
     kick: bool,
+    phases: &mut Phases,
 ) {
     let n = particles.len();
     out.pairs.resize(nl.lists.pair_count(), PairSlot::default());
     out.walls.resize(nl.lists.wall.len(), WallSlot::default());
     out.contacts.resize(n, 0);
+    let start = Instant::now();
     pairs::evaluate(ctx, particles, &mut nl.lists, out);
+    let start = phases.add(Phase::Pairs, start);
     gather::finish(ctx, particles, &mut nl.lists, out, kick);
+    phases.add(Phase::Gather, start);
     std::mem::swap(&mut particles.contacts, &mut out.contacts);
 }

@@ -17,8 +17,10 @@ mod search;
 mod transfer;
 
 use std::collections::HashMap;
+use std::time::Instant;
 
 use super::particles::{vec_bytes, Particles};
+use super::phases::{Phase, Phases};
 use super::walls::Wall;
 use crate::math::{Aabb, Vec3};
 
@@ -155,9 +157,16 @@ impl NeighbourList {
     }
 
     /// Rebuilds the lists, reordering `particles` by cell. Histories follow their pairs.
-    pub fn rebuild(&mut self, particles: &mut Particles, walls: &[Wall], domain: &Aabb) {
+    pub fn rebuild(
+        &mut self,
+        particles: &mut Particles,
+        walls: &[Wall],
+        domain: &Aabb,
+        phases: &mut Phases,
+    ) {
         let n = particles.len();
         self.map_to_last_build(&particles.id);
+        let start = Instant::now();
         let grid = cells::CellGrid::new(domain, 2.0 * particles.max_radius() + self.skin, n);
         let sc = &mut self.scratch;
         sc.cells.sort(&grid, &particles.pos);
@@ -170,6 +179,7 @@ impl NeighbourList {
             sc.old_of_sorted
                 .extend(sc.cells.order.iter().map(|&k| old_of[k as usize]));
         }
+        let start = phases.add(Phase::ListsSort, start);
         std::mem::swap(&mut self.lists, &mut self.old);
         let l = &mut self.lists;
         let space = search::Space {
@@ -186,6 +196,7 @@ impl NeighbourList {
             &mut l.col,
             &mut l.col_pairs,
         );
+        let start = phases.add(Phase::ListsSearch, start);
         let old = &self.old;
         transfer::sources(old, &sc.old_of_sorted, &l.row, &l.partner, &mut sc.from);
         let pairs = transfer::Histories {
@@ -196,7 +207,20 @@ impl NeighbourList {
         l.roll.clear();
         let roll = self.roll_history.then_some(&mut l.roll);
         transfer::carry(&sc.from, &pairs, &mut l.touching, &mut l.shear, roll);
+        let start = phases.add(Phase::ListsHistories, start);
+        self.list_walls(particles, walls);
+        phases.add(Phase::ListsWalls, start);
+        self.pos_at_build.clear();
+        self.pos_at_build.extend_from_slice(&particles.pos);
+        self.ids_at_build.clear();
+        self.ids_at_build.extend_from_slice(&particles.id);
+        self.builds += 1;
+    }
 
+    /// The wall candidates of the particles, now in cell order, with their histories
+    /// carried from the previous lists (part of [`Self::rebuild`]).
+    fn list_walls(&mut self, particles: &Particles, walls: &[Wall]) {
+        let (sc, l, old) = (&mut self.scratch, &mut self.lists, &self.old);
         search::walls(
             particles,
             walls,
@@ -207,7 +231,7 @@ impl NeighbourList {
             &mut l.wall,
         );
         transfer::wall_sources(old, &sc.old_of_sorted, &l.wall_row, &l.wall, &mut sc.from);
-        let walls = transfer::Histories {
+        let histories = transfer::Histories {
             touching: &old.wall_touching,
             shear: &old.wall_shear,
             roll: &old.wall_roll,
@@ -216,17 +240,11 @@ impl NeighbourList {
         let roll = self.roll_history.then_some(&mut l.wall_roll);
         transfer::carry(
             &sc.from,
-            &walls,
+            &histories,
             &mut l.wall_touching,
             &mut l.wall_shear,
             roll,
         );
-
-        self.pos_at_build.clear();
-        self.pos_at_build.extend_from_slice(&particles.pos);
-        self.ids_at_build.clear();
-        self.ids_at_build.extend_from_slice(&particles.id);
-        self.builds += 1;
     }
 
     /// `scratch.old_of`: the index at the last build of each particle (by id).
