@@ -10,7 +10,8 @@
 //! ascending) with its transpose (the pairs in which a particle is the second one), and
 //! the histories are stored with the pairs, so the force loop reads them in list order.
 //! Particle-wall candidates are listed the same way. Nothing is allocated between builds;
-//! a build reuses the buffers of the one before.
+//! a build reuses the buffers of the one before (on more than one thread, the search's
+//! pieces also list their pairs in lists of their own, joined into the build's).
 
 mod cells;
 mod search;
