@@ -3,8 +3,9 @@
 //!
 //! A phase is timed on the calling thread around the whole of its work, the threads'
 //! share included, so on two threads a phase that does not speed up shows as many seconds
-//! as on one. Reading the clock costs some tens of nanoseconds; a step reads it about
-//! eight times (a step of the benchmark scenes is tens to hundreds of microseconds).
+//! as on one. Reading the clock costs some tens of nanoseconds; a step reads it five
+//! times, and six more when it builds the lists (a step of the benchmark scenes is tens to
+//! hundreds of microseconds).
 
 use std::time::Instant;
 
@@ -42,14 +43,15 @@ impl Phase {
         Phase::Gather,
     ];
 
+    /// The phase's name; a part of a list build is `lists.` and the part.
     pub fn name(self) -> &'static str {
         match self {
             Phase::Drift => "drift",
             Phase::Lists => "lists",
-            Phase::ListsSort => "sort",
-            Phase::ListsSearch => "search",
-            Phase::ListsHistories => "histories",
-            Phase::ListsWalls => "walls",
+            Phase::ListsSort => "lists.sort",
+            Phase::ListsSearch => "lists.search",
+            Phase::ListsHistories => "lists.histories",
+            Phase::ListsWalls => "lists.walls",
             Phase::Pairs => "pairs",
             Phase::Gather => "gather",
         }

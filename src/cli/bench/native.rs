@@ -42,20 +42,11 @@ pub struct Timing {
     pub phases: Vec<(String, f64)>,
 }
 
-/// Native's phases of the timed steps, named as [`Timing::phases`] has them.
+/// Native's phases of the timed steps, by name.
 fn phases(p: &Phases) -> Vec<(String, f64)> {
     Phase::ALL
         .iter()
-        .map(|&ph| {
-            let name = match ph {
-                Phase::ListsSort
-                | Phase::ListsSearch
-                | Phase::ListsHistories
-                | Phase::ListsWalls => format!("lists.{}", ph.name()),
-                _ => ph.name().to_string(),
-            };
-            (name, p.seconds(ph))
-        })
+        .map(|&ph| (ph.name().to_string(), p.seconds(ph)))
         .collect()
 }
 
