@@ -37,6 +37,9 @@ fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
     Slices { start: 0, data }
 }
 
+/// Pairs of a particle (as the second one) looked at together.
+const SEGMENT: usize = 64;
+
 /// The wall candidates of one piece.
 struct WallRows<'a> {
     touching: Csr<'a, u8>,
@@ -148,14 +151,21 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             slots: wslots,
             roll: wroll,
         };
+        let mut touched = [0u32; SEGMENT];
         for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
             let mut fi = f.data[k];
             let mut ti = t.data[k];
             let mut n = c.data[k];
-            for &q in &col_pairs[col[i] as usize..col[i + 1] as usize] {
-                let q = q as usize;
-                if touching[q] != 0 {
-                    let s = &slots[q];
+            // The touching pairs are noted first, with no branch on `touching` (a coin to
+            // the branch predictor), then summed in order.
+            for seg in col_pairs[col[i] as usize..col[i + 1] as usize].chunks(SEGMENT) {
+                let mut m = 0;
+                for &q in seg {
+                    touched[m] = q;
+                    m += (touching[q as usize] != 0) as usize;
+                }
+                for &q in &touched[..m] {
+                    let s = &slots[q as usize];
                     fi -= s.force;
                     ti += s.torque_j;
                     n += (s.overlap > 0.0) as u32;

@@ -3,7 +3,8 @@
 //! Two passes over the particles, so that results never depend on the number of threads:
 //! 1. [`pairs`]: every particle i computes the contacts of its half-list pairs (i, j > i),
 //!    updates their histories, sums their forces and torques on i onto its body force and
-//!    keeps the force and the torque on j in the pair's slot;
+//!    keeps the force and the torque on j in the pair's slot (when all particles are of
+//!    one material, the kernel runs on [`batch`]es of pairs, to the same bits);
 //! 2. [`gather`]: every particle adds the slots of the pairs in which it is the second
 //!    particle, then its wall contacts (computed there), and, when asked, takes the half
 //!    kick of the integrator with the new force.
@@ -16,6 +17,7 @@
 //! torque sum starts at +0 and a force sum at the body force m g + F_fluid, neither -0,
 //! and in round-to-nearest a sum is -0 only when both terms are.)
 
+mod batch;
 mod gather;
 pub mod kernel;
 mod pairs;

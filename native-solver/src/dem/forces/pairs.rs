@@ -1,8 +1,10 @@
 //! Pass 1 of the force evaluation: each particle's half-list pairs (see the parent module).
 
+use super::batch::{Batch, Inputs, Sums};
 use super::kernel::{kernel, share, Contact, History};
 use super::{ForceBuffers, ForceContext, PairSlot};
 use crate::dem::contact::ContactLaw;
+use crate::dem::material::PairParams;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
 use crate::dem::particles::Particles;
@@ -44,6 +46,21 @@ pub(super) fn uniform(radius: &[f64], mass: &[f64]) -> Option<(f64, f64)> {
     let same = |v: &[f64], a: f64| v.iter().fold(true, |s, &x| s & (x == a));
     let same = same(radius, r) && same(mass, m);
     same.then(|| (r * r / (r + r), m * m / (m + m)))
+}
+
+/// The material pair of every particle pair when all particles are of one material.
+fn one_material<'a, L, R>(
+    ctx: &ForceContext<'a, L, R>,
+    material: &[u16],
+) -> Option<&'a PairParams> {
+    let &m = material.first()?;
+    let same = material.iter().fold(true, |s, &x| s & (x == m));
+    same.then(|| ctx.table.get(m, m))
+}
+
+std::thread_local! {
+    /// Each thread's batch for pass 1 (made once: nothing allocated per step).
+    static BATCH: std::cell::RefCell<Box<Batch>> = std::cell::RefCell::new(Batch::new());
 }
 
 fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
@@ -101,6 +118,32 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
     );
     let fluid: &[Vec3] = fluid_force;
     let ctx = *ctx;
+    if let Some(params) = one_material(&ctx, material) {
+        let inputs = Inputs {
+            ctx,
+            view,
+            partner,
+            fluid,
+            params,
+        };
+        parallel::for_each(piece, &|piece: Out| {
+            let (((touching, shear), (slots, roll)), ((f, t), c)) = piece;
+            let mut pr = PairRows {
+                touching,
+                shear,
+                slots,
+                roll,
+            };
+            let mut sums = Sums {
+                first: f.start,
+                force: f.data,
+                torque: t.data,
+                contacts: c.data,
+            };
+            BATCH.with_borrow_mut(|b| inputs.run(&mut pr, &mut sums, b));
+        });
+        return;
+    }
     parallel::for_each(piece, &|piece: Out| {
         // Local copies: the loops keep them in registers.
         let (ctx, view, partner, fluid) = (ctx, view, partner, fluid);
@@ -123,11 +166,11 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
 }
 
 /// The per-pair arrays of one piece.
-struct PairRows<'a> {
-    touching: Csr<'a, u8>,
-    shear: Csr<'a, Vec3>,
-    slots: Csr<'a, PairSlot>,
-    roll: Option<Csr<'a, Vec3>>,
+pub(super) struct PairRows<'a> {
+    pub touching: Csr<'a, u8>,
+    pub shear: Csr<'a, Vec3>,
+    pub slots: Csr<'a, PairSlot>,
+    pub roll: Option<Csr<'a, Vec3>>,
 }
 
 /// The pairs (i, j > i): force and torque on i (from `body`), contacts counted.
