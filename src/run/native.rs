@@ -277,7 +277,9 @@ fn dem_metrics(model: &CoupledModel, state: &CoupledState, m: &mut Map<String, V
     let mut max_overlap_ratio: f64 = 0.0;
     let l = &state.neighbours.lists;
     for (k, i, j) in l.pairs() {
-        let f = &state.forces.pairs[k];
+        let Some(f) = state.forces.pair(l, k) else {
+            continue;
+        };
         if l.touching[k] != 0 && f.overlap > 0.0 {
             let r = p.radius[i].min(p.radius[j]);
             max_overlap_ratio = max_overlap_ratio.max(f.overlap / r);

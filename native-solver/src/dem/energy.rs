@@ -52,7 +52,7 @@ pub fn energy(
     };
     let l = &nl.lists;
     for (k, i, j) in l.pairs() {
-        let d = buf.pairs.get(k).map_or(0.0, |f| f.overlap);
+        let d = buf.pair(l, k).map_or(0.0, |f| f.overlap);
         if l.touching[k] != 0 && d > 0.0 {
             let r_eff = p.radius[i] * p.radius[j] / (p.radius[i] + p.radius[j]);
             e.elastic += spring(d, r_eff, p.material[i], p.material[j], &l.shear[k]);

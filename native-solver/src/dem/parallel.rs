@@ -209,6 +209,41 @@ pub fn for_each<P: Piece, F: Fn(P) + Sync>(piece: P, f: &F) {
     run(piece, f, &|(), ()| ());
 }
 
+/// An array that the pieces of a pass write at scattered positions (a transpose: a pair's
+/// results in the column order of the lists), each position written by one piece only.
+pub struct Scatter<'a, T> {
+    ptr: *mut T,
+    len: usize,
+    _data: std::marker::PhantomData<&'a mut [T]>,
+}
+
+// SAFETY: the pieces on other threads only write through `write`, whose callers promise
+// that no two pieces write the same position and that no one reads the array during the
+// pass; the borrow of the whole array lasts as long as the `Scatter`.
+unsafe impl<T: Send> Sync for Scatter<'_, T> {}
+unsafe impl<T: Send> Send for Scatter<'_, T> {}
+
+impl<'a, T> Scatter<'a, T> {
+    pub fn new(data: &'a mut [T]) -> Self {
+        Scatter {
+            ptr: data.as_mut_ptr(),
+            len: data.len(),
+            _data: std::marker::PhantomData,
+        }
+    }
+
+    /// Writes `v` at `at` (checked against the length: a wrong position panics).
+    ///
+    /// # Safety
+    /// No other piece of the pass writes position `at`.
+    #[inline(always)]
+    pub unsafe fn write(&self, at: usize, v: T) {
+        assert!(at < self.len, "scatter position {at} of {}", self.len);
+        // SAFETY: in bounds (just checked), and no other piece writes here (the caller).
+        unsafe { self.ptr.add(at).write(v) }
+    }
+}
+
 /// Per-particle output slices starting at particle `start`: the simplest piece.
 pub struct Slices<'a, T> {
     pub start: usize,

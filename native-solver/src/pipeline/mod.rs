@@ -179,7 +179,9 @@ impl DemState {
     pub fn pair_contacts(&self) -> usize {
         let l = &self.neighbours.lists;
         (0..l.pair_count())
-            .filter(|&k| l.touching[k] != 0 && self.forces.pairs[k].overlap > 0.0)
+            .filter(|&k| {
+                l.touching[k] != 0 && self.forces.pair(l, k).is_some_and(|f| f.overlap > 0.0)
+            })
             .count()
     }
 
@@ -194,7 +196,9 @@ impl DemState {
         let l = &self.neighbours.lists;
         let mut out = Vec::new();
         for (k, i, j) in l.pairs() {
-            let f = &self.forces.pairs[k];
+            let Some(f) = self.forces.pair(l, k) else {
+                continue;
+            };
             if l.touching[k] != 0 && f.overlap > 0.0 {
                 let n = (p.pos[i] - p.pos[j]).normalize();
                 out.push(ContactRecord {

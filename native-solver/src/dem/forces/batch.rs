@@ -229,6 +229,7 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
                 b.owner[n] = o as u32;
                 b.live[n] = pr.touching.data[q];
                 pr.touching.data[q] = 0;
+                pr.slots.set_on(k, touch);
                 n += touch as usize;
             }
             b.len = n;
@@ -294,11 +295,14 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
                 r.data[q] = get(&b.roll, k);
             }
             let force = get(&b.force, k);
-            pr.slots.data[q] = PairSlot {
-                force,
-                torque_j: get(&b.torque_j, k),
-                overlap: b.overlap[k],
-            };
+            pr.slots.set(
+                b.pair[k] as usize,
+                PairSlot {
+                    force,
+                    torque_j: get(&b.torque_j, k),
+                    overlap: b.overlap[k],
+                },
+            );
             s.force[o] += force;
             s.torque[o] += get(&b.torque_i, k);
             s.contacts[o] += (b.overlap[k] > 0.0) as u32;

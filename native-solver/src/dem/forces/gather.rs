@@ -80,7 +80,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         contacts,
         uniform: None,
     };
-    let (col, col_pairs, touching) = (&l.col[..], &l.col_pairs[..], &l.touching[..]);
+    let (col, on) = (&l.col[..], &out.on[..]);
     let (slots, wall, wrow) = (&out.pairs[..], &l.wall[..], &l.wall_row[..]);
     let roll = (!l.wall_roll.is_empty()).then(|| csr(wrow, &mut l.wall_roll));
     let piece: Out = (
@@ -100,8 +100,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         ctx: *ctx,
         view,
         col,
-        col_pairs,
-        touching,
+        on,
         slots,
         wall,
         inv_mass,
@@ -117,8 +116,8 @@ struct Shared<'a, L, R> {
     ctx: ForceContext<'a, L, R>,
     view: View<'a>,
     col: &'a [u32],
-    col_pairs: &'a [u32],
-    touching: &'a [u8],
+    /// In column order (see `ForceBuffers::pairs`).
+    on: &'a [u8],
     slots: &'a [PairSlot],
     wall: &'a [u16],
     inv_mass: &'a [f64],
@@ -135,8 +134,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             ctx,
             view,
             col,
-            col_pairs,
-            touching,
+            on,
             slots,
             wall,
             inv_mass,
@@ -156,14 +154,17 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             let mut fi = f.data[k];
             let mut ti = t.data[k];
             let mut n = c.data[k];
-            // The touching pairs are noted first, with no branch on `touching` (a coin to
-            // the branch predictor), then summed in order.
-            for seg in col_pairs[col[i] as usize..col[i + 1] as usize].chunks(SEGMENT) {
+            // The touching pairs are noted first, with no branch on `on` (a coin to the
+            // branch predictor), then summed in order.
+            let (mut p, end) = (col[i] as usize, col[i + 1] as usize);
+            while p < end {
+                let seg = (end - p).min(SEGMENT);
                 let mut m = 0;
-                for &q in seg {
-                    touched[m] = q;
-                    m += (touching[q as usize] != 0) as usize;
+                for (q, &on) in (p..p + seg).zip(&on[p..p + seg]) {
+                    touched[m] = q as u32;
+                    m += (on != 0) as usize;
                 }
+                p += seg;
                 for &q in &touched[..m] {
                     let s = &slots[q as usize];
                     fi -= s.force;

@@ -26,7 +26,7 @@ pub use kernel::{History, PairForce};
 
 use super::contact::ContactLaw;
 use super::material::TableView;
-use super::neighbours::NeighbourList;
+use super::neighbours::{Lists, NeighbourList};
 use super::particles::{vec_bytes, Particles};
 use super::phases::{Phase, Phases};
 use super::rolling::RollingLaw;
@@ -56,8 +56,13 @@ pub struct WallSlot {
 #[derive(Clone, Debug, Default)]
 #[cfg_attr(feature = "serde", derive(serde::Serialize, serde::Deserialize))]
 pub struct ForceBuffers {
-    /// By pair index of the neighbour list; valid where `lists.touching` is set.
-    pub pairs: Vec<PairSlot>,
+    /// In the order of the column lists (`lists.col_pairs`), so that pass 2 reads a
+    /// particle's pairs as second one in a row (pass 1 writes them scattered, which does not
+    /// stall it as scattered reads stalled pass 2); pair k's is [`Self::pair`]. Valid where
+    /// the pair is touching.
+    pairs: Vec<PairSlot>,
+    /// 1 where the pair touches, in the order of `pairs`.
+    on: Vec<u8>,
     /// By wall candidate; valid where `lists.wall_touching` is set.
     pub walls: Vec<WallSlot>,
     /// Contact counts being made (swapped with the particles' at the end).
@@ -67,7 +72,17 @@ pub struct ForceBuffers {
 impl ForceBuffers {
     /// Bytes allocated by the buffers.
     pub fn memory_bytes(&self) -> usize {
-        vec_bytes(&self.pairs) + vec_bytes(&self.walls) + vec_bytes(&self.contacts)
+        vec_bytes(&self.pairs)
+            + vec_bytes(&self.on)
+            + vec_bytes(&self.walls)
+            + vec_bytes(&self.contacts)
+    }
+
+    /// The slot of pair k of `lists` (valid where `lists.touching[k]` is set); None before
+    /// the first evaluation with these lists.
+    pub fn pair(&self, lists: &Lists, k: usize) -> Option<&PairSlot> {
+        let &at = lists.col_slot.get(k)?;
+        self.pairs.get(at as usize)
     }
 }
 
@@ -103,6 +118,7 @@ pub fn evaluate<L: ContactLaw, R: RollingLaw>(
 ) {
     let n = particles.len();
     out.pairs.resize(nl.lists.pair_count(), PairSlot::default());
+    out.on.resize(nl.lists.pair_count(), 0);
     out.walls.resize(nl.lists.wall.len(), WallSlot::default());
     out.contacts.resize(n, 0);
     let start = Instant::now();

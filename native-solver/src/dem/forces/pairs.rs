@@ -6,18 +6,15 @@ use super::{ForceBuffers, ForceContext, PairSlot};
 use crate::dem::contact::ContactLaw;
 use crate::dem::material::PairParams;
 use crate::dem::neighbours::Lists;
-use crate::dem::parallel::{self, Csr, Slices};
+use crate::dem::parallel::{self, Csr, Scatter, Slices};
 use crate::dem::particles::Particles;
 use crate::dem::rolling::RollingLaw;
 use crate::math::Vec3;
 
-/// What one piece of pass 1 writes: per pair (first: the cuts balance pairs), then per
-/// particle.
+/// What one piece of pass 1 writes in its own rows: per pair (first: the cuts balance
+/// pairs), then per particle. The slots go to a [`Scatter`], in column order.
 type Out<'a> = (
-    (
-        (Csr<'a, u8>, Csr<'a, Vec3>),
-        (Csr<'a, PairSlot>, Option<Csr<'a, Vec3>>),
-    ),
+    ((Csr<'a, u8>, Csr<'a, Vec3>), Option<Csr<'a, Vec3>>),
     ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, u32>),
 );
 
@@ -110,12 +107,15 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
     let (row, partner) = (&l.row[..], &l.partner[..]);
     let roll = (!l.roll.is_empty()).then(|| csr(row, &mut l.roll));
     let piece: Out = (
-        (
-            (csr(row, &mut l.touching), csr(row, &mut l.shear)),
-            (csr(row, &mut out.pairs), roll),
-        ),
+        ((csr(row, &mut l.touching), csr(row, &mut l.shear)), roll),
         ((slices(force), slices(torque)), slices(&mut out.contacts)),
     );
+    let slots = Columns {
+        col_slot: &l.col_slot,
+        slots: Scatter::new(&mut out.pairs),
+        on: Scatter::new(&mut out.on),
+    };
+    let slots = &slots;
     let fluid: &[Vec3] = fluid_force;
     let ctx = *ctx;
     if let Some(params) = one_material(&ctx, material) {
@@ -127,12 +127,12 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
             params,
         };
         parallel::for_each(piece, &|piece: Out| {
-            let (((touching, shear), (slots, roll)), ((f, t), c)) = piece;
+            let (((touching, shear), roll), ((f, t), c)) = piece;
             let mut pr = PairRows {
                 touching,
                 shear,
-                slots,
                 roll,
+                slots,
             };
             let mut sums = Sums {
                 first: f.start,
@@ -148,12 +148,12 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         // Local copies: the loops keep them in registers.
         let (ctx, view, partner, fluid) = (ctx, view, partner, fluid);
         let mass = view.mass;
-        let (((touching, shear), (slots, roll)), ((f, t), c)) = piece;
+        let (((touching, shear), roll), ((f, t), c)) = piece;
         let mut pr = PairRows {
             touching,
             shear,
-            slots,
             roll,
+            slots,
         };
         for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
             let body = mass[i] * ctx.gravity + fluid[i];
@@ -165,12 +165,36 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
     });
 }
 
-/// The per-pair arrays of one piece.
-pub(super) struct PairRows<'a> {
+/// The per-pair arrays of one piece, and the slots.
+pub(super) struct PairRows<'a, 's> {
     pub touching: Csr<'a, u8>,
     pub shear: Csr<'a, Vec3>,
-    pub slots: Csr<'a, PairSlot>,
     pub roll: Option<Csr<'a, Vec3>>,
+    pub slots: &'s Columns<'s>,
+}
+
+/// The pairs' slots and touching flags, in column order (see `ForceBuffers::pairs`).
+pub(super) struct Columns<'a> {
+    col_slot: &'a [u32],
+    slots: Scatter<'a, PairSlot>,
+    on: Scatter<'a, u8>,
+}
+
+impl Columns<'_> {
+    /// Pair k touches or not.
+    #[inline(always)]
+    pub fn set_on(&self, k: usize, on: bool) {
+        // SAFETY: pair k is in the rows of one piece only, and `col_slot` is a permutation
+        // (the inverse of the transpose's `col_pairs`), so no other piece writes here.
+        unsafe { self.on.write(self.col_slot[k] as usize, on as u8) }
+    }
+
+    /// The slot of pair k, which touches.
+    #[inline(always)]
+    pub fn set(&self, k: usize, slot: PairSlot) {
+        // SAFETY: as in `set_on`.
+        unsafe { self.slots.write(self.col_slot[k] as usize, slot) }
+    }
 }
 
 /// The pairs (i, j > i): force and torque on i (from `body`), contacts counted.
@@ -200,6 +224,7 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         if dist2 >= r_sum * r_sum {
             // Out of contact: adds nothing (see the parent module on zeros).
             pr.touching.data[q] = 0;
+            pr.slots.set_on(k, false);
             continue;
         }
         let live = pr.touching.data[q] != 0;
@@ -236,11 +261,15 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         if let Some(r) = &mut pr.roll {
             r.data[q] = h.roll;
         }
-        pr.slots.data[q] = PairSlot {
-            force: pf.force,
-            torque_j: pf.torque_j,
-            overlap: pf.overlap,
-        };
+        pr.slots.set_on(k, true);
+        pr.slots.set(
+            k,
+            PairSlot {
+                force: pf.force,
+                torque_j: pf.torque_j,
+                overlap: pf.overlap,
+            },
+        );
         fi += pf.force;
         ti += pf.torque_i;
         count += (pf.overlap > 0.0) as u32;

@@ -39,6 +39,9 @@ pub struct Lists {
     /// Pairs with second particle i: `col_pairs[col[i]..col[i + 1]]`, ascending.
     pub col: Vec<u32>,
     pub col_pairs: Vec<u32>,
+    /// Where pair k is in `col_pairs` (its inverse): pair k's force slot is
+    /// `ForceBuffers::pairs[col_slot[k]]`.
+    pub col_slot: Vec<u32>,
     /// 1 where the pair touched at the last force evaluation (its history is live), else 0.
     pub touching: Vec<u8>,
     /// Tangential elastic displacement of the first particle relative to the second (m).
@@ -81,6 +84,7 @@ impl Lists {
             + vec_bytes(&self.partner)
             + vec_bytes(&self.col)
             + vec_bytes(&self.col_pairs)
+            + vec_bytes(&self.col_slot)
             + vec_bytes(&self.touching)
             + vec_bytes(&self.shear)
             + vec_bytes(&self.roll)
@@ -196,6 +200,7 @@ impl NeighbourList {
             &mut l.partner,
             &mut l.col,
             &mut l.col_pairs,
+            &mut l.col_slot,
         );
         let start = phases.add(Phase::ListsSearch, start);
         let old = &self.old;

@@ -81,7 +81,8 @@ fn offsets(counts: &[u32], out: &mut Vec<u32>) {
 }
 
 /// The pair lists: `row`/`partner` (neighbours above each particle) and `col`/`col_pairs`
-/// (the pairs in which each particle is the second one). `fill` is scratch.
+/// (the pairs in which each particle is the second one), and `col_slot`, where each pair is
+/// in `col_pairs`. `fill` is scratch.
 pub(super) fn pairs(
     space: &Space,
     fill: &mut Vec<u32>,
@@ -89,6 +90,7 @@ pub(super) fn pairs(
     partner: &mut Vec<u32>,
     col: &mut Vec<u32>,
     col_pairs: &mut Vec<u32>,
+    col_slot: &mut Vec<u32>,
 ) {
     let n = space.p.len();
     if parallel::serial() {
@@ -102,7 +104,7 @@ pub(super) fn pairs(
     } else {
         upper_rows(space, fill, row, partner);
     }
-    transpose(n, row, partner, fill, col, col_pairs);
+    transpose(n, (row, partner), fill, col, col_pairs, col_slot);
 }
 
 /// The rows in one parallel pass: each piece lists the neighbours of its particles in a
@@ -141,14 +143,14 @@ fn upper_rows(space: &Space, counts: &mut Vec<u32>, row: &mut Vec<u32>, partner:
 }
 
 /// `col`/`col_pairs` from `row`/`partner` by a counting sort (stable: each particle's pairs
-/// in ascending pair index). `fill` is scratch.
+/// in ascending pair index), and its inverse `col_slot`. `fill` is scratch.
 fn transpose(
     n: usize,
-    row: &[u32],
-    partner: &[u32],
+    (row, partner): (&[u32], &[u32]),
     fill: &mut Vec<u32>,
     col: &mut Vec<u32>,
     col_pairs: &mut Vec<u32>,
+    col_slot: &mut Vec<u32>,
 ) {
     col.clear();
     col.resize(n + 1, 0);
@@ -162,10 +164,13 @@ fn transpose(
     fill.extend_from_slice(&col[..n]);
     col_pairs.clear();
     col_pairs.resize(partner.len(), 0);
+    col_slot.clear();
+    col_slot.resize(partner.len(), 0);
     for i in 0..n {
         for k in row[i] as usize..row[i + 1] as usize {
             let f = &mut fill[partner[k] as usize];
             col_pairs[*f as usize] = k as u32;
+            col_slot[k] = *f;
             *f += 1;
         }
     }
