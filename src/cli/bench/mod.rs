@@ -51,6 +51,11 @@ pub struct DemOptions {
     /// Time the native solver only.
     #[arg(long)]
     pub no_liggghts: bool,
+    /// Rounds of the whole set of runs (native on each thread count, then LIGGGHTS on each
+    /// process count), each round's ratios from runs minutes apart; with more than one,
+    /// the median ratio over the rounds too (for a machine whose speed drifts).
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..))]
+    pub rounds: u32,
 }
 
 #[derive(Subcommand, Debug)]
@@ -122,13 +127,38 @@ pub enum Which {
     },
 }
 
-/// Times one case natively on every thread count and in LIGGGHTS on as many processes.
+/// Times one case natively on every thread count and in LIGGGHTS on as many processes, in
+/// `opts.rounds` rounds; the runs of the first round are returned.
 pub(crate) fn run_case(
     model: &DemModel,
     initial: &[ParticleInit],
     lg_case: Option<&liggghts::Case>,
     warmup: u64,
     steps: u64,
+    opts: &DemOptions,
+) -> Result<CaseRuns, BenchError> {
+    let mut first = None;
+    let mut ratios = Vec::new();
+    for round in 1..=opts.rounds {
+        if opts.rounds > 1 {
+            println!("  round {round} of {}", opts.rounds);
+        }
+        let runs = run_round(model, initial, lg_case, (warmup, steps), opts)?;
+        ratios.push(report::ratios(&runs));
+        first.get_or_insert(runs);
+    }
+    if opts.rounds > 1 {
+        report::median_ratios(&ratios);
+    }
+    Ok(first.unwrap_or_default())
+}
+
+/// One round of [`run_case`].
+fn run_round(
+    model: &DemModel,
+    initial: &[ParticleInit],
+    lg_case: Option<&liggghts::Case>,
+    (warmup, steps): (u64, u64),
     opts: &DemOptions,
 ) -> Result<CaseRuns, BenchError> {
     let mut runs = CaseRuns::default();
@@ -152,7 +182,6 @@ pub(crate) fn run_case(
         ),
         _ => {}
     }
-    report::ratios(&runs);
     Ok(runs)
 }
 
@@ -206,6 +235,7 @@ pub fn main(a: BenchArgs) -> i32 {
     let default = DemOptions {
         threads: vec![1, 2],
         no_liggghts: false,
+        rounds: 1,
     };
     let result = match a.which.unwrap_or(Which::Dem { opts: default }) {
         Which::Fluid {

@@ -93,19 +93,75 @@ fn speedup(a: &Timing, b: &Timing) -> f64 {
     b.seconds / a.seconds
 }
 
+/// The ratios of one round: for native on n threads, its speed against LIGGGHTS on n
+/// processes and against native on 1 thread, where those were timed.
+pub struct Ratio {
+    pub threads: usize,
+    pub liggghts: Option<f64>,
+    pub one_thread: Option<f64>,
+}
+
 /// Native on n threads against native on 1 and against LIGGGHTS on n processes.
-pub fn ratios(runs: &CaseRuns) {
+pub fn ratios(runs: &CaseRuns) -> Vec<Ratio> {
     let one = runs.native.iter().find(|(t, _)| *t == 1).map(|x| &x.1);
+    let mut out = Vec::new();
     for (t, n) in &runs.native {
+        let r = Ratio {
+            threads: *t,
+            liggghts: runs
+                .liggghts
+                .iter()
+                .find(|(p, _)| p == t)
+                .map(|l| speedup(n, &l.1)),
+            one_thread: one.filter(|_| *t > 1).map(|o| speedup(n, o)),
+        };
         let mut parts = Vec::new();
-        if let Some(l) = runs.liggghts.iter().find(|(p, _)| p == t) {
-            parts.push(format!("{:.2}x {}", speedup(n, &l.1), liggghts_name(*t)));
+        if let Some(x) = r.liggghts {
+            parts.push(format!("{x:.2}x {}", liggghts_name(*t)));
         }
-        if let (Some(o), true) = (one, *t > 1) {
-            parts.push(format!("{:.2}x native 1 thread", speedup(n, o)));
+        if let Some(x) = r.one_thread {
+            parts.push(format!("{x:.2}x native 1 thread"));
         }
         if !parts.is_empty() {
             println!("  ratio {}: {}", native_name(*t), parts.join(", "));
+        }
+        out.push(r);
+    }
+    out
+}
+
+/// The median of each ratio over the rounds, with the lowest and highest.
+pub fn median_ratios(rounds: &[Vec<Ratio>]) {
+    let Some(first) = rounds.first() else {
+        return;
+    };
+    let spread = |mut v: Vec<f64>| {
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let m = 0.5 * (v[(n - 1) / 2] + v[n / 2]);
+        format!("{m:.2}x (from {:.2} to {:.2}x)", v[0], v[v.len() - 1])
+    };
+    for (k, r) in first.iter().enumerate() {
+        let mut parts = Vec::new();
+        let all = |f: fn(&Ratio) -> Option<f64>| -> Option<Vec<f64>> {
+            rounds
+                .iter()
+                .map(|round| round.get(k).and_then(f))
+                .collect()
+        };
+        if let Some(v) = all(|r| r.liggghts) {
+            parts.push(format!("{} {}", spread(v), liggghts_name(r.threads)));
+        }
+        if let Some(v) = all(|r| r.one_thread) {
+            parts.push(format!("{} native 1 thread", spread(v)));
+        }
+        if !parts.is_empty() {
+            println!(
+                "  median of {} rounds, {}: {}",
+                rounds.len(),
+                native_name(r.threads),
+                parts.join(", ")
+            );
         }
     }
 }
