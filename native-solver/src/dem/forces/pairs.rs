@@ -127,19 +127,7 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
             params,
         };
         parallel::for_each(piece, &|piece: Out| {
-            let (((touching, shear), roll), ((f, t), c)) = piece;
-            let mut pr = PairRows {
-                touching,
-                shear,
-                roll,
-                slots,
-            };
-            let mut sums = Sums {
-                first: f.start,
-                force: f.data,
-                torque: t.data,
-                contacts: c.data,
-            };
+            let (mut pr, mut sums) = open(piece, slots);
             BATCH.with_borrow_mut(|b| inputs.run(&mut pr, &mut sums, b));
         });
         return;
@@ -148,21 +136,33 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         // Local copies: the loops keep them in registers.
         let (ctx, view, partner, fluid) = (ctx, view, partner, fluid);
         let mass = view.mass;
-        let (((touching, shear), roll), ((f, t), c)) = piece;
-        let mut pr = PairRows {
-            touching,
-            shear,
-            roll,
-            slots,
-        };
-        for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
+        let (mut pr, s) = open(piece, slots);
+        for (k, i) in (s.first..s.first + s.force.len()).enumerate() {
             let body = mass[i] * ctx.gravity + fluid[i];
             let (fi, ti, ni) = particle(&ctx, &view, partner, &mut pr, i, body);
-            f.data[k] = fi;
-            t.data[k] = ti;
-            c.data[k] = ni;
+            s.force[k] = fi;
+            s.torque[k] = ti;
+            s.contacts[k] = ni;
         }
     });
+}
+
+/// A piece's pair rows (with the slots) and its per-particle sums.
+fn open<'a, 's>(piece: Out<'a>, slots: &'s Columns<'s>) -> (PairRows<'a, 's>, Sums<'a>) {
+    let (((touching, shear), roll), ((f, t), c)) = piece;
+    let rows = PairRows {
+        touching,
+        shear,
+        roll,
+        slots,
+    };
+    let sums = Sums {
+        first: f.start,
+        force: f.data,
+        torque: t.data,
+        contacts: c.data,
+    };
+    (rows, sums)
 }
 
 /// The per-pair arrays of one piece, and the slots.
