@@ -128,7 +128,8 @@ pub fn read(path: &Path) -> Result<Vec<u8>, String> {
     let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
     if version != VERSION {
         return Err(format!(
-            "checkpoint format {version}, this bridge reads {VERSION}"
+            "checkpoint format {version}, this bridge reads format {VERSION} (written by \
+             another version of bridge: resume it with that version, or run the scene again)"
         ));
     }
     let len = u64::from_le_bytes(bytes[12..20].try_into().expect("8 bytes"));
@@ -186,6 +187,19 @@ mod tests {
         let mut skipped = Vec::new();
         assert_eq!(newest(d.path(), &mut skipped).unwrap().0, 20);
         assert!(skipped[0].contains("checksum"), "{skipped:?}");
+    }
+
+    #[test]
+    fn a_checkpoint_of_another_format_is_refused_with_both_formats_named() {
+        let d = tempfile::tempdir().unwrap();
+        let p = write(d.path(), 10, b"payload").unwrap();
+        let mut bytes = fs::read(&p).unwrap();
+        bytes[8..12].copy_from_slice(&(VERSION - 1).to_le_bytes());
+        fs::write(&p, &bytes).unwrap();
+        let e = read(&p).unwrap_err();
+        let want = format!("format {}, this bridge reads format {VERSION}", VERSION - 1);
+        assert!(e.contains(&want), "{e}");
+        assert!(e.contains("another version of bridge"), "{e}");
     }
 
     #[test]
