@@ -35,14 +35,18 @@ pub(super) struct View<'a> {
     pub uniform: Option<(f64, f64)>,
 }
 
-/// (R*, m*) = (r r / (r + r), m m / (m + m)) when every particle has radius r and mass m.
-pub(super) fn uniform(radius: &[f64], mass: &[f64]) -> Option<(f64, f64)> {
-    let (&r, &m) = (radius.first()?, mass.first()?);
+/// The value every element of `v` has, if they all have one.
+fn all_equal<T: Copy + PartialEq>(v: &[T]) -> Option<T> {
+    let &a = v.first()?;
     // Every element looked at (no early exit): the loops vectorise, and a pass runs this
     // on one thread before the pieces start.
-    let same = |v: &[f64], a: f64| v.iter().fold(true, |s, &x| s & (x == a));
-    let same = same(radius, r) && same(mass, m);
-    same.then(|| (r * r / (r + r), m * m / (m + m)))
+    v.iter().fold(true, |s, &x| s & (x == a)).then_some(a)
+}
+
+/// (R*, m*) = (r r / (r + r), m m / (m + m)) when every particle has radius r and mass m.
+pub(super) fn uniform(radius: &[f64], mass: &[f64]) -> Option<(f64, f64)> {
+    let (r, m) = (all_equal(radius)?, all_equal(mass)?);
+    Some((r * r / (r + r), m * m / (m + m)))
 }
 
 /// The material pair of every particle pair when all particles are of one material.
@@ -50,9 +54,7 @@ fn one_material<'a, L, R>(
     ctx: &ForceContext<'a, L, R>,
     material: &[u16],
 ) -> Option<&'a PairParams> {
-    let &m = material.first()?;
-    let same = material.iter().fold(true, |s, &x| s & (x == m));
-    same.then(|| ctx.table.get(m, m))
+    all_equal(material).map(|m| ctx.table.get(m, m))
 }
 
 std::thread_local! {

@@ -40,8 +40,10 @@ pub struct Lists {
     pub col: Vec<u32>,
     pub col_pairs: Vec<u32>,
     /// Where pair k is in `col_pairs` (its inverse): pair k's force slot is
-    /// `ForceBuffers::pairs[col_slot[k]]`.
-    pub col_slot: Vec<u32>,
+    /// `ForceBuffers::pairs[col_slot[k]]` (read it with `ForceBuffers::pair`). Not public:
+    /// pass 1's threads write the slots through it unchecked for overlap, so it must stay
+    /// the permutation that the build made.
+    pub(crate) col_slot: Vec<u32>,
     /// 1 where the pair touched at the last force evaluation (its history is live), else 0.
     pub touching: Vec<u8>,
     /// Tangential elastic displacement of the first particle relative to the second (m).
