@@ -14,7 +14,8 @@ use std::path::{Path, PathBuf};
 const MAGIC: &[u8; 8] = b"BRIDGECK";
 /// The payload's format; a checkpoint of another version is refused with a message.
 /// 2: the pair slots in the column order of the lists, with `Lists::col_slot` (session 15).
-pub const VERSION: u32 = 2;
+/// 3: the pairs' touching flags of the force buffers no longer kept (zero between steps).
+pub const VERSION: u32 = 3;
 const HEADER: usize = 24;
 /// Checkpoints kept in the folder (the newest, and the one before in case it is damaged).
 pub const KEEP: usize = 2;

@@ -229,7 +229,6 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
                 b.owner[n] = o as u32;
                 b.live[n] = pr.touching.data[q];
                 pr.touching.data[q] = 0;
-                pr.slots.set_on(k, touch);
                 n += touch as usize;
             }
             b.len = n;

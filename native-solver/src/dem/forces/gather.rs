@@ -12,15 +12,19 @@ use crate::dem::rolling::RollingLaw;
 use crate::dem::walls::Wall;
 use crate::math::Vec3;
 
-/// What one piece of pass 2 writes: per particle, then per wall candidate.
+/// What one piece of pass 2 writes: per particle, per wall candidate, then the touching
+/// flags of its pairs as second particle (cleared as they are read).
 type Out<'a> = (
     (
         (Slices<'a, Vec3>, Slices<'a, Vec3>),
         (Slices<'a, u32>, (Slices<'a, Vec3>, Slices<'a, Vec3>)),
     ),
     (
-        (Csr<'a, u8>, Csr<'a, Vec3>),
-        (Csr<'a, WallSlot>, Option<Csr<'a, Vec3>>),
+        (
+            (Csr<'a, u8>, Csr<'a, Vec3>),
+            (Csr<'a, WallSlot>, Option<Csr<'a, Vec3>>),
+        ),
+        Csr<'a, u8>,
     ),
 );
 
@@ -80,7 +84,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         contacts,
         uniform: None,
     };
-    let (col, on) = (&l.col[..], &out.on[..]);
+    let col = &l.col[..];
     let (slots, wall, wrow) = (&out.pairs[..], &l.wall[..], &l.wall_row[..]);
     let roll = (!l.wall_roll.is_empty()).then(|| csr(wrow, &mut l.wall_roll));
     let piece: Out = (
@@ -90,17 +94,19 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         ),
         (
             (
-                csr(wrow, &mut l.wall_touching),
-                csr(wrow, &mut l.wall_shear),
+                (
+                    csr(wrow, &mut l.wall_touching),
+                    csr(wrow, &mut l.wall_shear),
+                ),
+                (csr(wrow, &mut out.walls), roll),
             ),
-            (csr(wrow, &mut out.walls), roll),
+            csr(col, &mut out.on),
         ),
     );
     let shared = Shared {
         ctx: *ctx,
         view,
         col,
-        on,
         slots,
         wall,
         inv_mass,
@@ -117,7 +123,6 @@ struct Shared<'a, L, R> {
     view: View<'a>,
     col: &'a [u32],
     /// In column order (see `ForceBuffers::pairs`).
-    on: &'a [u8],
     slots: &'a [PairSlot],
     wall: &'a [u16],
     inv_mass: &'a [f64],
@@ -134,7 +139,6 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             ctx,
             view,
             col,
-            on,
             slots,
             wall,
             inv_mass,
@@ -142,7 +146,9 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             half_dt: h,
             kick,
         } = *self;
-        let (((f, t), (c, (v, w))), ((wt, ws), (wslots, wroll))) = piece;
+        let (((f, t), (c, (v, w))), (((wt, ws), (wslots, wroll)), on)) = piece;
+        let on_base = on.base();
+        let on = on.data;
         let mut wr = WallRows {
             touching: wt,
             shear: ws,
@@ -154,15 +160,18 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             let mut fi = f.data[k];
             let mut ti = t.data[k];
             let mut n = c.data[k];
-            // The touching pairs are noted first, with no branch on `on` (a coin to the
-            // branch predictor), then summed in order.
+            // The touching pairs are noted first, with no branch on their flag (a coin to
+            // the branch predictor), and the flags cleared for the next pass 1 (which sets
+            // those of the touching pairs only); then the pairs are summed in order.
             let (mut p, end) = (col[i] as usize, col[i + 1] as usize);
             while p < end {
                 let seg = (end - p).min(SEGMENT);
                 let mut m = 0;
-                for (q, &on) in (p..p + seg).zip(&on[p..p + seg]) {
+                let flags = &mut on[p - on_base..p - on_base + seg];
+                for (q, flag) in (p..p + seg).zip(flags) {
                     touched[m] = q as u32;
-                    m += (on != 0) as usize;
+                    m += (*flag != 0) as usize;
+                    *flag = 0;
                 }
                 p += seg;
                 for &q in &touched[..m] {

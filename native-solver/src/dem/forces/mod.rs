@@ -61,7 +61,10 @@ pub struct ForceBuffers {
     /// stall it as scattered reads stalled pass 2); pair k's is [`Self::pair`]. Valid where
     /// the pair is touching.
     pairs: Vec<PairSlot>,
-    /// 1 where the pair touches, in the order of `pairs`.
+    /// 1 where the pair touches, in the order of `pairs`: set by pass 1 for the touching
+    /// pairs only and cleared by pass 2 as it reads them, so all 0 between evaluations (not
+    /// kept in checkpoints). Which pairs touch is `lists.touching`.
+    #[cfg_attr(feature = "serde", serde(skip))]
     on: Vec<u8>,
     /// By wall candidate; valid where `lists.wall_touching` is set.
     pub walls: Vec<WallSlot>,

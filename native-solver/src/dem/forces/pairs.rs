@@ -183,19 +183,17 @@ pub(super) struct Columns<'a> {
 }
 
 impl Columns<'_> {
-    /// Pair k touches or not.
-    #[inline(always)]
-    pub fn set_on(&self, k: usize, on: bool) {
-        // SAFETY: pair k is in the rows of one piece only, and `col_slot` is a permutation
-        // (the inverse of the transpose's `col_pairs`), so no other piece writes here.
-        unsafe { self.on.write(self.col_slot[k] as usize, on as u8) }
-    }
-
-    /// The slot of pair k, which touches.
+    /// The slot of pair k, which touches, and its touching flag (pass 2 reads the flag and
+    /// sets it back to 0, so the flags of the pairs that do not touch are never written).
     #[inline(always)]
     pub fn set(&self, k: usize, slot: PairSlot) {
-        // SAFETY: as in `set_on`.
-        unsafe { self.slots.write(self.col_slot[k] as usize, slot) }
+        let at = self.col_slot[k] as usize;
+        // SAFETY: pair k is in the rows of one piece only, and `col_slot` is a permutation
+        // (the inverse of the transpose's `col_pairs`), so no other piece writes here.
+        unsafe {
+            self.slots.write(at, slot);
+            self.on.write(at, 1);
+        }
     }
 }
 
@@ -226,7 +224,6 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         if dist2 >= r_sum * r_sum {
             // Out of contact: adds nothing (see the parent module on zeros).
             pr.touching.data[q] = 0;
-            pr.slots.set_on(k, false);
             continue;
         }
         let live = pr.touching.data[q] != 0;
@@ -263,7 +260,6 @@ fn particle<L: ContactLaw, R: RollingLaw>(
         if let Some(r) = &mut pr.roll {
             r.data[q] = h.roll;
         }
-        pr.slots.set_on(k, true);
         pr.slots.set(
             k,
             PairSlot {
