@@ -15,7 +15,8 @@ const MAGIC: &[u8; 8] = b"BRIDGECK";
 /// The payload's format; a checkpoint of another version is refused with a message.
 /// 2: the pair slots in the column order of the lists, with `Lists::col_slot` (session 15).
 /// 3: the pairs' touching flags of the force buffers no longer kept (zero between steps).
-pub const VERSION: u32 = 3;
+/// 4: the lists keep each pair's particles (`Lists::first`, `Lists::col_second`).
+pub const VERSION: u32 = 4;
 const HEADER: usize = 24;
 /// Checkpoints kept in the folder (the newest, and the one before in case it is damaged).
 pub const KEEP: usize = 2;

@@ -4,8 +4,9 @@
 //! One pair at a time, the kernel is a chain of square roots and divisions that the
 //! processor cannot overlap with the next pair's. Here a piece of pass 1 runs in three
 //! stages per batch of up to [`CAP`] touching pairs:
-//! 1. gather: each particle's pairs are tested in list order, and the touching ones noted
-//!    with no branch on the test (whether a pair in the list touches is, to the branch
+//! 1. gather: the piece's pairs are tested in list order, in one loop over them all (each
+//!    pair's first particle from `Lists::first`), and the touching ones noted with no
+//!    branch on the test (whether a pair in the list touches is, to the branch
 //!    predictor, a coin: on the settled bed the branch took a third of pass 1); then their
 //!    geometry, kinematics and history are copied into the batch's columns (one array per
 //!    quantity);
@@ -33,6 +34,9 @@ use crate::math::Vec3;
 /// Pairs per batch: the batch's 36 columns of 64 numbers (18 KiB) stay in the L1 cache,
 /// and 64 pairs fill 16 vectors of four lanes.
 pub(super) const CAP: usize = 64;
+
+/// Fewest pairs tested in one go: a batch with less room than this is flushed first.
+const MIN_SEGMENT: usize = 16;
 
 type Col = [f64; CAP];
 type Col3 = [Col; 3];
@@ -163,6 +167,8 @@ pub(super) struct Inputs<'a, L, R> {
     pub ctx: ForceContext<'a, L, R>,
     pub view: View<'a>,
     pub partner: &'a [u32],
+    /// The first particle of each pair (`Lists::first`).
+    pub first_of: &'a [u32],
     pub fluid: &'a [Vec3],
     /// The one material pair of every pair of the piece.
     pub params: &'a PairParams,
@@ -191,42 +197,43 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
     #[inline(always)]
     fn run_any(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch) {
         let mass = self.view.mass;
-        b.len = 0;
         for o in 0..s.force.len() {
             let i = s.first + o;
             s.force[o] = mass[i] * self.ctx.gravity + self.fluid[i];
             s.torque[o] = Vec3::zeros();
             s.contacts[o] = 0;
-            self.gather(pr, s, b, i, o);
         }
+        b.len = 0;
+        self.gather(pr, s, b);
         self.flush(pr, s, b);
     }
 
-    /// Stage 1 for particle i (at `o` in the piece): its touching pairs into the batch,
-    /// flushed whenever it is full. First the pairs are tested and the touching ones
-    /// noted, with no branch on the test (which is no better than a coin for the
-    /// processor's branch predictor); then their columns are filled.
+    /// Stage 1 for the piece's pairs, in one loop over them all (one loop per particle
+    /// would end after its 0 to 10 pairs, a branch the processor mispredicts about once a
+    /// particle): the touching ones into the batch, flushed whenever it is full. First the
+    /// pairs are tested and the touching ones noted, with no branch on the test (which is
+    /// no better than a coin for the processor's branch predictor); then their columns are
+    /// filled.
     #[inline(always)]
-    fn gather(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch, i: usize, o: usize) {
+    fn gather(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch) {
         let v = &self.view;
-        let (pi, ri) = (v.pos[i], v.radius[i]);
         let base = pr.touching.base();
-        let row = pr.touching.row;
-        let (mut k, end) = (row[i] as usize, row[i + 1] as usize);
+        let (mut k, end) = (base, base + pr.touching.data.len());
+        let first = s.first as u32;
         while k < end {
-            let seg = (end - k).min(CAP);
-            if b.len + seg > CAP {
+            if b.len > CAP - MIN_SEGMENT {
                 self.flush(pr, s, b);
             }
+            let seg = (end - k).min(CAP - b.len);
             let mut n = b.len;
             for k in k..k + seg {
                 let q = k - base;
-                let j = self.partner[k] as usize;
-                let d = pi - v.pos[j];
-                let r_sum = ri + v.radius[j];
+                let (i, j) = (self.first_of[k], self.partner[k] as usize);
+                let d = v.pos[i as usize] - v.pos[j];
+                let r_sum = v.radius[i as usize] + v.radius[j];
                 let touch = d.norm_squared() < r_sum * r_sum;
                 b.pair[n] = k as u32;
-                b.owner[n] = o as u32;
+                b.owner[n] = i - first;
                 b.live[n] = pr.touching.data[q];
                 pr.touching.data[q] = 0;
                 n += touch as usize;

@@ -106,7 +106,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
     let shared = Shared {
         ctx: *ctx,
         view,
-        col,
+        col_second: &l.col_second,
         slots,
         wall,
         inv_mass,
@@ -121,7 +121,8 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
 struct Shared<'a, L, R> {
     ctx: ForceContext<'a, L, R>,
     view: View<'a>,
-    col: &'a [u32],
+    /// The second particle of each place in the columns (`Lists::col_second`).
+    col_second: &'a [u32],
     /// In column order (see `ForceBuffers::pairs`).
     slots: &'a [PairSlot],
     wall: &'a [u16],
@@ -138,7 +139,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
         let Shared {
             ctx,
             view,
-            col,
+            col_second,
             slots,
             wall,
             inv_mass,
@@ -147,40 +148,44 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             kick,
         } = *self;
         let (((f, t), (c, (v, w))), (((wt, ws), (wslots, wroll)), on)) = piece;
-        let on_base = on.base();
-        let on = on.data;
         let mut wr = WallRows {
             touching: wt,
             shear: ws,
             slots: wslots,
             roll: wroll,
         };
+        // The pairs as second particle, in one loop over the piece's columns (see
+        // `Lists::first`): the touching ones are noted first, with no branch on their flag
+        // (a coin to the branch predictor), and the flags cleared for the next pass 1
+        // (which sets those of the touching pairs only); then their slots are summed onto
+        // their particles, in column order, so each particle's terms in ascending pair
+        // index as before.
         let mut touched = [0u32; SEGMENT];
+        let base = on.base();
+        let mut p = base;
+        for flags in on.data.chunks_mut(SEGMENT) {
+            let (seg, mut m) = (flags.len(), 0);
+            for (q, flag) in (p..p + seg).zip(flags) {
+                touched[m] = q as u32;
+                m += (*flag != 0) as usize;
+                *flag = 0;
+            }
+            p += seg;
+            for &q in &touched[..m] {
+                let (s, o) = (
+                    &slots[q as usize],
+                    col_second[q as usize] as usize - f.start,
+                );
+                f.data[o] -= s.force;
+                t.data[o] += s.torque_j;
+                c.data[o] += (s.overlap > 0.0) as u32;
+            }
+        }
+        // Then each particle's walls, and the kick.
         for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
             let mut fi = f.data[k];
             let mut ti = t.data[k];
             let mut n = c.data[k];
-            // The touching pairs are noted first, with no branch on their flag (a coin to
-            // the branch predictor), and the flags cleared for the next pass 1 (which sets
-            // those of the touching pairs only); then the pairs are summed in order.
-            let (mut p, end) = (col[i] as usize, col[i + 1] as usize);
-            while p < end {
-                let seg = (end - p).min(SEGMENT);
-                let mut m = 0;
-                let flags = &mut on[p - on_base..p - on_base + seg];
-                for (q, flag) in (p..p + seg).zip(flags) {
-                    touched[m] = q as u32;
-                    m += (*flag != 0) as usize;
-                    *flag = 0;
-                }
-                p += seg;
-                for &q in &touched[..m] {
-                    let s = &slots[q as usize];
-                    fi -= s.force;
-                    ti += s.torque_j;
-                    n += (s.overlap > 0.0) as u32;
-                }
-            }
             let walls = WallSide {
                 view: &view,
                 wall,

@@ -125,6 +125,7 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
             ctx,
             view,
             partner,
+            first_of: &l.first,
             fluid,
             params,
         };

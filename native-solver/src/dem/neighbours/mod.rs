@@ -44,6 +44,13 @@ pub struct Lists {
     /// pass 1's threads write the slots through it unchecked for overlap, so it must stay
     /// the permutation that the build made.
     pub(crate) col_slot: Vec<u32>,
+    /// The first particle of pair k (the i of `row[i] <= k < row[i + 1]`), and the second
+    /// particle of the pair at each place of `col_pairs` (`partner[col_pairs[q]]`): the
+    /// force passes run over a piece's pairs in one loop with them, rather than in one
+    /// loop per particle, whose end (after 0 to 10 pairs, in no pattern) the processor
+    /// mispredicts about once a particle.
+    pub first: Vec<u32>,
+    pub col_second: Vec<u32>,
     /// 1 where the pair touched at the last force evaluation (its history is live), else 0.
     pub touching: Vec<u8>,
     /// Tangential elastic displacement of the first particle relative to the second (m).
@@ -87,6 +94,8 @@ impl Lists {
             + vec_bytes(&self.col)
             + vec_bytes(&self.col_pairs)
             + vec_bytes(&self.col_slot)
+            + vec_bytes(&self.first)
+            + vec_bytes(&self.col_second)
             + vec_bytes(&self.touching)
             + vec_bytes(&self.shear)
             + vec_bytes(&self.roll)
@@ -195,15 +204,7 @@ impl NeighbourList {
             p: particles,
             skin: self.skin,
         };
-        search::pairs(
-            &space,
-            &mut sc.counts,
-            &mut l.row,
-            &mut l.partner,
-            &mut l.col,
-            &mut l.col_pairs,
-            &mut l.col_slot,
-        );
+        search::pairs(&space, &mut sc.counts, l);
         let start = phases.add(Phase::ListsSearch, start);
         let old = &self.old;
         transfer::sources(old, &sc.old_of_sorted, &l.row, &l.partner, &mut sc.from);

@@ -13,6 +13,7 @@
 //! walls are near, for the count and the fill.
 
 use super::cells::{CellGrid, CellOrder};
+use super::Lists;
 use crate::dem::parallel::{self, Csr, Rows, Slices};
 use crate::dem::particles::Particles;
 use crate::dem::walls::Wall;
@@ -80,19 +81,13 @@ fn offsets(counts: &[u32], out: &mut Vec<u32>) {
     }
 }
 
-/// The pair lists: `row`/`partner` (neighbours above each particle) and `col`/`col_pairs`
-/// (the pairs in which each particle is the second one), and `col_slot`, where each pair is
-/// in `col_pairs`. `fill` is scratch.
-pub(super) fn pairs(
-    space: &Space,
-    fill: &mut Vec<u32>,
-    row: &mut Vec<u32>,
-    partner: &mut Vec<u32>,
-    col: &mut Vec<u32>,
-    col_pairs: &mut Vec<u32>,
-    col_slot: &mut Vec<u32>,
-) {
+/// The pair lists of `l`: `row`/`partner` (neighbours above each particle) and
+/// `col`/`col_pairs` (the pairs in which each particle is the second one), `col_slot`,
+/// where each pair is in `col_pairs`, and each pair's particles `first` and `col_second`.
+/// `fill` is scratch.
+pub(super) fn pairs(space: &Space, fill: &mut Vec<u32>, l: &mut Lists) {
     let n = space.p.len();
+    let (row, partner) = (&mut l.row, &mut l.partner);
     if parallel::serial() {
         row.clear();
         row.push(0);
@@ -104,7 +99,7 @@ pub(super) fn pairs(
     } else {
         upper_rows(space, fill, row, partner);
     }
-    transpose(n, (row, partner), fill, col, col_pairs, col_slot);
+    transpose(n, fill, l);
 }
 
 /// The rows in one parallel pass: each piece lists the neighbours of its particles in a
@@ -143,18 +138,22 @@ fn upper_rows(space: &Space, counts: &mut Vec<u32>, row: &mut Vec<u32>, partner:
 }
 
 /// `col`/`col_pairs` from `row`/`partner` by a counting sort (stable: each particle's pairs
-/// in ascending pair index), and its inverse `col_slot`. `fill` is scratch.
-fn transpose(
-    n: usize,
-    (row, partner): (&[u32], &[u32]),
-    fill: &mut Vec<u32>,
-    col: &mut Vec<u32>,
-    col_pairs: &mut Vec<u32>,
-    col_slot: &mut Vec<u32>,
-) {
+/// in ascending pair index), its inverse `col_slot`, and `first`, `col_second`. `fill` is
+/// scratch.
+fn transpose(n: usize, fill: &mut Vec<u32>, l: &mut Lists) {
+    let Lists {
+        row,
+        partner,
+        col,
+        col_pairs,
+        col_slot,
+        first,
+        col_second,
+        ..
+    } = l;
     col.clear();
     col.resize(n + 1, 0);
-    for &j in partner {
+    for &j in partner.iter() {
         col[j as usize + 1] += 1;
     }
     for i in 0..n {
@@ -162,15 +161,24 @@ fn transpose(
     }
     fill.clear();
     fill.extend_from_slice(&col[..n]);
-    col_pairs.clear();
-    col_pairs.resize(partner.len(), 0);
-    col_slot.clear();
-    col_slot.resize(partner.len(), 0);
+    let pairs = partner.len();
+    for v in [
+        &mut *col_pairs,
+        &mut *col_slot,
+        &mut *first,
+        &mut *col_second,
+    ] {
+        v.clear();
+        v.resize(pairs, 0);
+    }
     for i in 0..n {
         for k in row[i] as usize..row[i + 1] as usize {
-            let f = &mut fill[partner[k] as usize];
+            let j = partner[k];
+            let f = &mut fill[j as usize];
             col_pairs[*f as usize] = k as u32;
+            col_second[*f as usize] = j;
             col_slot[k] = *f;
+            first[k] = i as u32;
             *f += 1;
         }
     }
