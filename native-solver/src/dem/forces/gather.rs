@@ -109,6 +109,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         col_second: &l.col_second,
         slots,
         wall,
+        wall_particle: &l.wall_particle,
         inv_mass,
         inv_inertia,
         half_dt: 0.5 * ctx.dt,
@@ -126,6 +127,7 @@ struct Shared<'a, L, R> {
     /// In column order (see `ForceBuffers::pairs`).
     slots: &'a [PairSlot],
     wall: &'a [u16],
+    wall_particle: &'a [u32],
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
     half_dt: f64,
@@ -142,6 +144,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             col_second,
             slots,
             wall,
+            wall_particle,
             inv_mass,
             inv_inertia,
             half_dt: h,
@@ -181,24 +184,19 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
                 c.data[o] += (s.overlap > 0.0) as u32;
             }
         }
-        // Then each particle's walls, and the kick.
-        for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
-            let mut fi = f.data[k];
-            let mut ti = t.data[k];
-            let mut n = c.data[k];
-            let walls = WallSide {
-                view: &view,
-                wall,
-                vel: v.data[k],
-                omega: w.data[k],
-            };
-            walls.add(&ctx, &mut wr, i, &mut fi, &mut ti, &mut n);
-            f.data[k] = fi;
-            t.data[k] = ti;
-            c.data[k] = n;
-            if kick {
-                v.data[k] += (h * inv_mass[i]) * fi;
-                w.data[k] += (h * inv_inertia[i]) * ti;
+        // Then the walls, in one loop over the piece's candidates, and the kick.
+        let mut rows = ParticleRows { f, t, c, v, w };
+        let walls = WallSide {
+            view: &view,
+            wall,
+            particle: wall_particle,
+        };
+        walls.add(&ctx, &mut wr, &mut rows);
+        if kick {
+            let ParticleRows { f, t, v, w, .. } = rows;
+            for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
+                v.data[k] += (h * inv_mass[i]) * f.data[k];
+                w.data[k] += (h * inv_inertia[i]) * t.data[k];
             }
         }
     }
@@ -212,30 +210,38 @@ impl<L, R> Clone for Shared<'_, L, R> {
 }
 impl<L, R> Copy for Shared<'_, L, R> {}
 
-/// One particle's side of its wall contacts.
+/// A piece's per-particle sums (force, torque, contacts) and velocities.
+struct ParticleRows<'a> {
+    f: Slices<'a, Vec3>,
+    t: Slices<'a, Vec3>,
+    c: Slices<'a, u32>,
+    v: Slices<'a, Vec3>,
+    w: Slices<'a, Vec3>,
+}
+
+/// The particles' side of their wall contacts.
 struct WallSide<'a> {
     view: &'a View<'a>,
     wall: &'a [u16],
-    vel: Vec3,
-    omega: Vec3,
+    /// The particle of each candidate (`Lists::wall_particle`).
+    particle: &'a [u32],
 }
 
 impl WallSide<'_> {
-    /// Adds the wall contacts of particle i (in candidate order) to its sums.
+    /// Adds the wall contacts of the piece's candidates to their particles' sums (each
+    /// particle's in candidate order, after its pairs).
     #[inline(always)]
     fn add<L: ContactLaw, R: RollingLaw>(
         &self,
         ctx: &ForceContext<L, R>,
         wr: &mut WallRows,
-        i: usize,
-        fi: &mut Vec3,
-        ti: &mut Vec3,
-        n: &mut u32,
+        rows: &mut ParticleRows,
     ) {
         let base = wr.touching.base();
-        let row = wr.touching.row;
-        for k in row[i] as usize..row[i + 1] as usize {
-            let q = k - base;
+        for q in 0..wr.touching.data.len() {
+            let k = base + q;
+            let i = self.particle[k] as usize;
+            let o = i - rows.f.start;
             let live = wr.touching.data[q] != 0;
             let mut h = History::default();
             if live {
@@ -245,7 +251,8 @@ impl WallSide<'_> {
                 }
             }
             let wall = &ctx.walls[self.wall[k] as usize];
-            let pf = match self.contact(ctx, wall, i) {
+            let motion = (rows.v.data[o], rows.w.data[o]);
+            let pf = match self.contact(ctx, wall, i, motion) {
                 Some(c) => {
                     let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);
                     wr.touching.data[q] = 1;
@@ -264,9 +271,9 @@ impl WallSide<'_> {
                     continue;
                 }
             };
-            *fi += pf.force;
-            *ti += pf.torque_i;
-            *n += (pf.overlap > 0.0) as u32;
+            rows.f.data[o] += pf.force;
+            rows.t.data[o] += pf.torque_i;
+            rows.c.data[o] += (pf.overlap > 0.0) as u32;
         }
     }
 
@@ -277,6 +284,7 @@ impl WallSide<'_> {
         ctx: &'c ForceContext<L, R>,
         wall: &Wall,
         i: usize,
+        (vel, omega): (Vec3, Vec3),
     ) -> Option<Contact<'c>> {
         let v = self.view;
         let ri = v.radius[i];
@@ -288,8 +296,8 @@ impl WallSide<'_> {
             m_eff: v.mass[i],
             arm_i: ri,
             arm_j: 0.0,
-            rel_vel: self.vel,
-            w_i: self.omega,
+            rel_vel: vel,
+            w_i: omega,
             w_j: Vec3::zeros(),
             inv_inertia_sum: v.inv_inertia[i],
             share: share(v.contacts[i]),

@@ -61,6 +61,8 @@ pub struct Lists {
     /// Wall candidates of particle i: `wall_row[i]..wall_row[i + 1]`, walls `wall[k]`.
     pub wall_row: Vec<u32>,
     pub wall: Vec<u16>,
+    /// The particle of each candidate (as `first` for the pairs).
+    pub wall_particle: Vec<u32>,
     pub wall_touching: Vec<u8>,
     pub wall_shear: Vec<Vec3>,
     pub wall_roll: Vec<Vec3>,
@@ -101,6 +103,7 @@ impl Lists {
             + vec_bytes(&self.roll)
             + vec_bytes(&self.wall_row)
             + vec_bytes(&self.wall)
+            + vec_bytes(&self.wall_particle)
             + vec_bytes(&self.wall_touching)
             + vec_bytes(&self.wall_shear)
             + vec_bytes(&self.wall_roll)
@@ -239,6 +242,7 @@ impl NeighbourList {
             &mut l.wall_row,
             &mut l.wall,
         );
+        search::owners(&l.wall_row, &mut l.wall_particle);
         transfer::wall_sources(old, &sc.old_of_sorted, &l.wall_row, &l.wall, &mut sc.from);
         let histories = transfer::Histories {
             touching: &old.wall_touching,

@@ -184,6 +184,14 @@ fn transpose(n: usize, fill: &mut Vec<u32>, l: &mut Lists) {
     }
 }
 
+/// `owner[k]` = the i of `row[i] <= k < row[i + 1]`.
+pub(super) fn owners(row: &[u32], owner: &mut Vec<u32>) {
+    owner.clear();
+    for (i, w) in row.windows(2).enumerate() {
+        owner.extend((w[0]..w[1]).map(|_| i as u32));
+    }
+}
+
 /// Wall candidates of every particle: walls closer than radius + skin, in wall order.
 /// `masks` (scratch) holds the near walls of each particle, one bit each.
 pub(super) fn walls(
