@@ -16,7 +16,8 @@ const MAGIC: &[u8; 8] = b"BRIDGECK";
 /// 2: the pair slots in the column order of the lists, with `Lists::col_slot` (session 15).
 /// 3: the pairs' touching flags of the force buffers no longer kept (zero between steps).
 /// 4: the lists keep each pair's particles (`Lists::first`, `Lists::col_second`).
-pub const VERSION: u32 = 4;
+/// 5: and each wall candidate's (`Lists::wall_particle`).
+pub const VERSION: u32 = 5;
 const HEADER: usize = 24;
 /// Checkpoints kept in the folder (the newest, and the one before in case it is damaged).
 pub const KEEP: usize = 2;
