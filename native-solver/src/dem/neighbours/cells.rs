@@ -55,14 +55,6 @@ impl CellGrid {
         let y = (c / self.dims[0]) % self.dims[1];
         (x, y, c / (self.dims[0] * self.dims[1]))
     }
-
-    pub fn index(&self, x: i64, y: i64, z: i64) -> Option<usize> {
-        if x < 0 || y < 0 || z < 0 || x >= self.dims[0] || y >= self.dims[1] || z >= self.dims[2] {
-            None
-        } else {
-            Some(((z * self.dims[1] + y) * self.dims[0] + x) as usize)
-        }
-    }
 }
 
 /// Particles by cell: `order[k]` is the particle that goes to place k (a stable counting

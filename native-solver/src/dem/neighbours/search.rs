@@ -26,22 +26,12 @@ pub(super) struct Space<'a> {
     pub skin: f64,
 }
 
-/// Cell offsets (dx, dy, dz) of higher cell index than (0, 0, 0), in ascending index.
-const FORWARD: [(i64, i64, i64); 13] = [
-    (1, 0, 0),
-    (-1, 1, 0),
-    (0, 1, 0),
-    (1, 1, 0),
-    (-1, -1, 1),
-    (0, -1, 1),
-    (1, -1, 1),
-    (-1, 0, 1),
-    (0, 0, 1),
-    (1, 0, 1),
-    (-1, 1, 1),
-    (0, 1, 1),
-    (1, 1, 1),
-];
+/// The rows (dy, dz) of the cells of higher index than (0, 0, 0) beyond its own row, in
+/// ascending index: of each, the cells dx = -1, 0, 1, which are consecutive cells and so,
+/// the particles being in cell order, one range of particles. With the cell after its own
+/// in x, these are the 13 forward neighbours of a cell in 5 ranges rather than 13 (each
+/// loop over a cell's 0 to 3 particles ended in a branch the processor mispredicts).
+const ROWS: [(i64, i64); 4] = [(1, 0), (-1, 1), (0, 1), (1, 1)];
 
 impl Space<'_> {
     /// Calls `f(j)` for every neighbour j > i, in ascending j.
@@ -59,12 +49,22 @@ impl Space<'_> {
                 }
             }
         };
-        test(i + 1, start[c + 1] as usize);
         let (cx, cy, cz) = self.grid.coords(c);
-        for (dx, dy, dz) in FORWARD {
-            if let Some(c) = self.grid.index(cx + dx, cy + dy, cz + dz) {
-                test(start[c] as usize, start[c + 1] as usize);
+        let [nx, ny, nz] = self.grid.dims;
+        // The rest of i's own cell and the cell after it in x.
+        let next = if cx + 1 < nx { c + 2 } else { c + 1 };
+        test(i + 1, start[next] as usize);
+        let (lo, hi) = ((cx - 1).max(0), (cx + 1).min(nx - 1));
+        for (dy, dz) in ROWS {
+            let (y, z) = (cy + dy, cz + dz);
+            if y < 0 || y >= ny || z >= nz {
+                continue;
             }
+            let row = (z * ny + y) * nx;
+            test(
+                start[(row + lo) as usize] as usize,
+                start[(row + hi + 1) as usize] as usize,
+            );
         }
     }
 }
