@@ -1,8 +1,9 @@
-//! Pass 1 of the force evaluation runs the contact kernel on batches of pairs (SIMD lanes)
-//! when every particle is of one material, and one pair at a time otherwise
-//! (`dem/forces/batch.rs`). The two must give the same bits: the same packing, once of one
-//! material and once of two identical materials taken in turn, is stepped through impacts,
-//! sliding and rolling, and every position, velocity, spin and force must be equal.
+//! The force evaluation runs the contact kernel on batches of pairs and of wall contacts
+//! (SIMD lanes) when every particle is of one material, and one contact at a time otherwise
+//! (`dem/forces/batch.rs`, `dem/forces/walls.rs`). The two must give the same bits: the same
+//! packing in a box of planes with a disc on its floor, once of one material and once of
+//! two identical materials taken in turn, is stepped through impacts, sliding and rolling,
+//! and every position, velocity, spin and force must be equal.
 
 use rand::{Rng, SeedableRng};
 
@@ -10,7 +11,7 @@ use native_solver::dem::contact::{ContactModel, HertzMindlin, HookeStiffness};
 use native_solver::dem::material::Material;
 use native_solver::dem::particles::ParticleInit;
 use native_solver::dem::rolling::RollingModel;
-use native_solver::dem::walls::{Plane, Wall, WallGeometry};
+use native_solver::dem::walls::{Axisymmetric, Plane, Wall, WallGeometry};
 use native_solver::math::Aabb;
 use native_solver::pipeline::{self, DemModel, DemState};
 use native_solver::Vec3;
@@ -41,7 +42,17 @@ fn model(materials: usize, contact: ContactModel, rolling: RollingModel) -> DemM
         kind: "plane",
         source: 0,
     };
+    // A disc a little above the floor, on which the middle of the bottom layer rests: the
+    // axisymmetric geometry, rim included, in the batches too.
+    let c = Vec3::new(0.5 * w, 0.5 * w, 0.1e-3);
+    let disc = Wall {
+        geometry: WallGeometry::Axisymmetric(Axisymmetric::disc(c, Vec3::z(), 0.4 * w)),
+        material: 0,
+        kind: "disc",
+        source: 1,
+    };
     let walls = vec![
+        disc,
         plane(Vec3::zeros(), Vec3::z()),
         plane(Vec3::new(0.0, 0.0, h), -Vec3::z()),
         plane(Vec3::zeros(), Vec3::x()),
@@ -121,6 +132,17 @@ fn check(contact: ContactModel, rolling: RollingModel) {
         "{touching} of {} touch three",
         p.len()
     );
+    // And the walls: the box's six planes (about 200 contacts) and the disc (10 or more).
+    for s in &one {
+        let l = &s.neighbours.lists;
+        let walls = l.wall_touching.iter().filter(|&&t| t != 0).count();
+        let on_disc = (l.wall.iter().zip(&l.wall_touching)).filter(|(&w, &t)| w == 0 && t != 0);
+        let on_disc = on_disc.count();
+        assert!(
+            walls > 150 && on_disc > 5,
+            "{walls} wall contacts, {on_disc} on the disc"
+        );
+    }
     for (one, two) in one.iter().zip(&two) {
         same(one, two);
     }

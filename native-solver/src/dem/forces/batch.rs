@@ -43,36 +43,48 @@ type Col3 = [Col; 3];
 
 /// The columns of one batch (inputs of the kernel, then its outputs).
 pub(super) struct Batch {
-    len: usize,
-    /// The pair (its index in the neighbour list).
-    pair: [u32; CAP],
+    pub(super) len: usize,
+    /// The pair (its index in the neighbour list), or the wall candidate (in the piece).
+    pub(super) pair: [u32; CAP],
     /// Position of the pair's first particle in the piece.
-    owner: [u32; CAP],
+    pub(super) owner: [u32; CAP],
     /// Was the pair touching at the last step (its history is live)?
-    live: [u8; CAP],
-    d: Col3,
-    dist2: Col,
-    r_sum: Col,
-    r_eff: Col,
-    m_eff: Col,
-    arm_i: Col,
-    arm_j: Col,
-    rel_vel: Col3,
-    w_i: Col3,
-    w_j: Col3,
-    inv_inertia_sum: Col,
-    share: Col,
+    pub(super) live: [u8; CAP],
+    /// x_i - x_j (a wall lane: the unit normal).
+    pub(super) d: Col3,
+    pub(super) dist2: Col,
+    /// r_i + r_j (a wall lane: the overlap).
+    pub(super) r_sum: Col,
+    pub(super) r_eff: Col,
+    pub(super) m_eff: Col,
+    pub(super) arm_i: Col,
+    pub(super) arm_j: Col,
+    pub(super) rel_vel: Col3,
+    pub(super) w_i: Col3,
+    pub(super) w_j: Col3,
+    pub(super) inv_inertia_sum: Col,
+    pub(super) share: Col,
     /// History in, updated history out.
-    shear: Col3,
-    roll: Col3,
-    force: Col3,
-    torque_i: Col3,
-    torque_j: Col3,
-    overlap: Col,
+    pub(super) shear: Col3,
+    pub(super) roll: Col3,
+    pub(super) force: Col3,
+    pub(super) torque_i: Col3,
+    pub(super) torque_j: Col3,
+    pub(super) overlap: Col,
+}
+
+std::thread_local! {
+    /// Each thread's batch (made once: nothing allocated per step).
+    static BATCH: std::cell::RefCell<Box<Batch>> = std::cell::RefCell::new(Batch::new());
+}
+
+/// `f` on this thread's batch.
+pub(super) fn with<T>(f: impl FnOnce(&mut Batch) -> T) -> T {
+    BATCH.with_borrow_mut(|b| f(b))
 }
 
 impl Batch {
-    pub(super) fn new() -> Box<Self> {
+    fn new() -> Box<Self> {
         let c = [0.0; CAP];
         let c3 = [c; 3];
         Box::new(Batch {
@@ -103,31 +115,33 @@ impl Batch {
 }
 
 #[inline(always)]
-fn get(c: &Col3, k: usize) -> Vec3 {
+pub(super) fn get(c: &Col3, k: usize) -> Vec3 {
     Vec3::new(c[0][k], c[1][k], c[2][k])
 }
 
 #[inline(always)]
-fn set(c: &mut Col3, k: usize, v: Vec3) {
+pub(super) fn set(c: &mut Col3, k: usize, v: Vec3) {
     c[0][k] = v.x;
     c[1][k] = v.y;
     c[2][k] = v.z;
 }
 
-/// Stage 2: the kernel on every lane of the batch.
+/// Stage 2: the kernel on every lane of the batch, the unit normal and the overlap of lane
+/// k from `geometry(b, k)`.
 #[inline(always)]
-fn compute<L: ContactLaw, R: RollingLaw>(
+pub(super) fn compute<L: ContactLaw, R: RollingLaw>(
     law: &L,
     rolling: &R,
     params: &PairParams,
     dt: f64,
     b: &mut Batch,
+    geometry: impl Fn(&Batch, usize) -> (Vec3, f64),
 ) {
     for k in 0..b.len.min(CAP) {
-        let dist = b.dist2[k].sqrt();
+        let (n, delta) = geometry(b, k);
         let c = Contact {
-            n: get(&b.d, k) / dist,
-            delta: b.r_sum[k] - dist,
+            n,
+            delta,
             r_eff: b.r_eff[k],
             m_eff: b.m_eff[k],
             arm_i: b.arm_i[k],
@@ -291,7 +305,10 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
     fn flush(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch) {
         let ctx = &self.ctx;
         self.fill(pr, b, s.first);
-        compute(ctx.law, ctx.rolling, self.params, ctx.dt, b);
+        compute(ctx.law, ctx.rolling, self.params, ctx.dt, b, |b, k| {
+            let dist = b.dist2[k].sqrt();
+            (get(&b.d, k) / dist, b.r_sum[k] - dist)
+        });
         let base = pr.touching.base();
         for k in 0..b.len.min(CAP) {
             let (q, o) = (b.pair[k] as usize - base, b.owner[k] as usize);

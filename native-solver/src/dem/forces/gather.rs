@@ -1,15 +1,16 @@
 //! Pass 2 of the force evaluation: the pairs in which a particle is the second one, its
 //! wall contacts, and the optional closing half kick (see the parent module).
 
-use super::kernel::{kernel, share, Contact, History};
+use super::batch;
 use super::pairs::View;
+use super::walls::{self, ParticleRows, WallRows, WallSide};
 use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
 use crate::dem::contact::ContactLaw;
+use crate::dem::material::PairParams;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
 use crate::dem::particles::Particles;
 use crate::dem::rolling::RollingLaw;
-use crate::dem::walls::Wall;
 use crate::math::Vec3;
 
 /// What one piece of pass 2 writes: per particle, per wall candidate, then the touching
@@ -43,14 +44,6 @@ fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
 
 /// Pairs of a particle (as the second one) looked at together.
 const SEGMENT: usize = 64;
-
-/// The wall candidates of one piece.
-struct WallRows<'a> {
-    touching: Csr<'a, u8>,
-    shear: Csr<'a, Vec3>,
-    slots: Csr<'a, WallSlot>,
-    roll: Option<Csr<'a, Vec3>>,
-}
 
 pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
     ctx: &ForceContext<L, R>,
@@ -110,6 +103,7 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         slots,
         wall,
         wall_particle: &l.wall_particle,
+        wall_params: walls::one_pair(ctx, material),
         inv_mass,
         inv_inertia,
         half_dt: 0.5 * ctx.dt,
@@ -128,6 +122,8 @@ struct Shared<'a, L, R> {
     slots: &'a [PairSlot],
     wall: &'a [u16],
     wall_particle: &'a [u32],
+    /// The one material pair of all wall contacts, if there is one: then they are batched.
+    wall_params: Option<&'a PairParams>,
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
     half_dt: f64,
@@ -145,6 +141,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             slots,
             wall,
             wall_particle,
+            wall_params,
             inv_mass,
             inv_inertia,
             half_dt: h,
@@ -191,7 +188,12 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             wall,
             particle: wall_particle,
         };
-        walls.add(&ctx, &mut wr, &mut rows);
+        match wall_params {
+            Some(params) => {
+                batch::with(|b| walls.add_batched(&ctx, params, (&mut wr, &mut rows), b))
+            }
+            None => walls.add(&ctx, &mut wr, &mut rows),
+        }
         if kick {
             let ParticleRows { f, t, v, w, .. } = rows;
             for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
@@ -209,99 +211,3 @@ impl<L, R> Clone for Shared<'_, L, R> {
     }
 }
 impl<L, R> Copy for Shared<'_, L, R> {}
-
-/// A piece's per-particle sums (force, torque, contacts) and velocities.
-struct ParticleRows<'a> {
-    f: Slices<'a, Vec3>,
-    t: Slices<'a, Vec3>,
-    c: Slices<'a, u32>,
-    v: Slices<'a, Vec3>,
-    w: Slices<'a, Vec3>,
-}
-
-/// The particles' side of their wall contacts.
-struct WallSide<'a> {
-    view: &'a View<'a>,
-    wall: &'a [u16],
-    /// The particle of each candidate (`Lists::wall_particle`).
-    particle: &'a [u32],
-}
-
-impl WallSide<'_> {
-    /// Adds the wall contacts of the piece's candidates to their particles' sums (each
-    /// particle's in candidate order, after its pairs).
-    #[inline(always)]
-    fn add<L: ContactLaw, R: RollingLaw>(
-        &self,
-        ctx: &ForceContext<L, R>,
-        wr: &mut WallRows,
-        rows: &mut ParticleRows,
-    ) {
-        let base = wr.touching.base();
-        for q in 0..wr.touching.data.len() {
-            let k = base + q;
-            let i = self.particle[k] as usize;
-            let o = i - rows.f.start;
-            let live = wr.touching.data[q] != 0;
-            let mut h = History::default();
-            if live {
-                h.shear = wr.shear.data[q];
-                if let Some(r) = &wr.roll {
-                    h.roll = r.data[q];
-                }
-            }
-            let wall = &ctx.walls[self.wall[k] as usize];
-            let motion = (rows.v.data[o], rows.w.data[o]);
-            let pf = match self.contact(ctx, wall, i, motion) {
-                Some(c) => {
-                    let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);
-                    wr.touching.data[q] = 1;
-                    wr.shear.data[q] = h.shear;
-                    if let Some(r) = &mut wr.roll {
-                        r.data[q] = h.roll;
-                    }
-                    wr.slots.data[q] = WallSlot {
-                        force: pf.force,
-                        overlap: pf.overlap,
-                    };
-                    pf
-                }
-                None => {
-                    wr.touching.data[q] = 0;
-                    continue;
-                }
-            };
-            rows.f.data[o] += pf.force;
-            rows.t.data[o] += pf.torque_i;
-            rows.c.data[o] += (pf.overlap > 0.0) as u32;
-        }
-    }
-
-    /// The contact of particle i with `wall`, if they touch.
-    #[inline(always)]
-    fn contact<'c, L, R>(
-        &self,
-        ctx: &'c ForceContext<L, R>,
-        wall: &Wall,
-        i: usize,
-        (vel, omega): (Vec3, Vec3),
-    ) -> Option<Contact<'c>> {
-        let v = self.view;
-        let ri = v.radius[i];
-        let (dist, n) = wall.distance_below(&v.pos[i], ri)?;
-        Some(Contact {
-            n,
-            delta: ri - dist,
-            r_eff: ri,
-            m_eff: v.mass[i],
-            arm_i: ri,
-            arm_j: 0.0,
-            rel_vel: vel,
-            w_i: omega,
-            w_j: Vec3::zeros(),
-            inv_inertia_sum: v.inv_inertia[i],
-            share: share(v.contacts[i]),
-            params: ctx.table.get(v.material[i], wall.material),
-        })
-    }
-}

@@ -6,7 +6,8 @@
 //!    keeps the force and the torque on j in the pair's slot (when all particles are of
 //!    one material, the kernel runs on [`batch`]es of pairs, to the same bits);
 //! 2. [`gather`]: every particle adds the slots of the pairs in which it is the second
-//!    particle, then its wall contacts (computed there), and, when asked, takes the half
+//!    particle, then its wall contacts (computed there, [`walls`]; in batches too when
+//!    every particle-wall contact has one material pair), and, when asked, takes the half
 //!    kick of the integrator with the new force.
 //!
 //! Each particle's sum has one fixed order, whatever the threads: body force, its pairs
@@ -21,6 +22,7 @@ mod batch;
 mod gather;
 pub mod kernel;
 mod pairs;
+mod walls;
 
 pub use kernel::{History, PairForce};
 

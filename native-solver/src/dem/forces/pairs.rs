@@ -1,6 +1,6 @@
 //! Pass 1 of the force evaluation: each particle's half-list pairs (see the parent module).
 
-use super::batch::{Batch, Inputs, Sums};
+use super::batch::{self, Inputs, Sums};
 use super::kernel::{kernel, share, Contact, History};
 use super::{ForceBuffers, ForceContext, PairSlot};
 use crate::dem::contact::ContactLaw;
@@ -36,7 +36,7 @@ pub(super) struct View<'a> {
 }
 
 /// The value every element of `v` has, if they all have one.
-fn all_equal<T: Copy + PartialEq>(v: &[T]) -> Option<T> {
+pub(super) fn all_equal<T: Copy + PartialEq>(v: &[T]) -> Option<T> {
     let &a = v.first()?;
     // Every element looked at (no early exit): the loops vectorise, and a pass runs this
     // on one thread before the pieces start.
@@ -55,11 +55,6 @@ fn one_material<'a, L, R>(
     material: &[u16],
 ) -> Option<&'a PairParams> {
     all_equal(material).map(|m| ctx.table.get(m, m))
-}
-
-std::thread_local! {
-    /// Each thread's batch for pass 1 (made once: nothing allocated per step).
-    static BATCH: std::cell::RefCell<Box<Batch>> = std::cell::RefCell::new(Batch::new());
 }
 
 fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
@@ -131,7 +126,7 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         };
         parallel::for_each(piece, &|piece: Out| {
             let (mut pr, mut sums) = open(piece, slots);
-            BATCH.with_borrow_mut(|b| inputs.run(&mut pr, &mut sums, b));
+            batch::with(|b| inputs.run(&mut pr, &mut sums, b));
         });
         return;
     }
