@@ -42,7 +42,7 @@ fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
     Slices { start: 0, data }
 }
 
-/// Pairs of a particle (as the second one) looked at together.
+/// Column places looked at together (their flags noted, then their slots summed).
 const SEGMENT: usize = 64;
 
 pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
@@ -147,40 +147,14 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             half_dt: h,
             kick,
         } = *self;
-        let (((f, t), (c, (v, w))), (((wt, ws), (wslots, wroll)), on)) = piece;
+        let (((mut f, mut t), (mut c, (v, w))), (((wt, ws), (wslots, wroll)), on)) = piece;
         let mut wr = WallRows {
             touching: wt,
             shear: ws,
             slots: wslots,
             roll: wroll,
         };
-        // The pairs as second particle, in one loop over the piece's columns (see
-        // `Lists::first`): the touching ones are noted first, with no branch on their flag
-        // (a coin to the branch predictor), and the flags cleared for the next pass 1
-        // (which sets those of the touching pairs only); then their slots are summed onto
-        // their particles, in column order, so each particle's terms in ascending pair
-        // index as before.
-        let mut touched = [0u32; SEGMENT];
-        let base = on.base();
-        let mut p = base;
-        for flags in on.data.chunks_mut(SEGMENT) {
-            let (seg, mut m) = (flags.len(), 0);
-            for (q, flag) in (p..p + seg).zip(flags) {
-                touched[m] = q as u32;
-                m += (*flag != 0) as usize;
-                *flag = 0;
-            }
-            p += seg;
-            for &q in &touched[..m] {
-                let (s, o) = (
-                    &slots[q as usize],
-                    col_second[q as usize] as usize - f.start,
-                );
-                f.data[o] -= s.force;
-                t.data[o] += s.torque_j;
-                c.data[o] += (s.overlap > 0.0) as u32;
-            }
-        }
+        add_columns(on, slots, col_second, (&mut f, &mut t, &mut c));
         // Then the walls, in one loop over the piece's candidates, and the kick.
         let mut rows = ParticleRows { f, t, c, v, w };
         let walls = WallSide {
@@ -200,6 +174,38 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
                 v.data[k] += (h * inv_mass[i]) * f.data[k];
                 w.data[k] += (h * inv_inertia[i]) * t.data[k];
             }
+        }
+    }
+}
+
+/// The slots of a piece's pairs as second particle (`on`: the touching flags of its column
+/// places) summed onto their particles, in one loop over the places (see `Lists::first`):
+/// the touching ones are noted first, with no branch on their flag (a coin to the branch
+/// predictor), and the flags cleared for the next pass 1 (which sets those of the touching
+/// pairs only); then their slots are summed onto their particles in column order, so each
+/// particle's terms in ascending pair index.
+fn add_columns(
+    on: Csr<u8>,
+    slots: &[PairSlot],
+    col_second: &[u32],
+    (f, t, c): (&mut Slices<Vec3>, &mut Slices<Vec3>, &mut Slices<u32>),
+) {
+    let mut touched = [0u32; SEGMENT];
+    let mut p = on.base();
+    for flags in on.data.chunks_mut(SEGMENT) {
+        let (seg, mut m) = (flags.len(), 0);
+        for (q, flag) in (p..p + seg).zip(flags) {
+            touched[m] = q as u32;
+            m += (*flag != 0) as usize;
+            *flag = 0;
+        }
+        p += seg;
+        for &q in &touched[..m] {
+            let (s, o) = (&slots[q as usize], col_second[q as usize] as usize);
+            let o = o - f.start;
+            f.data[o] -= s.force;
+            t.data[o] += s.torque_j;
+            c.data[o] += (s.overlap > 0.0) as u32;
         }
     }
 }
