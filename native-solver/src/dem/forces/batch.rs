@@ -269,13 +269,7 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
             let d = v.pos[i] - v.pos[j];
             let (ri, rj) = (v.radius[i], v.radius[j]);
             let r_sum = ri + rj;
-            let live = b.live[n] != 0;
-            let zero = Vec3::zeros();
-            let shear = if live { pr.shear.data[q] } else { zero };
-            let roll = match &pr.roll {
-                Some(r) if live => r.data[q],
-                _ => zero,
-            };
+            let h = History::kept(&pr.shear, &pr.roll, q, b.live[n] != 0);
             let (r_eff, m_eff) = match v.uniform {
                 Some(u) => u,
                 None => {
@@ -295,8 +289,8 @@ impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
             set(&mut b.w_j, n, v.omega[j]);
             b.inv_inertia_sum[n] = v.inv_inertia[i] + v.inv_inertia[j];
             b.share[n] = share(v.contacts[i].max(v.contacts[j]));
-            set(&mut b.shear, n, shear);
-            set(&mut b.roll, n, roll);
+            set(&mut b.shear, n, h.shear);
+            set(&mut b.roll, n, h.roll);
         }
     }
 

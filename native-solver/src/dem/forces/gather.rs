@@ -179,7 +179,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
 }
 
 /// The slots of a piece's pairs as second particle (`on`: the touching flags of its column
-/// places) summed onto their particles, in one loop over the places (see `Lists::first`):
+/// places) summed onto their particles, in one loop over the places (`Lists::col_second`):
 /// the touching ones are noted first, with no branch on their flag (a coin to the branch
 /// predictor), and the flags cleared for the next pass 1 (which sets those of the touching
 /// pairs only); then their slots are summed onto their particles in column order, so each

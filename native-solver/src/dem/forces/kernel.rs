@@ -3,6 +3,7 @@
 
 use crate::dem::contact::ContactLaw;
 use crate::dem::material::PairParams;
+use crate::dem::parallel::Csr;
 use crate::dem::rolling::{RollingInput, RollingLaw};
 use crate::math::Vec3;
 
@@ -13,6 +14,23 @@ pub struct History {
     pub shear: Vec3,
     /// Rolling spring torque on i (N m), EPSD only.
     pub roll: Vec3,
+}
+
+impl History {
+    /// The history kept at place q of a piece's contact rows (`shear`, `roll`: the rows
+    /// of the pairs or of the wall candidates); zero unless the contact touched at the
+    /// last step (`live`).
+    #[inline(always)]
+    pub(super) fn kept(shear: &Csr<Vec3>, roll: &Option<Csr<Vec3>>, q: usize, live: bool) -> Self {
+        let zero = Vec3::zeros();
+        History {
+            shear: if live { shear.data[q] } else { zero },
+            roll: match roll {
+                Some(r) if live => r.data[q],
+                _ => zero,
+            },
+        }
+    }
 }
 
 /// Force on the first particle of a contact and the torques on both.

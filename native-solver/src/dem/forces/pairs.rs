@@ -223,13 +223,7 @@ fn particle<L: ContactLaw, R: RollingLaw>(
             continue;
         }
         let live = pr.touching.data[q] != 0;
-        let mut h = History::default();
-        if live {
-            h.shear = pr.shear.data[q];
-            if let Some(r) = &pr.roll {
-                h.roll = r.data[q];
-            }
-        }
+        let mut h = History::kept(&pr.shear, &pr.roll, q, live);
         let dist = dist2.sqrt();
         let mj = v.mass[j];
         let (r_eff, m_eff) = match v.uniform {

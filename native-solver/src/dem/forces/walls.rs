@@ -77,13 +77,7 @@ impl WallSide<'_> {
             let i = self.particle[k] as usize;
             let o = i - rows.f.start;
             let live = wr.touching.data[q] != 0;
-            let mut h = History::default();
-            if live {
-                h.shear = wr.shear.data[q];
-                if let Some(r) = &wr.roll {
-                    h.roll = r.data[q];
-                }
-            }
+            let mut h = History::kept(&wr.shear, &wr.roll, q, live);
             let wall = &ctx.walls[self.wall[k] as usize];
             let motion = (rows.v.data[o], rows.w.data[o]);
             let pf = match self.contact(ctx, wall, i, motion) {
@@ -208,13 +202,9 @@ impl WallSide<'_> {
             batch::set(&mut b.w_j, n, zero);
             b.inv_inertia_sum[n] = v.inv_inertia[i];
             b.share[n] = share(v.contacts[i]);
-            let shear = if live { wr.shear.data[q] } else { zero };
-            let roll = match &wr.roll {
-                Some(r) if live => r.data[q],
-                _ => zero,
-            };
-            batch::set(&mut b.shear, n, shear);
-            batch::set(&mut b.roll, n, roll);
+            let h = History::kept(&wr.shear, &wr.roll, q, live);
+            batch::set(&mut b.shear, n, h.shear);
+            batch::set(&mut b.roll, n, h.roll);
             b.len = n + 1;
             if b.len == CAP {
                 flush(ctx, params, (wr, rows), b);

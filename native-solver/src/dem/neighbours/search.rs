@@ -151,6 +151,7 @@ fn transpose(n: usize, fill: &mut Vec<u32>, l: &mut Lists) {
         col_second,
         ..
     } = l;
+    owners(row, first);
     col.clear();
     col.resize(n + 1, 0);
     for &j in partner.iter() {
@@ -162,12 +163,7 @@ fn transpose(n: usize, fill: &mut Vec<u32>, l: &mut Lists) {
     fill.clear();
     fill.extend_from_slice(&col[..n]);
     let pairs = partner.len();
-    for v in [
-        &mut *col_pairs,
-        &mut *col_slot,
-        &mut *first,
-        &mut *col_second,
-    ] {
+    for v in [&mut *col_pairs, &mut *col_slot, &mut *col_second] {
         v.clear();
         v.resize(pairs, 0);
     }
@@ -178,13 +174,13 @@ fn transpose(n: usize, fill: &mut Vec<u32>, l: &mut Lists) {
             col_pairs[*f as usize] = k as u32;
             col_second[*f as usize] = j;
             col_slot[k] = *f;
-            first[k] = i as u32;
             *f += 1;
         }
     }
 }
 
-/// `owner[k]` = the i of `row[i] <= k < row[i + 1]`.
+/// `owner[k]` = the i of `row[i] <= k < row[i + 1]` (`Lists::first` of the pairs,
+/// `Lists::wall_particle` of the wall candidates).
 pub(super) fn owners(row: &[u32], owner: &mut Vec<u32>) {
     owner.clear();
     for (i, w) in row.windows(2).enumerate() {
