@@ -14,5 +14,6 @@ pub mod coupling;
 pub mod dem;
 pub mod math;
 pub mod pipeline;
+mod simd;
 
 pub use math::Vec3;

@@ -17,6 +17,7 @@ impl Aabb {
 
     /// Is `p` inside (or on) the box? A NaN position is outside. Every comparison is made
     /// (no early exit), so that loops over many points vectorise.
+    #[inline(always)]
     pub fn contains(&self, p: &Vec3) -> bool {
         (0..3).fold(true, |inside, k| {
             inside & (p[k] >= self.min[k]) & (p[k] <= self.max[k])

@@ -11,8 +11,8 @@
 //!    geometry, kinematics and history are copied into the batch's columns (one array per
 //!    quantity);
 //! 2. kernel: one loop over the columns with no branch but selects, which the compiler
-//!    turns into vector instructions (on x86-64 with AVX2 when the processor has it,
-//!    chosen at run time, else SSE2);
+//!    turns into vector instructions (on x86-64 with AVX-512 or AVX2 when the processor
+//!    has it, [`crate::simd`], else SSE2);
 //! 3. scatter: histories and slots written back, and each pair's force and torque added to
 //!    its first particle's sums, in the order of the pairs.
 //!
@@ -189,23 +189,10 @@ pub(super) struct Inputs<'a, L, R> {
 }
 
 impl<L: ContactLaw, R: RollingLaw> Inputs<'_, L, R> {
-    /// Pass 1 over one piece, batched; on x86-64 with AVX2 when the processor has it.
-    pub(super) fn run(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the processor has AVX2 (checked just above).
-                unsafe { self.run_avx2(pr, s, b) };
-                return;
-            }
-        }
-        self.run_any(pr, s, b);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn run_avx2(&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch) {
-        self.run_any(pr, s, b);
+    crate::simd::widest! {
+        /// Pass 1 over one piece, batched, with the widest vectors the processor has.
+        pub(super) fn run = run_any / run_avx512 / run_avx2
+            (&self, pr: &mut PairRows, s: &mut Sums, b: &mut Batch)
     }
 
     #[inline(always)]

@@ -131,9 +131,14 @@ struct Shared<'a, L, R> {
 }
 
 impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
-    /// Pass 2 over one piece: each particle's pairs as the second one, its walls and the
-    /// closing half kick.
-    fn piece(&self, piece: Out) {
+    crate::simd::widest! {
+        /// Pass 2 over one piece: each particle's pairs as the second one, its walls and
+        /// the closing half kick, with the widest vectors the processor has.
+        fn piece = piece_any / piece_avx512 / piece_avx2 (&self, piece: Out)
+    }
+
+    #[inline(always)]
+    fn piece_any(&self, piece: Out) {
         let Shared {
             ctx,
             view,
@@ -184,6 +189,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
 /// predictor), and the flags cleared for the next pass 1 (which sets those of the touching
 /// pairs only); then their slots are summed onto their particles in column order, so each
 /// particle's terms in ascending pair index.
+#[inline(always)]
 fn add_columns(
     on: Csr<u8>,
     slots: &[PairSlot],

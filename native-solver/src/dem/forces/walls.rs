@@ -134,39 +134,9 @@ impl WallSide<'_> {
     }
 
     /// As [`Self::add`], the kernel on batches of touching candidates whose contacts all
-    /// have the material pair `params`; on x86-64 with AVX2 when the processor has it.
-    pub fn add_batched<L: ContactLaw, R: RollingLaw>(
-        &self,
-        ctx: &ForceContext<L, R>,
-        params: &PairParams,
-        (wr, rows): (&mut WallRows, &mut ParticleRows),
-        b: &mut Batch,
-    ) {
-        #[cfg(target_arch = "x86_64")]
-        {
-            if std::is_x86_feature_detected!("avx2") {
-                // SAFETY: the processor has AVX2 (checked just above).
-                unsafe { self.add_avx2(ctx, params, (wr, rows), b) };
-                return;
-            }
-        }
-        self.add_any(ctx, params, (wr, rows), b);
-    }
-
-    #[cfg(target_arch = "x86_64")]
-    #[target_feature(enable = "avx2")]
-    fn add_avx2<L: ContactLaw, R: RollingLaw>(
-        &self,
-        ctx: &ForceContext<L, R>,
-        params: &PairParams,
-        rows: (&mut WallRows, &mut ParticleRows),
-        b: &mut Batch,
-    ) {
-        self.add_any(ctx, params, rows, b);
-    }
-
+    /// have the material pair `params` (compiled into pass 2's piece, with its vectors).
     #[inline(always)]
-    fn add_any<L: ContactLaw, R: RollingLaw>(
+    pub fn add_batched<L: ContactLaw, R: RollingLaw>(
         &self,
         ctx: &ForceContext<L, R>,
         params: &PairParams,

@@ -168,6 +168,7 @@ impl NeighbourList {
     /// Has one of the particles `from..from + x.len()`, now at `x`, used up half the skin
     /// since the last build? Every particle is looked at (no early exit: the loop
     /// vectorises). The lists must be [`built_for`](Self::built_for) them.
+    #[inline(always)]
     pub fn moved_too_far(&self, x: &[Vec3], from: usize) -> bool {
         let lim2 = (0.5 * self.skin).powi(2);
         x.iter()
