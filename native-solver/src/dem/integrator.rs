@@ -32,61 +32,146 @@ impl Drift {
 }
 
 type DriftPiece<'a> = ((Slices<'a, Vec3>, Slices<'a, Vec3>), Slices<'a, Vec3>);
+type KickPiece<'a> = (Slices<'a, Vec3>, Slices<'a, Vec3>);
 
 /// v += dt/2 F/m, w += dt/2 T/I, x += dt v; checks the lists `nl` and the `domain`.
 pub fn kick_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb) -> Drift {
-    let h = 0.5 * dt;
-    let Particles {
-        pos,
-        vel,
-        omega,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
-        ..
-    } = p;
-    let stale = !nl.built_for(pos.len());
-    let (force, torque, inv_mass, inv_inertia) =
-        (&force[..], &torque[..], &inv_mass[..], &inv_inertia[..]);
-    let piece = (
-        (
-            Slices {
-                start: 0,
-                data: pos.as_mut_slice(),
-            },
-            Slices {
-                start: 0,
-                data: vel.as_mut_slice(),
-            },
-        ),
-        Slices {
-            start: 0,
-            data: omega.as_mut_slice(),
-        },
-    );
+    drift(p, dt, nl, domain, false)
+}
+
+/// [`kick_drift`] with the half kick of [`kick_drag`].
+pub fn kick_drag_drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb) -> Drift {
+    drift(p, dt, nl, domain, true)
+}
+
+/// v += dt/2 F/m, w += dt/2 T/I with the new forces.
+pub fn kick(p: &mut Particles, dt: f64) {
+    closing_kick(p, dt, false);
+}
+
+/// The half kicks with a semi-implicit drag beta (u_f - v): each half kick solves
+/// v' = v + dt/2 (F + beta (u_f - v')) / m for v', stable for any beta dt / m. This is the
+/// closing one, with the new forces; [`kick_drag_drift`] the opening one and the drift.
+pub fn kick_drag(p: &mut Particles, dt: f64) {
+    closing_kick(p, dt, true);
+}
+
+fn drift(p: &mut Particles, dt: f64, nl: &NeighbourList, domain: &Aabb, drag: bool) -> Drift {
+    let stale = !nl.built_for(p.pos.len());
+    let (kick, (v, w), x) = Kick::of(p, dt, drag);
     let step = Step {
-        h,
+        kick,
         dt,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
         nl,
         domain,
         stale,
     };
-    parallel::run(piece, &|piece: DriftPiece| step.drift(piece), &Drift::or)
+    parallel::run(
+        ((x, v), w),
+        &|piece: DriftPiece| step.drift(piece),
+        &Drift::or,
+    )
 }
 
-/// What the drift of a piece reads.
-struct Step<'a> {
+fn closing_kick(p: &mut Particles, dt: f64, drag: bool) {
+    let (kick, piece, _) = Kick::of(p, dt, drag);
+    parallel::for_each(piece, &|piece: KickPiece| kick.piece(piece));
+}
+
+/// What a half kick reads.
+struct Kick<'a> {
+    /// dt / 2.
     h: f64,
-    dt: f64,
     force: &'a [Vec3],
     torque: &'a [Vec3],
     inv_mass: &'a [f64],
     inv_inertia: &'a [f64],
+    /// The semi-implicit drag's beta and fluid velocity per particle, if it has one.
+    drag: Option<(&'a [f64], &'a [Vec3])>,
+}
+
+impl<'a> Kick<'a> {
+    /// The kick of `p`'s forces, and its velocities and positions as pieces.
+    fn of(p: &'a mut Particles, dt: f64, drag: bool) -> (Self, KickPiece<'a>, Slices<'a, Vec3>) {
+        let Particles {
+            pos,
+            vel,
+            omega,
+            force,
+            torque,
+            inv_mass,
+            inv_inertia,
+            drag_beta,
+            drag_u,
+            ..
+        } = p;
+        let kick = Kick {
+            h: 0.5 * dt,
+            force,
+            torque,
+            inv_mass,
+            inv_inertia,
+            drag: drag.then_some((&drag_beta[..], &drag_u[..])),
+        };
+        let slices = |data: &'a mut Vec<Vec3>| Slices {
+            start: 0,
+            data: data.as_mut_slice(),
+        };
+        (kick, (slices(vel), slices(omega)), slices(pos))
+    }
+
+    crate::simd::widest! {
+        /// The half kick of one piece, with the widest vectors the processor has.
+        fn piece = piece_any / piece_avx512 / piece_avx2 (&self, piece: KickPiece)
+    }
+
+    #[inline(always)]
+    fn piece_any(&self, (v, w): KickPiece) {
+        let h = self.h;
+        let r = v.start..v.start + v.data.len();
+        let moving = v.data.iter_mut().zip(w.data.iter_mut());
+        let rows = self.rows(r.clone());
+        match self.drag {
+            None => {
+                for ((v, w), ((f, t), (im, ii))) in moving.zip(rows) {
+                    *v += (h * im) * f;
+                    *w += (h * ii) * t;
+                }
+            }
+            Some((beta, u)) => {
+                let drag = beta[r.clone()].iter().zip(&u[r]);
+                for (((v, w), ((f, t), (im, ii))), (beta, u)) in moving.zip(rows).zip(drag) {
+                    *v = implicit(*v, f, h * im, *beta, u);
+                    *w += (h * ii) * t;
+                }
+            }
+        }
+    }
+
+    /// Force, torque, 1 / mass and 1 / inertia of the particles `r` (local slices of a
+    /// piece: no bounds checks, no reloads in the loop).
+    #[inline(always)]
+    fn rows(
+        &self,
+        r: std::ops::Range<usize>,
+    ) -> impl Iterator<Item = ((&'a Vec3, &'a Vec3), (&'a f64, &'a f64))> {
+        let (f, t) = (&self.force[r.clone()], &self.torque[r.clone()]);
+        let (im, ii) = (&self.inv_mass[r.clone()], &self.inv_inertia[r]);
+        f.iter().zip(t).zip(im.iter().zip(ii))
+    }
+}
+
+/// The semi-implicit half kick of a velocity: v' = v + hb (F + beta (u_f - v')), with hb =
+/// dt / (2 m).
+#[inline(always)]
+fn implicit(v: Vec3, f: &Vec3, hb: f64, beta: f64, u: &Vec3) -> Vec3 {
+    (v + hb * (f + beta * u)) / (1.0 + hb * beta)
+}
+
+/// What the drift of a piece reads.
+struct Step<'a> {
+    kick: Kick<'a>,
+    dt: f64,
     nl: &'a NeighbourList,
     domain: &'a Aabb,
     stale: bool,
@@ -100,21 +185,30 @@ impl Step<'_> {
 
     #[inline(always)]
     fn drift_any(&self, ((x, v), w): DriftPiece) -> Drift {
-        let (h, dt) = (self.h, self.dt);
-        // Local slices of the piece: no bounds checks, no reloads in the loop.
+        let (h, dt) = (self.kick.h, self.dt);
         let r = x.start..x.start + x.data.len();
-        let (f, t) = (&self.force[r.clone()], &self.torque[r.clone()]);
-        let (im, ii) = (&self.inv_mass[r.clone()], &self.inv_inertia[r]);
         let moving = x
             .data
             .iter_mut()
             .zip(v.data.iter_mut())
             .zip(w.data.iter_mut());
-        for (((x, v), w), ((f, t), (im, ii))) in moving.zip(f.iter().zip(t).zip(im.iter().zip(ii)))
-        {
-            *v += (h * im) * f;
-            *w += (h * ii) * t;
-            *x += dt * *v;
+        let rows = self.kick.rows(r.clone());
+        match self.kick.drag {
+            None => {
+                for (((x, v), w), ((f, t), (im, ii))) in moving.zip(rows) {
+                    *v += (h * im) * f;
+                    *w += (h * ii) * t;
+                    *x += dt * *v;
+                }
+            }
+            Some((beta, u)) => {
+                let drag = beta[r.clone()].iter().zip(&u[r]);
+                for ((((x, v), w), ((f, t), (im, ii))), (beta, u)) in moving.zip(rows).zip(drag) {
+                    *v = implicit(*v, f, h * im, *beta, u);
+                    *w += (h * ii) * t;
+                    *x += dt * *v;
+                }
+            }
         }
         let domain = self.domain;
         Drift {
@@ -125,68 +219,6 @@ impl Step<'_> {
                 .iter()
                 .fold(false, |out, p| out | !domain.contains(p)),
         }
-    }
-}
-
-/// v += dt/2 F/m, w += dt/2 T/I with the new forces.
-pub fn kick(p: &mut Particles, dt: f64) {
-    let h = 0.5 * dt;
-    let Particles {
-        vel,
-        omega,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
-        ..
-    } = p;
-    let piece = (
-        Slices {
-            start: 0,
-            data: vel.as_mut_slice(),
-        },
-        Slices {
-            start: 0,
-            data: omega.as_mut_slice(),
-        },
-    );
-    parallel::for_each(piece, &|(v, w): (Slices<Vec3>, Slices<Vec3>)| {
-        for k in 0..v.data.len() {
-            let i = v.start + k;
-            v.data[k] += (h * inv_mass[i]) * force[i];
-            w.data[k] += (h * inv_inertia[i]) * torque[i];
-        }
-    });
-}
-
-/// The half kicks with a semi-implicit drag beta (u_f - v): each half kick solves
-/// v' = v + dt/2 (F + beta (u_f - v')) / m for v', stable for any beta dt / m.
-/// `drift`: also x += dt v' (the first half of the step).
-pub fn kick_drag(p: &mut Particles, dt: f64, drift: bool) {
-    let h = 0.5 * dt;
-    let Particles {
-        pos,
-        vel,
-        omega,
-        force,
-        torque,
-        inv_mass,
-        inv_inertia,
-        drag_beta,
-        drag_u,
-        ..
-    } = p;
-    let one = |k: usize, x: &mut Vec3, v: &mut Vec3, w: &mut Vec3| {
-        let hb = h * inv_mass[k];
-        let beta = drag_beta[k];
-        *v = (*v + hb * (force[k] + beta * drag_u[k])) / (1.0 + hb * beta);
-        *w += (h * inv_inertia[k]) * torque[k];
-        if drift {
-            *x += dt * *v;
-        }
-    };
-    for k in 0..pos.len() {
-        one(k, &mut pos[k], &mut vel[k], &mut omega[k]);
     }
 }
 
@@ -214,65 +246,71 @@ mod tests {
             .collect()
     }
 
+    fn slices(v: &mut [Vec3]) -> Slices<'_, Vec3> {
+        Slices { start: 0, data: v }
+    }
+
+    fn bits(v: &[Vec3]) -> Vec<u64> {
+        v.iter()
+            .flat_map(|p| p.iter().map(|c| c.to_bits()))
+            .collect()
+    }
+
     #[test]
-    fn the_drift_on_the_widest_vectors_is_the_baseline_drift_to_the_bit() {
+    fn the_kicks_and_drift_on_the_widest_vectors_are_the_baseline_ones_to_the_bit() {
         // 1001 particles: every vector width leaves a remainder.
         let n = 1001;
         let (force, torque) = (vectors(n, 1, 1e-3), vectors(n, 2, 1e-7));
         let inv_mass: Vec<f64> = numbers(n, 3).iter().map(|x| 1e5 * (1.0 + x)).collect();
         let inv_inertia: Vec<f64> = numbers(n, 4).iter().map(|x| 1e11 * (1.0 + x)).collect();
+        let beta: Vec<f64> = numbers(n, 8).iter().map(|x| 1e-3 * (1.0 + x)).collect();
+        let u = vectors(n, 9, 0.1);
         let nl = NeighbourList::new(5e-4, false);
         // A box that some particles are outside of.
         let domain = Aabb::new(Vec3::repeat(-0.02), Vec3::repeat(0.02));
-        let step = Step {
-            h: 0.5e-5,
-            dt: 1e-5,
-            force: &force,
-            torque: &torque,
-            inv_mass: &inv_mass,
-            inv_inertia: &inv_inertia,
-            nl: &nl,
-            domain: &domain,
-            stale: true,
-        };
         let start = (vectors(n, 5, 0.05), vectors(n, 6, 0.5), vectors(n, 7, 50.0));
-        let drifted = |widest: bool| {
-            let (mut x, mut v, mut w) = start.clone();
-            let piece = (
-                (
-                    Slices {
-                        start: 0,
-                        data: x.as_mut_slice(),
-                    },
-                    Slices {
-                        start: 0,
-                        data: v.as_mut_slice(),
-                    },
-                ),
-                Slices {
-                    start: 0,
-                    data: w.as_mut_slice(),
-                },
-            );
-            let found = if widest {
-                step.drift(piece)
-            } else {
-                step.drift_any(piece)
+        for drag in [None, Some((&beta[..], &u[..]))] {
+            let kick = || Kick {
+                h: 0.5e-5,
+                force: &force,
+                torque: &torque,
+                inv_mass: &inv_mass,
+                inv_inertia: &inv_inertia,
+                drag,
             };
-            (found, x, v, w)
-        };
-        let bits = |v: &[Vec3]| -> Vec<u64> {
-            v.iter()
-                .flat_map(|p| p.iter().map(|c| c.to_bits()))
-                .collect()
-        };
-        let (a, b) = (drifted(true), drifted(false));
-        assert_eq!(a.0, b.0);
-        assert!(a.0.outside, "the box leaves some particles outside");
-        assert_eq!(bits(&a.1), bits(&b.1));
-        assert_eq!(bits(&a.2), bits(&b.2));
-        assert_eq!(bits(&a.3), bits(&b.3));
-        // The drift moved them: the comparison is not of unchanged arrays.
-        assert_ne!(bits(&a.1), bits(&start.0));
+            let step = Step {
+                kick: kick(),
+                dt: 1e-5,
+                nl: &nl,
+                domain: &domain,
+                stale: true,
+            };
+            let run = |widest: bool| {
+                let (mut x, mut v, mut w) = start.clone();
+                let piece = ((slices(&mut x), slices(&mut v)), slices(&mut w));
+                let found = if widest {
+                    step.drift(piece)
+                } else {
+                    step.drift_any(piece)
+                };
+                // Then the closing kick.
+                let piece = (slices(&mut v), slices(&mut w));
+                if widest {
+                    kick().piece(piece)
+                } else {
+                    kick().piece_any(piece)
+                }
+                (found, x, v, w)
+            };
+            let (a, b) = (run(true), run(false));
+            assert_eq!(a.0, b.0);
+            assert!(a.0.outside, "the box leaves some particles outside");
+            assert_eq!(bits(&a.1), bits(&b.1));
+            assert_eq!(bits(&a.2), bits(&b.2));
+            assert_eq!(bits(&a.3), bits(&b.3));
+            // They moved: the comparison is not of unchanged arrays.
+            assert_ne!(bits(&a.1), bits(&start.0));
+            assert_ne!(bits(&a.2), bits(&start.1));
+        }
     }
 }

@@ -14,7 +14,7 @@ use crate::dem::contact::{ContactLaw, ContactModel};
 use crate::dem::energy::{energy, Energy};
 use crate::dem::forces::{evaluate, ForceBuffers, ForceContext};
 use crate::dem::insertion::{PourSpec, PourState};
-use crate::dem::integrator::{self, kick_drag, kick_drift, Drift};
+use crate::dem::integrator::{self, kick_drag, kick_drag_drift, kick_drift};
 use crate::dem::material::{Material, PairTable};
 use crate::dem::neighbours::NeighbourList;
 use crate::dem::particles::{ParticleInit, Particles};
@@ -361,32 +361,23 @@ fn insert_and_remove(model: &DemModel, state: &mut DemState, outside: Option<boo
 pub fn step(model: &DemModel, state: &mut DemState) {
     initialise(model, state);
     let start = Instant::now();
+    let (p, nl, domain) = (&mut state.particles, &state.neighbours, &model.domain);
     let drift = if model.implicit_drag {
-        kick_drag(&mut state.particles, model.dt, true);
-        None
+        kick_drag_drift(p, model.dt, nl, domain)
     } else {
-        Some(kick_drift(
-            &mut state.particles,
-            model.dt,
-            &state.neighbours,
-            &model.domain,
-        ))
+        kick_drift(p, model.dt, nl, domain)
     };
     state.phases.add(Phase::Drift, start);
     state.steps += 1;
     // Time from the step count: no drift from summing dt.
     state.time = state.start_time + state.steps as f64 * model.dt;
-    let changed = insert_and_remove(model, state, drift.map(|d| d.outside));
-    let stale = |s: &DemState| match drift {
-        Some(Drift { moved_too_far, .. }) => moved_too_far,
-        None => s.neighbours.needs_rebuild(&s.particles),
-    };
-    if changed || stale(state) {
+    let changed = insert_and_remove(model, state, Some(drift.outside));
+    if changed || drift.moved_too_far {
         rebuild(model, state);
     }
     if model.implicit_drag {
         compute_forces(model, state, false);
-        kick_drag(&mut state.particles, model.dt, false);
+        kick_drag(&mut state.particles, model.dt);
     } else {
         compute_forces(model, state, true);
     }
