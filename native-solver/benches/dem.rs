@@ -3,6 +3,9 @@
 //! touches its six neighbours, with rolling friction and a floor):
 //! - `contact_forces`: one force evaluation (contacts, walls, sums; no integration);
 //! - `neighbour_build`: one rebuild of the lists (cell sort, search, history transfer);
+//! - `kick_drift`: the opening half kick and drift with the skin and domain checks (with a
+//!   zero time step, so that every iteration starts from the same state), on the widest
+//!   vectors the processor has;
 //! - `void_fraction`: the divided void fraction of the packing on a 20 x 20 x 10 grid.
 //!
 //! Whole-run speeds against LIGGGHTS are `bridge bench` (BENCHMARKS.md).
@@ -13,6 +16,7 @@ use rand::{Rng, SeedableRng};
 use native_solver::cfd::grid::Grid;
 use native_solver::coupling::void_fraction::{self, VoidFractionMethod};
 use native_solver::dem::contact::{ContactModel, HertzMindlin};
+use native_solver::dem::integrator;
 use native_solver::dem::material::Material;
 use native_solver::dem::particles::ParticleInit;
 use native_solver::dem::rolling::RollingModel;
@@ -104,6 +108,9 @@ fn kernels(c: &mut Criterion) {
     });
     c.bench_function("neighbour_build (4000 spheres, 1 thread)", |b| {
         b.iter(|| pipeline::rebuild_lists(&m, &mut s))
+    });
+    c.bench_function("kick_drift (4000 spheres, 1 thread)", |b| {
+        b.iter(|| integrator::kick_drift(&mut s.particles, 0.0, &s.neighbours, &m.domain))
     });
     let w = SIDE as f64 * SPACING;
     let grid = Grid::new(

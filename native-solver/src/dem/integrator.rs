@@ -113,11 +113,8 @@ impl<'a> Kick<'a> {
             inv_inertia,
             drag: drag.then_some((&drag_beta[..], &drag_u[..])),
         };
-        let slices = |data: &'a mut Vec<Vec3>| Slices {
-            start: 0,
-            data: data.as_mut_slice(),
-        };
-        (kick, (slices(vel), slices(omega)), slices(pos))
+        let whole = Slices::whole;
+        (kick, (whole(vel), whole(omega)), whole(pos))
     }
 
     crate::simd::widest! {
@@ -246,10 +243,6 @@ mod tests {
             .collect()
     }
 
-    fn slices(v: &mut [Vec3]) -> Slices<'_, Vec3> {
-        Slices { start: 0, data: v }
-    }
-
     fn bits(v: &[Vec3]) -> Vec<u64> {
         v.iter()
             .flat_map(|p| p.iter().map(|c| c.to_bits()))
@@ -287,14 +280,17 @@ mod tests {
             };
             let run = |widest: bool| {
                 let (mut x, mut v, mut w) = start.clone();
-                let piece = ((slices(&mut x), slices(&mut v)), slices(&mut w));
+                let piece = (
+                    (Slices::whole(&mut x), Slices::whole(&mut v)),
+                    Slices::whole(&mut w),
+                );
                 let found = if widest {
                     step.drift(piece)
                 } else {
                     step.drift_any(piece)
                 };
                 // Then the closing kick.
-                let piece = (slices(&mut v), slices(&mut w));
+                let piece = (Slices::whole(&mut v), Slices::whole(&mut w));
                 if widest {
                     kick().piece(piece)
                 } else {

@@ -250,6 +250,13 @@ pub struct Slices<'a, T> {
     pub data: &'a mut [T],
 }
 
+impl<'a, T> Slices<'a, T> {
+    /// The whole array, from particle 0.
+    pub fn whole(data: &'a mut [T]) -> Self {
+        Slices { start: 0, data }
+    }
+}
+
 impl<T: Send> Piece for Slices<'_, T> {
     fn len(&self) -> usize {
         self.data.len()
@@ -304,6 +311,18 @@ pub struct Csr<'a, T> {
     pub end: usize,
     pub row: &'a [u32],
     pub data: &'a mut [T],
+}
+
+impl<'a, T> Csr<'a, T> {
+    /// Every particle's entries: `row` (one more than the particles) over `data`.
+    pub fn whole(row: &'a [u32], data: &'a mut [T]) -> Self {
+        Csr {
+            start: 0,
+            end: row.len() - 1,
+            row,
+            data,
+        }
+    }
 }
 
 impl<T> Csr<'_, T> {

@@ -29,19 +29,6 @@ type Out<'a> = (
     ),
 );
 
-fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
-    Csr {
-        start: 0,
-        end: row.len() - 1,
-        row,
-        data,
-    }
-}
-
-fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
-    Slices { start: 0, data }
-}
-
 /// Column places looked at together (their flags noted, then their slots summed).
 const SEGMENT: usize = 64;
 
@@ -79,21 +66,24 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
     };
     let col = &l.col[..];
     let (slots, wall, wrow) = (&out.pairs[..], &l.wall[..], &l.wall_row[..]);
-    let roll = (!l.wall_roll.is_empty()).then(|| csr(wrow, &mut l.wall_roll));
+    let roll = (!l.wall_roll.is_empty()).then(|| Csr::whole(wrow, &mut l.wall_roll));
     let piece: Out = (
         (
-            (slices(force), slices(torque)),
-            (slices(&mut out.contacts), (slices(vel), slices(omega))),
+            (Slices::whole(force), Slices::whole(torque)),
+            (
+                Slices::whole(&mut out.contacts),
+                (Slices::whole(vel), Slices::whole(omega)),
+            ),
         ),
         (
             (
                 (
-                    csr(wrow, &mut l.wall_touching),
-                    csr(wrow, &mut l.wall_shear),
+                    Csr::whole(wrow, &mut l.wall_touching),
+                    Csr::whole(wrow, &mut l.wall_shear),
                 ),
-                (csr(wrow, &mut out.walls), roll),
+                (Csr::whole(wrow, &mut out.walls), roll),
             ),
-            csr(col, &mut out.on),
+            Csr::whole(col, &mut out.on),
         ),
     );
     let shared = Shared {

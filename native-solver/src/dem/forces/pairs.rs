@@ -57,19 +57,6 @@ fn one_material<'a, L, R>(
     all_equal(material).map(|m| ctx.table.get(m, m))
 }
 
-fn csr<'a, T>(row: &'a [u32], data: &'a mut [T]) -> Csr<'a, T> {
-    Csr {
-        start: 0,
-        end: row.len() - 1,
-        row,
-        data,
-    }
-}
-
-fn slices<T>(data: &mut [T]) -> Slices<'_, T> {
-    Slices { start: 0, data }
-}
-
 pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
     ctx: &ForceContext<L, R>,
     p: &mut Particles,
@@ -102,10 +89,19 @@ pub(super) fn evaluate<L: ContactLaw, R: RollingLaw>(
         uniform: uniform(radius, mass),
     };
     let (row, partner) = (&l.row[..], &l.partner[..]);
-    let roll = (!l.roll.is_empty()).then(|| csr(row, &mut l.roll));
+    let roll = (!l.roll.is_empty()).then(|| Csr::whole(row, &mut l.roll));
     let piece: Out = (
-        ((csr(row, &mut l.touching), csr(row, &mut l.shear)), roll),
-        ((slices(force), slices(torque)), slices(&mut out.contacts)),
+        (
+            (
+                Csr::whole(row, &mut l.touching),
+                Csr::whole(row, &mut l.shear),
+            ),
+            roll,
+        ),
+        (
+            (Slices::whole(force), Slices::whole(torque)),
+            Slices::whole(&mut out.contacts),
+        ),
     );
     let slots = Columns {
         col_slot: &l.col_slot,

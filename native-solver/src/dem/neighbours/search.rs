@@ -112,10 +112,7 @@ fn upper_rows(space: &Space, counts: &mut Vec<u32>, row: &mut Vec<u32>, partner:
     let per = partner.len() / n.max(1) + 1;
     counts.clear();
     counts.resize(n, 0);
-    let piece = Slices {
-        start: 0,
-        data: counts.as_mut_slice(),
-    };
+    let piece = Slices::whole(counts);
     let listed = parallel::run(
         piece,
         &|u: Slices<u32>| {
@@ -206,10 +203,7 @@ pub(super) fn walls(
     masks.clear();
     masks.resize(n * words, 0);
     let piece = (
-        Slices {
-            start: 0,
-            data: counts.as_mut_slice(),
-        },
+        Slices::whole(counts),
         Rows {
             start: 0,
             width: words,
@@ -232,12 +226,7 @@ pub(super) fn walls(
     offsets(counts, row);
     wall.clear();
     wall.resize(row[n] as usize, 0);
-    let piece = Csr {
-        start: 0,
-        end: n,
-        row,
-        data: wall.as_mut_slice(),
-    };
+    let piece = Csr::whole(row, wall);
     let masks = &masks[..];
     parallel::for_each(piece, &|c: Csr<u16>| {
         let mut at = 0;

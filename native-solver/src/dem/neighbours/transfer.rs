@@ -23,7 +23,6 @@ pub(super) fn sources(
     partner: &[u32],
     from: &mut Vec<u32>,
 ) {
-    let n = row.len() - 1;
     from.clear();
     from.resize(partner.len(), NONE);
     if old.row.is_empty() {
@@ -37,12 +36,7 @@ pub(super) fn sources(
         let at = old.partner[s..e].binary_search(&j).ok()?;
         Some((s + at) as u32)
     };
-    let piece = Csr {
-        start: 0,
-        end: n,
-        row,
-        data: from.as_mut_slice(),
-    };
+    let piece = Csr::whole(row, from);
     parallel::for_each(piece, &|c: Csr<u32>| {
         let base = c.base();
         for a in c.start..c.end {
@@ -78,10 +72,7 @@ where
 {
     data.clear();
     data.resize(len, zero);
-    Slices {
-        start: 0,
-        data: data.as_mut_slice(),
-    }
+    Slices::whole(data)
 }
 
 /// The new pairs' flags and vectors from `old[from[k]]` (vectors negated for a flipped
@@ -138,12 +129,7 @@ pub(super) fn wall_sources(
     if old.wall_row.is_empty() {
         return;
     }
-    let piece = Csr {
-        start: 0,
-        end: row.len() - 1,
-        row,
-        data: from.as_mut_slice(),
-    };
+    let piece = Csr::whole(row, from);
     parallel::for_each(piece, &|c: Csr<u32>| {
         let base = c.base();
         for i in c.start..c.end {
