@@ -129,12 +129,7 @@ impl<'a> Kick<'a> {
         let moving = v.data.iter_mut().zip(w.data.iter_mut());
         let rows = self.rows(r.clone());
         match self.drag {
-            None => {
-                for ((v, w), ((f, t), (im, ii))) in moving.zip(rows) {
-                    *v += (h * im) * f;
-                    *w += (h * ii) * t;
-                }
-            }
+            None => half_kick(h, moving, rows),
             Some((beta, u)) => {
                 let drag = beta[r.clone()].iter().zip(&u[r]);
                 for (((v, w), ((f, t), (im, ii))), (beta, u)) in moving.zip(rows).zip(drag) {
@@ -155,6 +150,21 @@ impl<'a> Kick<'a> {
         let (f, t) = (&self.force[r.clone()], &self.torque[r.clone()]);
         let (im, ii) = (&self.inv_mass[r.clone()], &self.inv_inertia[r]);
         f.iter().zip(t).zip(im.iter().zip(ii))
+    }
+}
+
+/// The explicit half kick v += h F / m, w += h T / I (h = dt / 2) of each particle of a
+/// piece: its velocities and spins with its forces, torques, 1 / masses and 1 / inertias
+/// (also the closing kick of the force evaluation's pass 2).
+#[inline(always)]
+pub(crate) fn half_kick<'a, 'b>(
+    h: f64,
+    moving: impl Iterator<Item = (&'a mut Vec3, &'a mut Vec3)>,
+    rows: impl Iterator<Item = ((&'b Vec3, &'b Vec3), (&'b f64, &'b f64))>,
+) {
+    for ((v, w), ((f, t), (im, ii))) in moving.zip(rows) {
+        *v += (h * im) * f;
+        *w += (h * ii) * t;
     }
 }
 

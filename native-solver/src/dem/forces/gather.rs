@@ -6,6 +6,7 @@ use super::pairs::View;
 use super::walls::{self, ParticleRows, WallRows, WallSide};
 use super::{ForceBuffers, ForceContext, PairSlot, WallSlot};
 use crate::dem::contact::ContactLaw;
+use crate::dem::integrator::half_kick;
 use crate::dem::material::PairParams;
 use crate::dem::neighbours::Lists;
 use crate::dem::parallel::{self, Csr, Slices};
@@ -165,10 +166,14 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
         }
         if kick {
             let ParticleRows { f, t, v, w, .. } = rows;
-            for (k, i) in (f.start..f.start + f.data.len()).enumerate() {
-                v.data[k] += (h * inv_mass[i]) * f.data[k];
-                w.data[k] += (h * inv_inertia[i]) * t.data[k];
-            }
+            let r = f.start..f.start + f.data.len();
+            let (im, ii) = (&inv_mass[r.clone()], &inv_inertia[r]);
+            let moving = v.data.iter_mut().zip(w.data.iter_mut());
+            half_kick(
+                h,
+                moving,
+                f.data.iter().zip(&*t.data).zip(im.iter().zip(ii)),
+            );
         }
     }
 }

@@ -154,11 +154,6 @@ impl NeighbourList {
         }
     }
 
-    /// True when the lists no longer cover every possible contact.
-    pub fn needs_rebuild(&self, particles: &Particles) -> bool {
-        !self.built_for(particles.len()) || self.moved_too_far(&particles.pos, 0)
-    }
-
     /// Were the lists built for `n` particles? (If not, they are stale whatever the
     /// positions.)
     pub fn built_for(&self, n: usize) -> bool {
