@@ -80,7 +80,8 @@ impl WallSide<'_> {
             let mut h = History::kept(&wr.shear, &wr.roll, q, live);
             let wall = &ctx.walls[self.wall[k] as usize];
             let motion = (rows.v.data[o], rows.w.data[o]);
-            let pf = match self.contact(ctx, wall, i, motion) {
+            let params = ctx.table.get(self.view.material[i], wall.material);
+            let pf = match self.contact(wall, i, motion, params) {
                 Some(c) => {
                     let pf = kernel(ctx.law, ctx.rolling, &c, &mut h, ctx.dt);
                     wr.touching.data[q] = 1;
@@ -105,14 +106,15 @@ impl WallSide<'_> {
         }
     }
 
-    /// The contact of particle i with `wall`, if they touch.
+    /// The contact of particle i, moving at `(vel, omega)`, with `wall` (of material pair
+    /// `params`), if they touch.
     #[inline(always)]
-    fn contact<'c, L, R>(
+    fn contact<'c>(
         &self,
-        ctx: &'c ForceContext<L, R>,
         wall: &Wall,
         i: usize,
         (vel, omega): (Vec3, Vec3),
+        params: &'c PairParams,
     ) -> Option<Contact<'c>> {
         let v = self.view;
         let ri = v.radius[i];
@@ -129,7 +131,7 @@ impl WallSide<'_> {
             w_j: Vec3::zeros(),
             inv_inertia_sum: v.inv_inertia[i],
             share: share(v.contacts[i]),
-            params: ctx.table.get(v.material[i], wall.material),
+            params,
         })
     }
 
@@ -143,16 +145,15 @@ impl WallSide<'_> {
         (wr, rows): (&mut WallRows, &mut ParticleRows),
         b: &mut Batch,
     ) {
-        let (v, base) = (self.view, wr.touching.base());
-        let zero = Vec3::zeros();
+        let base = wr.touching.base();
         b.len = 0;
         for q in 0..wr.touching.data.len() {
             let k = base + q;
             let i = self.particle[k] as usize;
             let o = i - rows.f.start;
             let wall = &ctx.walls[self.wall[k] as usize];
-            let ri = v.radius[i];
-            let Some((dist, normal)) = wall.distance_below(&v.pos[i], ri) else {
+            let motion = (rows.v.data[o], rows.w.data[o]);
+            let Some(c) = self.contact(wall, i, motion, params) else {
                 wr.touching.data[q] = 0;
                 continue;
             };
@@ -161,17 +162,17 @@ impl WallSide<'_> {
             b.pair[n] = q as u32;
             b.owner[n] = o as u32;
             // A wall's lane: the unit normal for the offset, the overlap for the radii.
-            batch::set(&mut b.d, n, normal);
-            b.r_sum[n] = ri - dist;
-            b.r_eff[n] = ri;
-            b.m_eff[n] = v.mass[i];
-            b.arm_i[n] = ri;
-            b.arm_j[n] = 0.0;
-            batch::set(&mut b.rel_vel, n, rows.v.data[o]);
-            batch::set(&mut b.w_i, n, rows.w.data[o]);
-            batch::set(&mut b.w_j, n, zero);
-            b.inv_inertia_sum[n] = v.inv_inertia[i];
-            b.share[n] = share(v.contacts[i]);
+            batch::set(&mut b.d, n, c.n);
+            b.r_sum[n] = c.delta;
+            b.r_eff[n] = c.r_eff;
+            b.m_eff[n] = c.m_eff;
+            b.arm_i[n] = c.arm_i;
+            b.arm_j[n] = c.arm_j;
+            batch::set(&mut b.rel_vel, n, c.rel_vel);
+            batch::set(&mut b.w_i, n, c.w_i);
+            batch::set(&mut b.w_j, n, c.w_j);
+            b.inv_inertia_sum[n] = c.inv_inertia_sum;
+            b.share[n] = c.share;
             let h = History::kept(&wr.shear, &wr.roll, q, live);
             batch::set(&mut b.shear, n, h.shear);
             batch::set(&mut b.roll, n, h.roll);
