@@ -100,7 +100,10 @@ pub(super) fn finish<L: ContactLaw, R: RollingLaw>(
         half_dt: 0.5 * ctx.dt,
         kick,
     };
-    parallel::for_each(piece, &|piece: Out| shared.piece(piece));
+    // The thread's batch is taken here, outside the vector versions of the piece: a
+    // closure given to the thread-local is compiled on its own, for the baseline, and the
+    // batched walls inside it ran on SSE2 (11% of `bench collapse` on one thread).
+    parallel::for_each(piece, &|piece: Out| batch::with(|b| shared.piece(piece, b)));
 }
 
 /// What every piece of pass 2 reads; copied into each, so the loops hold it in registers.
@@ -125,11 +128,11 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
     crate::simd::widest! {
         /// Pass 2 over one piece: each particle's pairs as the second one, its walls and
         /// the closing half kick, with the widest vectors the processor has.
-        fn piece = piece_any / piece_avx512 / piece_avx2 (&self, piece: Out)
+        fn piece = piece_any / piece_avx512 / piece_avx2 (&self, piece: Out, b: &mut batch::Batch)
     }
 
     #[inline(always)]
-    fn piece_any(&self, piece: Out) {
+    fn piece_any(&self, piece: Out, b: &mut batch::Batch) {
         let Shared {
             ctx,
             view,
@@ -159,9 +162,7 @@ impl<L: ContactLaw, R: RollingLaw> Shared<'_, L, R> {
             particle: wall_particle,
         };
         match wall_params {
-            Some(params) => {
-                batch::with(|b| walls.add_batched(&ctx, params, (&mut wr, &mut rows), b))
-            }
+            Some(params) => walls.add_batched(&ctx, params, (&mut wr, &mut rows), b),
             None => walls.add(&ctx, &mut wr, &mut rows),
         }
         if kick {
