@@ -7,7 +7,7 @@
 //! sums are the same to the bit.
 
 /// Which of a row's -y, +y, -z, +z neighbour rows exist: bits 0 to 3. The row kernels
-/// (the multigrid's `Row`, the pressure operator's `apply_row`) take it as a constant
+/// (the multigrid's `Raw` kernels, the pressure operator's `apply_row`) take it as a constant
 /// ([`on_sides`]), so each of the 16 cases is a loop without tests.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct Sides(pub u8);
@@ -17,11 +17,6 @@ impl Sides {
     pub fn of(y: usize, z: usize, ny: usize, nz: usize) -> Self {
         let bit = |b: bool, k: u8| (b as u8) << k;
         Sides(bit(y > 0, 0) | bit(y + 1 < ny, 1) | bit(z > 0, 2) | bit(z + 1 < nz, 3))
-    }
-
-    #[inline]
-    pub fn has(self) -> [bool; 4] {
-        [0, 1, 2, 3].map(|k| self.0 & (1 << k) != 0)
     }
 }
 

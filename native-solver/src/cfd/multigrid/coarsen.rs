@@ -13,7 +13,7 @@
 //! over-correction that makes piecewise-constant aggregation converge like a geometric
 //! multigrid.
 
-use super::stencil::{inverse, on_sides, Owned, Row, Stencil};
+use super::stencil::{inverse, on_sides, Owned, Raw, Sides, Stencil};
 use crate::cfd::par;
 
 /// Rediscretisation factor of the coarse operator against R A P.
@@ -102,16 +102,21 @@ pub fn operator(fine: &Stencil) -> Owned {
 /// residual's restriction: row by row, x fastest, each fine row's pair summed first). The
 /// fine rows of a coarse row are taken one after the other, each adding its pairs to every
 /// coarse cell of the row, which keeps that order; rows of more than two cells take the
-/// row kernels ([`Row::residuals`], [`Row::end_residual`]).
+/// row kernel ([`add_row`]).
 pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
     let nf = fine.n;
     par::rows(nc, coarse, |_, y, z, out| {
+        // (Pointers do not go to other threads: each row takes its own.)
+        let raw = (nf[0] > 2).then(|| Raw::of(fine, x, b));
         out.fill(0.0);
         for k in children(nf[2], nc[2], z) {
             for j in children(nf[1], nc[1], y) {
                 let base = nf[0] * (j + nf[1] * k);
-                match fine.row(x, b, j, k) {
-                    Some((row, sides)) => on_sides!(sides, add_row(&row, nf[0], out)),
+                match &raw {
+                    Some(raw) => {
+                        let sides = Sides::of(j, k, nf[1], nf[2]);
+                        on_sides!(sides, add_row(raw, base, nf[0], out))
+                    }
                     None => {
                         let generic = |f: usize| fine.residual_at(x, b, base + f, f, j, k);
                         for (i, o) in out.iter_mut().enumerate() {
@@ -127,22 +132,29 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
 /// Fine cells whose residuals [`add_row`] holds at once.
 const BLOCK: usize = 64;
 
-/// out[i] += the residuals of the fine cells of coarse cell i in one fine `row` (neighbour
-/// rows `S`, [`Sides`]), each pair summed first: the residuals of a block of fine cells at
-/// a time ([`Row::residuals`], the x ends by [`Row::end_residual`]), then their sums in
-/// pairs (the row has nxf > 2 cells, so every coarse cell but an odd row's last has two).
+/// out[i] += the residuals of the fine cells of coarse cell i in the fine row of nxf > 2
+/// cells starting at cell `base` (neighbour rows `S`, [`Sides`]), each pair summed first:
+/// the residuals of a block of fine cells at a time, then their sums in pairs (every
+/// coarse cell but an odd row's last has two).
 #[inline(always)]
-fn add_row<const S: u8>(row: &Row<f64>, nxf: usize, out: &mut [f64]) {
+fn add_row<const S: u8>(raw: &Raw<f64>, base: usize, nxf: usize, out: &mut [f64]) {
     let mut r = [0.0; BLOCK];
     for f0 in (0..nxf).step_by(BLOCK) {
         let f1 = (f0 + BLOCK).min(nxf);
         let (lo, hi) = (f0.max(1), f1.min(nxf - 1));
-        row.residuals::<S>(lo, &mut r[lo - f0..hi - f0]);
-        if f0 == 0 {
-            r[0] = row.end_residual::<S>(0);
-        }
-        if f1 == nxf {
-            r[nxf - 1 - f0] = row.end_residual::<S>(nxf - 1);
+        // SAFETY: `base` starts a row of the level with the neighbour rows `S`
+        // (restrict_residual), and each cell is of that row, the first without W and the
+        // last without E.
+        unsafe {
+            for (q, o) in r[lo - f0..hi - f0].iter_mut().enumerate() {
+                *o = raw.residual::<S, true, true>(base + lo + q);
+            }
+            if f0 == 0 {
+                r[0] = raw.residual::<S, false, true>(base);
+            }
+            if f1 == nxf {
+                r[nxf - 1 - f0] = raw.residual::<S, true, false>(base + nxf - 1);
+            }
         }
         let len = f1 - f0;
         for (i, o) in out[f0 / 2..f1.div_ceil(2)].iter_mut().enumerate() {

@@ -4,7 +4,7 @@
 
 use crate::cfd::par;
 pub(crate) use crate::cfd::sides::on_sides;
-pub use crate::cfd::sides::{span, Sides};
+pub use crate::cfd::sides::Sides;
 
 /// A level's operator, borrowed: `up[a][c]` couples cell c to its +a neighbour (0 at the
 /// +a end of the grid), `inv_diag` is 1 / diag (0 where diag is not positive: a cell
@@ -90,57 +90,6 @@ impl<'a> Stencil<'a> {
     pub fn residual_at(&self, x: &[f64], b: &[f64], c: usize, i: usize, y: usize, z: usize) -> f64 {
         b[c] - (self.diag[c] * x[c] - self.neighbours_by(|k| x[k], c, i, y, z))
     }
-
-    /// The arrays around row (y, z) and which of its -y, +y, -z, +z neighbour rows exist
-    /// ([`Sides`]), for rows of at least three cells (else None): their cells but the two
-    /// x ends take the row kernels, the same sums without the tests. A missing
-    /// neighbour row's slices are the row's own, never read.
-    #[inline]
-    pub fn row<'x, T>(
-        &self,
-        x: &'x [T],
-        b: &'x [f64],
-        y: usize,
-        z: usize,
-    ) -> Option<(Row<'x, T>, Sides)>
-    where
-        'a: 'x,
-    {
-        let (nx, ny, nz) = (self.n[0], self.n[1], self.n[2]);
-        if nx <= 2 {
-            return None;
-        }
-        let sides = Sides::of(y, z, ny, nz);
-        let sz = nx * ny;
-        let c = nx * (y + ny * z);
-        let at = |v: &'x [T], c: usize| &v[c..c + nx];
-        let up = |v: &'a [f64], c: usize| &v[c..c + nx];
-        let below = |has: bool, stride: usize| if has { c - stride } else { c };
-        let above = |has: bool, stride: usize| if has { c + stride } else { c };
-        let [my, py, mz, pz] = sides.has();
-        Some((
-            Row {
-                x: [
-                    at(x, c),
-                    at(x, below(my, nx)),
-                    at(x, above(py, nx)),
-                    at(x, below(mz, sz)),
-                    at(x, above(pz, sz)),
-                ],
-                up: [
-                    up(self.up[0], c),
-                    up(self.up[1], below(my, nx)),
-                    up(self.up[1], c),
-                    up(self.up[2], below(mz, sz)),
-                    up(self.up[2], c),
-                ],
-                diag: up(self.diag, c),
-                inv_diag: up(self.inv_diag, c),
-                b: &b[c..c + nx],
-            },
-            sides,
-        ))
-    }
 }
 
 /// A cell's value, read from a plain array or from the threads' shared one
@@ -156,81 +105,97 @@ impl Value for f64 {
     }
 }
 
-/// One grid row ([`Stencil::row`]): x of the row and of its -y, +y, -z, +z neighbour rows,
-/// the couplings to them (`up[0]` the row's +x ones, then -y, +y, -z, +z), and the row's
-/// diagonal, inverse diagonal and right-hand side.
-pub struct Row<'x, T> {
-    pub x: [&'x [T]; 5],
-    pub up: [&'x [f64]; 5],
-    pub diag: &'x [f64],
-    pub inv_diag: &'x [f64],
-    pub b: &'x [f64],
+/// A level's arrays as pointers, for the kernels over a row's cells ([`super::sweep`]'s
+/// relaxation, [`super::coarsen`]'s restricted residual), which read them without bounds
+/// checks: a row's cells are few (10 to 50 on the settling meshes), and slicing its 13
+/// arrays, checked, cost more instructions than computing them (about 270 a row against
+/// 27 a cell, callgrind). Every array has the level's cells ([`Raw::of`]); `x` holds
+/// values of `T` ([`Value`]).
+pub struct Raw<T> {
+    pub x: *const T,
+    b: *const f64,
+    diag: *const f64,
+    inv: *const f64,
+    up: [*const f64; 3],
+    /// Strides of y and z.
+    sy: usize,
+    sz: usize,
 }
 
-impl<T: Value> Row<'_, T> {
-    /// [`Stencil::neighbours_by`] of the row's first or last cell (i = 0 or nx - 1), whose
-    /// -x or +x neighbour is missing, where the neighbour rows of `S` ([`Sides`]) exist: the
-    /// same products added in the same order, with only the x tests.
+impl<T: Value> Raw<T> {
+    pub fn of(a: &Stencil, x: &[T], b: &[f64]) -> Self {
+        let cells = a.cells();
+        // The kernels index every array up to the level's last cell (the SAFETY of
+        // `neighbours`).
+        assert!(
+            [x.len(), b.len(), a.diag.len(), a.inv_diag.len()]
+                .iter()
+                .all(|&l| l == cells)
+                && a.up.iter().all(|u| u.len() == cells),
+            "multigrid: arrays of another level"
+        );
+        Self {
+            x: x.as_ptr(),
+            b: b.as_ptr(),
+            diag: a.diag.as_ptr(),
+            inv: a.inv_diag.as_ptr(),
+            up: a.up.map(|u| u.as_ptr()),
+            sy: a.n[0],
+            sz: a.n[0] * a.n[1],
+        }
+    }
+
+    /// [`Stencil::neighbours_by`] of cell c: the -x term if `W`, the +x one if `E`, then
+    /// those of the neighbour rows of `S` ([`Sides`]), the same products added in the
+    /// same order, so the same bits.
+    ///
+    /// # Safety
+    /// c is a cell of the level ([`Raw::of`]'s arrays), and each neighbour read exists:
+    /// c is not the first of its row if `W`, nor the last if `E`, and its row has the
+    /// neighbour rows of `S`. Then every index read is a cell of the level.
     #[inline(always)]
-    pub fn end_neighbours<const S: u8>(&self, i: usize) -> f64 {
-        let (x, u, nx) = (&self.x, &self.up, self.b.len());
+    pub unsafe fn neighbours<const S: u8, const W: bool, const E: bool>(&self, c: usize) -> f64 {
+        let (sy, sz) = (self.sy, self.sz);
+        let x = |k: usize| (*self.x.add(k)).value();
+        let u = |a: usize, k: usize| *self.up[a].add(k);
         let mut v = 0.0;
-        if i > 0 {
-            v += u[0][i - 1] * x[0][i - 1].value();
+        if W {
+            v += u(0, c - 1) * x(c - 1);
         }
-        if i + 1 < nx {
-            v += u[0][i] * x[0][i + 1].value();
+        if E {
+            v += u(0, c) * x(c + 1);
         }
-        for k in 1..5 {
-            if S & (1 << (k - 1)) != 0 {
-                v += u[k][i] * x[k][i].value();
-            }
+        if S & 1 != 0 {
+            v += u(1, c - sy) * x(c - sy);
+        }
+        if S & 2 != 0 {
+            v += u(1, c) * x(c + sy);
+        }
+        if S & 4 != 0 {
+            v += u(2, c - sz) * x(c - sz);
+        }
+        if S & 8 != 0 {
+            v += u(2, c) * x(c + sz);
         }
         v
     }
 
-    /// (b - A x) at the row's first or last cell, as [`Stencil::residual_at`].
+    /// (b + neighbours) / diag at cell c: its relaxed value.
+    ///
+    /// # Safety
+    /// As [`Self::neighbours`].
     #[inline(always)]
-    pub fn end_residual<const S: u8>(&self, i: usize) -> f64 {
-        self.b[i] - (self.diag[i] * self.x[0][i].value() - self.end_neighbours::<S>(i))
+    pub unsafe fn relaxed<const S: u8, const W: bool, const E: bool>(&self, c: usize) -> f64 {
+        (*self.b.add(c) + self.neighbours::<S, W, E>(c)) * *self.inv.add(c)
     }
-}
 
-impl Row<'_, f64> {
-    /// out[j] = (b - A x) at cell lo + j of the row, for cells 0 < lo + j < nx - 1: the
-    /// terms of [`Stencil::residual_at`] in its order, without the tests, and with every
-    /// array taken as a slice of out's length, so the loop has no bounds checks and
-    /// vectorises.
+    /// (b - A x) at cell c, as [`Stencil::residual_at`].
+    ///
+    /// # Safety
+    /// As [`Self::neighbours`].
     #[inline(always)]
-    pub fn residuals<const S: u8>(&self, lo: usize, out: &mut [f64]) {
-        let m = out.len();
-        let (b, d, xc) = (
-            span(self.b, lo, m),
-            span(self.diag, lo, m),
-            span(self.x[0], lo, m),
-        );
-        let (uw, xw) = (span(self.up[0], lo - 1, m), span(self.x[0], lo - 1, m));
-        let (ue, xe) = (span(self.up[0], lo, m), span(self.x[0], lo + 1, m));
-        let side = |k: usize| (span(self.up[k], lo, m), span(self.x[k], lo, m));
-        let ((us, xs), (un, xn)) = (side(1), side(2));
-        let ((ub, xb), (ut, xt)) = (side(3), side(4));
-        for (j, o) in out.iter_mut().enumerate() {
-            let mut v = 0.0;
-            v += uw[j] * xw[j];
-            v += ue[j] * xe[j];
-            if S & 1 != 0 {
-                v += us[j] * xs[j];
-            }
-            if S & 2 != 0 {
-                v += un[j] * xn[j];
-            }
-            if S & 4 != 0 {
-                v += ub[j] * xb[j];
-            }
-            if S & 8 != 0 {
-                v += ut[j] * xt[j];
-            }
-            *o = b[j] - (d[j] * xc[j] - v);
-        }
+    pub unsafe fn residual<const S: u8, const W: bool, const E: bool>(&self, c: usize) -> f64 {
+        let xc = (*self.x.add(c)).value();
+        *self.b.add(c) - (*self.diag.add(c) * xc - self.neighbours::<S, W, E>(c))
     }
 }

@@ -19,7 +19,7 @@
 
 use std::sync::atomic::{AtomicU64, Ordering::Relaxed};
 
-use super::stencil::{on_sides, span, Row, Stencil, Value};
+use super::stencil::{on_sides, Raw, Sides, Stencil, Value};
 use crate::cfd::par;
 
 impl Value for AtomicU64 {
@@ -49,63 +49,26 @@ fn shared(x: &mut [f64]) -> &[AtomicU64] {
     unsafe { &*(x as *mut [f64] as *const [AtomicU64]) }
 }
 
-/// Relaxes the cells i0, i0 + 2, ... of `row` (i0 = 0 or 1; nx > 2 cells), whose neighbour
-/// rows are `S` ([`Sides`]): the x ends by [`Row::end_neighbours`], the others by
-/// [`inner_cells`].
+/// Relaxes the cells i0, i0 + 2, ... (i0 = 0 or 1) of the row of nx > 2 cells starting at
+/// cell `base`, whose neighbour rows are `S` ([`Sides`]): the x ends with their one x
+/// neighbour, the cells between with both.
 #[inline(always)]
-fn relax_row<const S: u8>(row: &Row<AtomicU64>, i0: usize, nx: usize) {
-    let relax = |i: usize, nb: f64| store(&row.x[0][i], (row.b[i] + nb) * row.inv_diag[i]);
-    let lo = if i0 == 0 {
-        relax(0, row.end_neighbours::<S>(0));
-        2
-    } else {
-        i0
-    };
-    // The cells lo, lo + 2, ... < nx - 1.
-    let count = (nx - 1).saturating_sub(lo).div_ceil(2);
-    if count > 0 {
-        inner_cells::<S>(row, lo, count);
-    }
-    let last = lo + 2 * count;
-    if last + 1 == nx {
-        relax(last, row.end_neighbours::<S>(last));
-    }
-}
-
-/// Relaxes `count` > 0 cells lo, lo + 2, ... inside the row: [`Stencil::neighbours_by`]'s
-/// sum without the tests, the same products added in the same order, with every array
-/// taken as a slice that ends at the last cell's neighbour, so the loop has no bounds
-/// checks (27 instructions a cell, against 37 with them).
-#[inline(always)]
-fn inner_cells<const S: u8>(row: &Row<AtomicU64>, lo: usize, count: usize) {
-    let len = 2 * count - 1;
-    let (x, u) = (&row.x, &row.up);
-    let (xw, uw) = (span(x[0], lo - 1, len), span(u[0], lo - 1, len));
-    let (xe, ue) = (span(x[0], lo + 1, len), span(u[0], lo, len));
-    let xc = span(x[0], lo, len);
-    let (b, inv) = (span(row.b, lo, len), span(row.inv_diag, lo, len));
-    // A missing neighbour row's slices are the row's own (never read).
-    let side = |k: usize| (span(x[k], lo, len), span(u[k], lo, len));
-    let ((xs, us), (xn, un)) = (side(1), side(2));
-    let ((xb, ub), (xt, ut)) = (side(3), side(4));
-    for k in 0..count {
-        let j = 2 * k;
-        let mut v = 0.0;
-        v += uw[j] * xw[j].value();
-        v += ue[j] * xe[j].value();
-        if S & 1 != 0 {
-            v += us[j] * xs[j].value();
+fn relax_row<const S: u8>(raw: &Raw<AtomicU64>, base: usize, i0: usize, nx: usize) {
+    // SAFETY: `base` starts a row of the level with the neighbour rows `S` (relax_plane),
+    // and each cell below is of that row, the first without W and the last without E.
+    unsafe {
+        let relax = |c: usize, v: f64| store(&*raw.x.add(c), v);
+        if i0 == 0 {
+            relax(base, raw.relaxed::<S, false, true>(base));
         }
-        if S & 2 != 0 {
-            v += un[j] * xn[j].value();
+        let mut i = if i0 == 0 { 2 } else { i0 };
+        while i + 1 < nx {
+            relax(base + i, raw.relaxed::<S, true, true>(base + i));
+            i += 2;
         }
-        if S & 4 != 0 {
-            v += ub[j] * xb[j].value();
+        if i + 1 == nx {
+            relax(base + i, raw.relaxed::<S, true, false>(base + i));
         }
-        if S & 8 != 0 {
-            v += ut[j] * xt[j].value();
-        }
-        store(&xc[j], (b[j] + v) * inv[j]);
     }
 }
 
@@ -113,19 +76,23 @@ impl Stencil<'_> {
     /// Relaxes the cells of `colour` (0 red, 1 black) in plane z. Rows of more than two
     /// cells take the row kernels ([`relax_row`]).
     fn relax_plane(&self, x: &[AtomicU64], b: &[f64], z: usize, colour: usize) {
-        let (nx, ny) = (self.n[0], self.n[1]);
+        let (nx, ny, nz) = (self.n[0], self.n[1], self.n[2]);
+        if nx > 2 {
+            let raw = Raw::of(self, x, b);
+            for y in 0..ny {
+                let first = (colour + y + z) & 1;
+                let sides = Sides::of(y, z, ny, nz);
+                on_sides!(sides, relax_row(&raw, nx * (y + ny * z), first, nx));
+            }
+            return;
+        }
         let get = |k: usize| x[k].value();
         for y in 0..ny {
             let base = nx * (y + ny * z);
-            let first = (colour + y + z) & 1;
-            let generic = |i: usize| {
+            for i in ((colour + y + z) & 1..nx).step_by(2) {
                 let c = base + i;
                 let v = (b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c];
                 store(&x[c], v);
-            };
-            match self.row(x, b, y, z) {
-                Some((row, sides)) => on_sides!(sides, relax_row(&row, first, nx)),
-                None => (first..nx).step_by(2).for_each(generic),
             }
         }
     }
