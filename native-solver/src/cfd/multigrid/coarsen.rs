@@ -169,8 +169,12 @@ pub fn prolong_add(nf: [usize; 3], fine: &mut [f64], nc: [usize; 3], coarse: &[f
     let half = |a: usize, v: usize| if nf[a] == nc[a] { v } else { v / 2 };
     par::rows(nf, fine, |_, y, z, out| {
         let base = nc[0] * (half(1, y) + nc[1] * half(2, z));
+        let row = &coarse[base..base + nc[0]];
+        // Along x the fine cells go in pairs (the last alone on an odd row), unless x is
+        // not coarsened (one cell).
+        let shift = (nf[0] != nc[0]) as u32;
         for (i, o) in out.iter_mut().enumerate() {
-            *o += coarse[base + half(0, i)];
+            *o += row[i >> shift];
         }
     });
 }
