@@ -137,7 +137,7 @@ const BLOCK: usize = 64;
 /// the residuals of a block of fine cells at a time, then their sums in pairs (every
 /// coarse cell but an odd row's last has two).
 #[inline(always)]
-fn add_row<const S: u8>(raw: &Raw<f64>, base: usize, nxf: usize, out: &mut [f64]) {
+fn add_row<const S: u8>(raw: &Raw<'_, f64>, base: usize, nxf: usize, out: &mut [f64]) {
     let mut r = [0.0; BLOCK];
     for f0 in (0..nxf).step_by(BLOCK) {
         let f1 = (f0 + BLOCK).min(nxf);

@@ -110,8 +110,9 @@ impl Value for f64 {
 /// checks: a row's cells are few (10 to 50 on the settling meshes), and slicing its 13
 /// arrays, checked, cost more instructions than computing them (about 270 a row against
 /// 27 a cell, callgrind). Every array has the level's cells ([`Raw::of`]); `x` holds
-/// values of `T` ([`Value`]).
-pub struct Raw<T> {
+/// values of `T` ([`Value`]). It borrows the arrays for `'a`, as the slices it was made
+/// from.
+pub struct Raw<'a, T> {
     pub x: *const T,
     b: *const f64,
     diag: *const f64,
@@ -120,10 +121,11 @@ pub struct Raw<T> {
     /// Strides of y and z.
     sy: usize,
     sz: usize,
+    arrays: std::marker::PhantomData<&'a [T]>,
 }
 
-impl<T: Value> Raw<T> {
-    pub fn of(a: &Stencil, x: &[T], b: &[f64]) -> Self {
+impl<'a, T: Value> Raw<'a, T> {
+    pub fn of(a: &Stencil<'a>, x: &'a [T], b: &'a [f64]) -> Self {
         let cells = a.cells();
         // The kernels index every array up to the level's last cell (the SAFETY of
         // `neighbours`).
@@ -142,6 +144,7 @@ impl<T: Value> Raw<T> {
             up: a.up.map(|u| u.as_ptr()),
             sy: a.n[0],
             sz: a.n[0] * a.n[1],
+            arrays: std::marker::PhantomData,
         }
     }
 

@@ -53,7 +53,7 @@ fn shared(x: &mut [f64]) -> &[AtomicU64] {
 /// cell `base`, whose neighbour rows are `S` ([`Sides`]): the x ends with their one x
 /// neighbour, the cells between with both.
 #[inline(always)]
-fn relax_row<const S: u8>(raw: &Raw<AtomicU64>, base: usize, i0: usize, nx: usize) {
+fn relax_row<const S: u8>(raw: &Raw<'_, AtomicU64>, base: usize, i0: usize, nx: usize) {
     // SAFETY: `base` starts a row of the level with the neighbour rows `S` (relax_plane),
     // and each cell below is of that row, the first without W and the last without E.
     unsafe {
