@@ -101,29 +101,18 @@ pub fn operator(fine: &Stencil) -> Owned {
 /// residual computed where it is summed, never stored (the sum in the order of a stored
 /// residual's restriction: row by row, x fastest, each fine row's pair summed first). The
 /// fine rows of a coarse row are taken one after the other, each adding its pairs to every
-/// coarse cell of the row, which keeps that order; rows of more than two cells take the
-/// row kernel ([`add_row`]).
+/// coarse cell of the row ([`add_row`]), which keeps that order.
 pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], coarse: &mut [f64]) {
     let nf = fine.n;
     par::rows(nc, coarse, |_, y, z, out| {
         // (Pointers do not go to other threads: each row takes its own.)
-        let raw = (nf[0] > 2).then(|| Raw::of(fine, x, b));
+        let raw = Raw::of(fine, x, b);
         out.fill(0.0);
         for k in children(nf[2], nc[2], z) {
             for j in children(nf[1], nc[1], y) {
                 let base = nf[0] * (j + nf[1] * k);
-                match &raw {
-                    Some(raw) => {
-                        let sides = Sides::of(j, k, nf[1], nf[2]);
-                        on_sides!(sides, add_row(raw, base, nf[0], out))
-                    }
-                    None => {
-                        let generic = |f: usize| fine.residual_at(x, b, base + f, f, j, k);
-                        for (i, o) in out.iter_mut().enumerate() {
-                            *o += children(nf[0], nc[0], i).map(generic).sum::<f64>();
-                        }
-                    }
-                }
+                let sides = Sides::of(j, k, nf[1], nf[2]);
+                on_sides!(sides, add_row(&raw, base, nf[0], out));
             }
         }
     });
@@ -132,12 +121,17 @@ pub fn restrict_residual(fine: &Stencil, x: &[f64], b: &[f64], nc: [usize; 3], c
 /// Fine cells whose residuals [`add_row`] holds at once.
 const BLOCK: usize = 64;
 
-/// out[i] += the residuals of the fine cells of coarse cell i in the fine row of nxf > 2
+/// out[i] += the residuals of the fine cells of coarse cell i in the fine row of nxf
 /// cells starting at cell `base` (neighbour rows `S`, [`Sides`]), each pair summed first:
 /// the residuals of a block of fine cells at a time, then their sums in pairs (every
-/// coarse cell but an odd row's last has two).
+/// coarse cell but an odd row's last has two; a row of one cell is not coarsened).
 #[inline(always)]
 fn add_row<const S: u8>(raw: &Raw<'_, f64>, base: usize, nxf: usize, out: &mut [f64]) {
+    if nxf == 1 {
+        // SAFETY: `base` is the one cell of a row with the neighbour rows `S`.
+        out[0] += unsafe { raw.residual::<S, false, false>(base) };
+        return;
+    }
     let mut r = [0.0; BLOCK];
     for f0 in (0..nxf).step_by(BLOCK) {
         let f1 = (f0 + BLOCK).min(nxf);

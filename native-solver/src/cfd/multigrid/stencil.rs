@@ -1,5 +1,6 @@
-//! The 7-point operator of one grid level and its kernels: the residual of a cell, and the
-//! branch-free rows that the residual and the sweep ([`super::sweep`]) take inside the grid.
+//! The 7-point operator of one grid level and its kernels: a cell's neighbour sum, its
+//! relaxed value and its residual, without tests ([`Raw`]), for the rows that the sweep
+//! ([`super::sweep`]) and the restriction ([`super::coarsen`]) walk.
 //! Cells are red where i + j + k is even.
 
 use crate::cfd::par;
@@ -49,47 +50,6 @@ impl<'a> Stencil<'a> {
     pub fn cells(&self) -> usize {
         self.n[0] * self.n[1] * self.n[2]
     }
-
-    /// sum over the neighbours of cell c (at x = i, row y, z) of coupling * x_nb, in the
-    /// order -x, +x, -y, +y, -z, +z; `x` gives a cell's value.
-    #[inline(always)]
-    pub fn neighbours_by(
-        &self,
-        x: impl Fn(usize) -> f64,
-        c: usize,
-        i: usize,
-        y: usize,
-        z: usize,
-    ) -> f64 {
-        let (nx, sy) = (self.n[0], self.n[0]);
-        let sz = self.n[0] * self.n[1];
-        let mut v = 0.0;
-        if i > 0 {
-            v += self.up[0][c - 1] * x(c - 1);
-        }
-        if i + 1 < nx {
-            v += self.up[0][c] * x(c + 1);
-        }
-        if y > 0 {
-            v += self.up[1][c - sy] * x(c - sy);
-        }
-        if y + 1 < self.n[1] {
-            v += self.up[1][c] * x(c + sy);
-        }
-        if z > 0 {
-            v += self.up[2][c - sz] * x(c - sz);
-        }
-        if z + 1 < self.n[2] {
-            v += self.up[2][c] * x(c + sz);
-        }
-        v
-    }
-
-    /// (b - A x) at cell c (at x = i, row y, z).
-    #[inline(always)]
-    pub fn residual_at(&self, x: &[f64], b: &[f64], c: usize, i: usize, y: usize, z: usize) -> f64 {
-        b[c] - (self.diag[c] * x[c] - self.neighbours_by(|k| x[k], c, i, y, z))
-    }
 }
 
 /// A cell's value, read from a plain array or from the threads' shared one
@@ -107,9 +67,10 @@ impl Value for f64 {
 
 /// A level's arrays as pointers, for the kernels over a row's cells ([`super::sweep`]'s
 /// relaxation, [`super::coarsen`]'s restricted residual), which read them without bounds
-/// checks: a row's cells are few (10 to 50 on the settling meshes), and slicing its 13
-/// arrays, checked, cost more instructions than computing them (about 270 a row against
-/// 27 a cell, callgrind). Every array has the level's cells ([`Raw::of`]); `x` holds
+/// checks and without a test per neighbour (which neighbours a cell has is given as
+/// constants): a row's cells are few (10 to 50 on the settling meshes), and slicing its
+/// 13 arrays, checked, cost more instructions than computing them (about 270 a row
+/// against 27 a cell, callgrind). Every array has the level's cells ([`Raw::of`]); `x` holds
 /// values of `T` ([`Value`]). It borrows the arrays for `'a`, as the slices it was made
 /// from.
 pub struct Raw<'a, T> {
@@ -148,9 +109,9 @@ impl<'a, T: Value> Raw<'a, T> {
         }
     }
 
-    /// [`Stencil::neighbours_by`] of cell c: the -x term if `W`, the +x one if `E`, then
-    /// those of the neighbour rows of `S` ([`Sides`]), the same products added in the
-    /// same order, so the same bits.
+    /// sum over the neighbours of cell c of coupling * x_nb, in the order -x, +x, -y, +y,
+    /// -z, +z: the -x term if `W`, the +x one if `E`, then those of the neighbour rows of
+    /// `S` ([`Sides`]).
     ///
     /// # Safety
     /// c is a cell of the level ([`Raw::of`]'s arrays), and each neighbour read exists:
@@ -192,7 +153,7 @@ impl<'a, T: Value> Raw<'a, T> {
         (*self.b.add(c) + self.neighbours::<S, W, E>(c)) * *self.inv.add(c)
     }
 
-    /// (b - A x) at cell c, as [`Stencil::residual_at`].
+    /// (b - A x) at cell c.
     ///
     /// # Safety
     /// As [`Self::neighbours`].

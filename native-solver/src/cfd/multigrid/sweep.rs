@@ -49,15 +49,21 @@ fn shared(x: &mut [f64]) -> &[AtomicU64] {
     unsafe { &*(x as *mut [f64] as *const [AtomicU64]) }
 }
 
-/// Relaxes the cells i0, i0 + 2, ... (i0 = 0 or 1) of the row of nx > 2 cells starting at
-/// cell `base`, whose neighbour rows are `S` ([`Sides`]): the x ends with their one x
-/// neighbour, the cells between with both.
+/// Relaxes the cells i0, i0 + 2, ... (i0 = 0 or 1) of the row of nx cells starting at cell
+/// `base`, whose neighbour rows are `S` ([`Sides`]): the x ends with their one x
+/// neighbour (none in a row of one cell), the cells between with both.
 #[inline(always)]
 fn relax_row<const S: u8>(raw: &Raw<'_, AtomicU64>, base: usize, i0: usize, nx: usize) {
     // SAFETY: `base` starts a row of the level with the neighbour rows `S` (relax_plane),
-    // and each cell below is of that row, the first without W and the last without E.
+    // and each cell below is of that row, the first without W, the last without E.
     unsafe {
         let relax = |c: usize, v: f64| store(&*raw.x.add(c), v);
+        if nx == 1 {
+            if i0 == 0 {
+                relax(base, raw.relaxed::<S, false, false>(base));
+            }
+            return;
+        }
         if i0 == 0 {
             relax(base, raw.relaxed::<S, false, true>(base));
         }
@@ -73,27 +79,15 @@ fn relax_row<const S: u8>(raw: &Raw<'_, AtomicU64>, base: usize, i0: usize, nx: 
 }
 
 impl Stencil<'_> {
-    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z. Rows of more than two
-    /// cells take the row kernels ([`relax_row`]).
+    /// Relaxes the cells of `colour` (0 red, 1 black) in plane z, row by row
+    /// ([`relax_row`]).
     fn relax_plane(&self, x: &[AtomicU64], b: &[f64], z: usize, colour: usize) {
         let (nx, ny, nz) = (self.n[0], self.n[1], self.n[2]);
-        if nx > 2 {
-            let raw = Raw::of(self, x, b);
-            for y in 0..ny {
-                let first = (colour + y + z) & 1;
-                let sides = Sides::of(y, z, ny, nz);
-                on_sides!(sides, relax_row(&raw, nx * (y + ny * z), first, nx));
-            }
-            return;
-        }
-        let get = |k: usize| x[k].value();
+        let raw = Raw::of(self, x, b);
         for y in 0..ny {
-            let base = nx * (y + ny * z);
-            for i in ((colour + y + z) & 1..nx).step_by(2) {
-                let c = base + i;
-                let v = (b[c] + self.neighbours_by(get, c, i, y, z)) * self.inv_diag[c];
-                store(&x[c], v);
-            }
+            let first = (colour + y + z) & 1;
+            let sides = Sides::of(y, z, ny, nz);
+            on_sides!(sides, relax_row(&raw, nx * (y + ny * z), first, nx));
         }
     }
 
