@@ -180,7 +180,7 @@ pub fn solve(
             cg(grid, op, b, p, limits, pre, Dot::Ordered)
         }
         PressureSolver::Multigrid => {
-            let mut mg = Multigrid::new(grid.n, op);
+            let mut mg = Multigrid::new(grid.n, grid.h, op);
             let pre = |r: &[f64], z: &mut [f64]| mg.apply(op, r, z);
             cg(grid, op, b, p, limits, pre, Dot::Chunked)
         }

@@ -1,8 +1,9 @@
 //! Geometric multigrid on the pressure grid, used as the preconditioner of conjugate
 //! gradients (MGPCG).
 //!
-//! Levels: the cell grid, then grids coarsened by two along every axis ([`coarsen`]) down
-//! to at most [`COARSEST`] cells, which are solved exactly ([`dense`]). One application is a
+//! Levels: the cell grid, then grids coarsened by two along the axes of the smaller cells
+//! ([`coarsen`], semi-coarsening where the cells are elongated) down to at most
+//! [`COARSEST`] cells, which are solved exactly ([`dense`]). One application is a
 //! V-cycle from a zero guess: [`SWEEPS`] red-black Gauss-Seidel sweeps (red then black)
 //! before the coarse correction and as many in the reverse colour order after it, the
 //! residual summed onto the coarse cells and the coarse correction copied back. Passes over
@@ -62,15 +63,17 @@ fn fine_view<'a>(n: [usize; 3], op: &'a Operator, inv_diag: &'a [f64]) -> Stenci
 }
 
 impl Multigrid {
-    /// The levels of `op` on an `n` grid.
-    pub fn new(n: [usize; 3], op: &Operator) -> Self {
+    /// The levels of `op` on an `n` grid of cells of size `h`.
+    pub fn new(n: [usize; 3], h: [f64; 3], op: &Operator) -> Self {
         let inv_diag = stencil::inverse(&op.diag);
         let mut levels: Vec<Level> = Vec::new();
         let fine = fine_view(n, op, &inv_diag);
-        let mut cells = fine.cells();
+        let (mut cells, mut h) = (fine.cells(), h);
         while cells > COARSEST {
             let prev = levels.last().map_or(fine, |l| l.op.view());
-            let c = coarsen::operator(&prev);
+            let along = coarsen::coarsened_axes(prev.n, h);
+            h = coarsen::coarse_size(h, along);
+            let c = coarsen::operator(&prev, coarsen::coarse_dims(prev.n, along));
             cells = c.n[0] * c.n[1] * c.n[2];
             levels.push(Level {
                 op: c,
