@@ -17,7 +17,8 @@ const MAGIC: &[u8; 8] = b"BRIDGECK";
 /// 3: the pairs' touching flags of the force buffers no longer kept (zero between steps).
 /// 4: the lists keep each pair's particles (`Lists::first`, `Lists::col_second`).
 /// 5: and each wall candidate's (`Lists::wall_particle`).
-pub const VERSION: u32 = 5;
+/// 6: the fluid's pressure a sub-step earlier (`FluidState::p_previous`, session 19).
+pub const VERSION: u32 = 6;
 const HEADER: usize = 24;
 /// Checkpoints kept in the folder (the newest, and the one before in case it is damaged).
 pub const KEEP: usize = 2;
