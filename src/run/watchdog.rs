@@ -272,9 +272,7 @@ impl NativeWatch {
             .filter_map(|l| index.get(&l.particle).map(|&k| -l.force.dot(&p.pos[k])))
             .sum();
         let g = &f.fluid.grid;
-        let (fastest, speed) = (fs.cell_velocities(g).iter().enumerate())
-            .map(|(c, u)| (c, u.norm()))
-            .fold((0, 0.0), |a, b| if b.1 > a.1 { b } else { a });
+        let (fastest, speed) = fs.fastest_cell(g);
         let s = Sample {
             time: t,
             fluid_kinetic: fs.kinetic_energy(&f.fluid),

@@ -251,19 +251,58 @@ impl FluidState {
 
     /// Kinetic energy of the fluid, sum 1/2 eps rho |U|^2 V (J).
     pub fn kinetic_energy(&self, model: &FluidModel) -> f64 {
-        let g = &model.grid;
-        let v = g.cell_volume();
-        let u = self.cell_velocities(g);
-        (0..g.cells())
-            .map(|c| 0.5 * self.eps[c] * self.density(model, c) * u[c].norm_squared() * v)
-            .sum()
+        let v = model.grid.cell_volume();
+        let mut e = 0.0;
+        self.each_velocity(&model.grid, |c, u| {
+            e += 0.5 * self.eps[c] * self.density(model, c) * u.norm_squared() * v;
+        });
+        e
     }
 
+    /// The largest cell speed.
     pub fn max_speed(&self, model: &FluidModel) -> f64 {
-        self.cell_velocities(&model.grid)
-            .iter()
-            .map(|u| u.norm())
-            .fold(0.0, f64::max)
+        self.fastest_cell(&model.grid).1
+    }
+
+    /// The cell of the largest speed (the first of them) and that speed; (0, 0) at rest.
+    pub fn fastest_cell(&self, grid: &Grid) -> (usize, f64) {
+        let mut best = (0, 0.0);
+        self.each_velocity(grid, |c, u| {
+            let s = u.norm();
+            if s > best.1 {
+                best = (c, s);
+            }
+        });
+        best
+    }
+
+    /// f(cell, [`Self::cell_velocity`]) for every cell in cell order, on this thread and
+    /// without an array of the velocities: each x-row's faces read as slices.
+    fn each_velocity(&self, grid: &Grid, mut f: impl FnMut(usize, Vec3)) {
+        let n = grid.n;
+        let [ux, uy, uz] = [&self.u[0][..], &self.u[1][..], &self.u[2][..]];
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                let c0 = n[0] * (j + n[1] * k);
+                let x0 = (n[0] + 1) * (j + n[1] * k);
+                let y0 = n[0] * (j + (n[1] + 1) * k);
+                let (sy, sz) = (n[0], n[0] * n[1]);
+                fn row(u: &[f64], at: usize, len: usize) -> &[f64] {
+                    &u[at..at + len]
+                }
+                let xs = row(ux, x0, n[0] + 1);
+                let (ys, yn) = (row(uy, y0, n[0]), row(uy, y0 + sy, n[0]));
+                let (zb, zt) = (row(uz, c0, n[0]), row(uz, c0 + sz, n[0]));
+                for i in 0..n[0] {
+                    let v = Vec3::new(
+                        0.5 * (xs[i] + xs[i + 1]),
+                        0.5 * (ys[i] + yn[i]),
+                        0.5 * (zb[i] + zt[i]),
+                    );
+                    f(c0 + i, v);
+                }
+            }
+        }
     }
 }
 
