@@ -211,8 +211,15 @@ pub fn balance(
     }
     for c in 0..src.f_particles.len() {
         let mut f = src.f_particles[c];
-        if !src.k.is_empty() {
+        // A cell without drag coefficient adds K U - (K U_p) = +-0 per component, and one
+        // without force adds +-0 to the sum: the sum starts at +0 and so is never -0,
+        // and +-0 leaves it as it is. Such cells (most, around a few particles) are
+        // skipped without reading their velocity: the same sum to the bit.
+        let drag = !src.k.is_empty() && (src.k[c] != 0.0 || src.k_up[c] != Vec3::zeros());
+        if drag {
             f += src.k[c] * state.velocity(c) - src.k_up[c];
+        } else if f == Vec3::zeros() {
+            continue;
         }
         b.from_cells += f * v;
     }
