@@ -211,6 +211,24 @@ where
     })
 }
 
+/// A new array of one value per cell of an `n` grid, written row by row: f(row, y, z,
+/// the row's elements) must write every element of the row (memory not zeroed first, as
+/// [`collect`]).
+pub fn collect_rows<T, F>(n: [usize; 3], f: F) -> Vec<T>
+where
+    T: Send,
+    F: Fn(usize, usize, usize, &mut [std::mem::MaybeUninit<T>]) + Sync,
+{
+    let nx = n[0].max(1);
+    let per = (PIECE / nx).max(1) * nx;
+    written(n[0] * n[1] * n[2], per, |start, ch| {
+        for (r, row) in ch.chunks_mut(nx).enumerate() {
+            let index = start / nx + r;
+            f(index, index % n[1], index / n[1], row);
+        }
+    })
+}
+
 /// A vector of `n` elements that `fill` writes, piece by piece of `per` elements
 /// ([`chunks`]), into memory that is not zeroed first: a fluid step built about 45 arrays
 /// this way, and zeroing them was 4% of the 6000-cell mesh's step (calloc). `fill` must

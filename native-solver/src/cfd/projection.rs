@@ -28,7 +28,6 @@ pub(crate) fn assemble(
     dt: f64,
 ) -> (Operator, Vec<f64>) {
     let g = &model.grid;
-    let cells = g.cells();
     let vol = g.cell_volume();
     let area = areas(g);
     let s = [1, g.n[0], g.n[0] * g.n[1]];
@@ -40,7 +39,7 @@ pub(crate) fn assemble(
             eps_f * pred.b[a][f] * area[a],
         )
     };
-    let rows: Vec<[f64; 5]> = par::collect_grid(g.n, |c, x| {
+    let generic = |c: usize, x: [usize; 3]| {
         let mut b = -(ev1[c] - state.eps_volume[c]) * vol / dt;
         let (mut diag, mut up) = (0.0, [0.0; 3]);
         for a in 0..3 {
@@ -72,8 +71,42 @@ pub(crate) fn assemble(
             }
         }
         [diag, up[0], up[1], up[2], b]
+    };
+    // A cell with all six neighbours: `generic`'s terms in its order, the faces' indices
+    // from the row's (f[a]: its -a face; the +a face is `fs[a]` further).
+    let fs = [1, g.n[0], g.n[0] * g.n[1]];
+    let inner = |c: usize, f: [usize; 3]| {
+        let mut b = -(ev1[c] - state.eps_volume[c]) * vol / dt;
+        let (mut diag, mut up) = (0.0, [0.0; 3]);
+        for a in 0..3 {
+            let (u, bf) = (&pred.u[a], &pred.b[a]);
+            let e = 0.5 * (eps1[c - s[a]] + eps1[c]);
+            b += e * u[f[a]] * area[a];
+            diag += e * bf[f[a]] * area[a] / g.h[a];
+            let e = 0.5 * (eps1[c] + eps1[c + s[a]]);
+            b -= e * u[f[a] + fs[a]] * area[a];
+            let k = e * bf[f[a] + fs[a]] * area[a] / g.h[a];
+            diag += k;
+            up[a] = k;
+        }
+        [diag, up[0], up[1], up[2], b]
+    };
+    let n = g.n;
+    let rows: Vec<[f64; 5]> = par::collect_rows(n, |row, j, k, out| {
+        let c0 = row * n[0];
+        let middle = j > 0 && j + 1 < n[1] && k > 0 && k + 1 < n[2];
+        // The -x, -y and -z faces of the row's first cell.
+        let f0 = [(n[0] + 1) * row, n[0] * (j + (n[1] + 1) * k), c0];
+        for (i, o) in out.iter_mut().enumerate() {
+            o.write(if middle && i > 0 && i + 1 < n[0] {
+                inner(c0 + i, f0.map(|f| f + i))
+            } else {
+                generic(c0 + i, [i, j, k])
+            });
+        }
     });
-    let column = |k: usize| par::collect(cells, |c| rows[c][k]);
+    // One pass per array, in cell order (a copy: sequential costs less than splitting).
+    let column = |k: usize| rows.iter().map(|r| r[k]).collect::<Vec<f64>>();
     let op = Operator {
         diag: column(0),
         up: [column(1), column(2), column(3)],
