@@ -500,6 +500,17 @@ pub(crate) struct InnerFaces {
 }
 
 impl InnerFaces {
+    /// The faces of the row that lie between two cells, the cell above the first of them
+    /// and the distance to the cell below each: face `range.start + q` has the cells
+    /// `above + q - below` and `above + q`.
+    #[inline]
+    pub fn run(this: Option<&Self>) -> (std::ops::Range<usize>, usize, usize) {
+        match this {
+            Some(c) => (c.range.clone(), c.base + c.range.start, c.below),
+            None => (0..0, 0, 0),
+        }
+    }
+
     /// [`face_cells`] of face i of the row: from the strides inside `range`, else from
     /// the face's coordinates.
     #[inline]

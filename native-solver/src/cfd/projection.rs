@@ -130,7 +130,21 @@ pub(crate) fn correct(
         m[a] += 1;
         par::rows(m, ua, |row, j, k, ch| {
             let inner = inner_faces(g, a, j, k);
+            // The faces between two cells from the row's slices (the first arm below).
+            let (mid, above, below) = InnerFaces::run(inner.as_ref());
+            let (f0, len) = (m[0] * row + mid.start, mid.len());
+            let (pr, pl) = (
+                &state.p[above..above + len],
+                &state.p[above - below..][..len],
+            );
+            let bm = &b[f0..f0 + len];
+            for (((uf, bf), r), l) in ch[mid.clone()].iter_mut().zip(bm).zip(pr).zip(pl) {
+                *uf -= bf * (r - l) / g.h[a];
+            }
             for (i, uf) in ch.iter_mut().enumerate() {
+                if mid.contains(&i) {
+                    continue;
+                }
                 let f = i + m[0] * row;
                 let fc = [i, j, k];
                 match InnerFaces::cells_of(inner.as_ref(), g, a, fc) {
@@ -172,9 +186,25 @@ pub(crate) fn fluxes(
         let mut phi_a = vec![0.0; g.faces(a)];
         par::rows(m, &mut phi_a, |row, j, k, ch| {
             let inner = inner_faces(g, a, j, k);
+            let ua = &u[a][m[0] * row..m[0] * (row + 1)];
+            // The faces between two cells from the row's slices, face_mean's terms in its
+            // order; the others through it.
+            let (mid, above, below) = InnerFaces::run(inner.as_ref());
+            let len = mid.len();
+            let (eh, el) = (&eps1[above..above + len], &eps1[above - below..][..len]);
+            for (((o, uf), l), h) in ch[mid.clone()]
+                .iter_mut()
+                .zip(&ua[mid.clone()])
+                .zip(el)
+                .zip(eh)
+            {
+                *o = 0.5 * (l + h) * uf * area[a];
+            }
             for (i, o) in ch.iter_mut().enumerate() {
-                let (lo, hi) = InnerFaces::cells_of(inner.as_ref(), g, a, [i, j, k]);
-                *o = face_mean(eps1, lo, hi) * u[a][i + m[0] * row] * area[a];
+                if !mid.contains(&i) {
+                    let (lo, hi) = InnerFaces::cells_of(inner.as_ref(), g, a, [i, j, k]);
+                    *o = face_mean(eps1, lo, hi) * ua[i] * area[a];
+                }
             }
         });
         phi_a
