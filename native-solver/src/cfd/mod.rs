@@ -425,7 +425,7 @@ fn substep(
     let pred = momentum::predict(model, state, eps1, &rho, &mu, src, dt);
     // 2. Projection.
     let (mut op, mut b) = projection::assemble(model, state, eps1, ev1, &pred, &rho, dt);
-    let p_now = extrapolated_guess(state);
+    let p_now = extrapolated_guess(state, model.pressure_solver);
     let solve = pressure::solve(
         &model.grid,
         &mut op,
@@ -459,9 +459,11 @@ fn substep(
 /// linearly in time, 2 p - p_previous (left as p where p_previous is not of the grid),
 /// and returns p. Against starting from p: 5.40 -> 4.71 conjugate gradient iterations a
 /// solve on the settling run (to 0.4 s); the solution is the same to the solve's tolerance.
-fn extrapolated_guess(state: &mut FluidState) -> Vec<f64> {
+/// PCG/DIC starts from p, as it always did: it reproduces earlier versions to the bit
+/// (docs/scene-format.md).
+fn extrapolated_guess(state: &mut FluidState, solver: PressureSolver) -> Vec<f64> {
     let p = state.p.clone();
-    if state.p_previous.len() == p.len() {
+    if solver == PressureSolver::Multigrid && state.p_previous.len() == p.len() {
         for (x, q) in state.p.iter_mut().zip(&state.p_previous) {
             *x = 2.0 * *x - q;
         }
