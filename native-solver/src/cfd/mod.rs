@@ -150,8 +150,8 @@ pub struct FluidState {
     pub u: [Vec<f64>; 3],
     /// Pressure at cell centres (Pa).
     pub p: Vec<f64>,
-    /// The pressure a sub-step earlier: each solve starts from the pressure extrapolated
-    /// linearly in time, 2 p - p_previous ([`extrapolated_guess`]).
+    /// The pressure a sub-step earlier: the multigrid solve starts from the pressure
+    /// extrapolated linearly in time, 2 p - p_previous ([`extrapolated_guess`]).
     pub p_previous: Vec<f64>,
     /// Water fraction (two-phase only).
     pub alpha: Option<Vec<f64>>,
