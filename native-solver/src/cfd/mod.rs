@@ -151,7 +151,7 @@ pub struct FluidState {
     /// Pressure at cell centres (Pa).
     pub p: Vec<f64>,
     /// The pressure a sub-step earlier: the multigrid solve starts from the pressure
-    /// extrapolated linearly in time, 2 p - p_previous ([`extrapolated_guess`]).
+    /// extrapolated linearly in time, 2 p - p_previous (`extrapolated_guess`).
     pub p_previous: Vec<f64>,
     /// Water fraction (two-phase only).
     pub alpha: Option<Vec<f64>>,

@@ -185,28 +185,44 @@ fn in_place_sweep_and_fused_restriction_match_the_two_pass_kernels_bit_for_bit()
     let want = reference_half_sweep(&a, &reference_half_sweep(&a, &x, &b, 1), &b, 0);
     a.sweep(&mut x, &b, false, false);
     assert!(x.iter().zip(&want).all(|(p, q)| p.to_bits() == q.to_bits()));
-    // The fused residual restriction against r = b - A x summed over each aggregate
-    // (aggregate sums in the same row-by-row order, so exactly equal).
-    let nc = coarsen::coarse_dims(n, [true; 3]);
-    let mut coarse = vec![0.0; nc.iter().product()];
-    coarsen::restrict_residual(&a, &x, &b, nc, &mut coarse);
-    let mut ax = vec![0.0; a.cells()];
+    // The fused residual restriction against r = b - A x summed over each aggregate.
     let g = Grid::new(&Aabb::new(Vec3::zeros(), Vec3::new(1.0, 1.0, 1.0)), n);
-    op.apply(&g, &x, &mut ax);
+    check_restriction(&a, &op, &g, &x, &b, [true; 3]);
+}
+
+/// The fused restriction of level `a` (the operator `op` on `g`) coarsened `along`,
+/// against r = b - A x summed over each aggregate (row by row, x fastest, each fine row's
+/// pair first, as the fused kernel adds).
+fn check_restriction(a: &Stencil, op: &Operator, g: &Grid, x: &[f64], b: &[f64], along: [bool; 3]) {
+    let n = a.n;
+    let mut ax = vec![0.0; a.cells()];
+    op.apply(g, x, &mut ax);
+    let nc = coarsen::coarse_dims(n, along);
+    let mut coarse = vec![0.0; nc.iter().product()];
+    coarsen::restrict_residual(a, x, b, nc, &mut coarse);
+    let parent = |d: usize, i: usize| if along[d] { i / 2 } else { i };
     let mut want = vec![0.0; coarse.len()];
     for k in 0..n[2] {
         for j in 0..n[1] {
             let row = |i: usize| b[i + n[0] * (j + n[1] * k)] - ax[i + n[0] * (j + n[1] * k)];
             for ic in 0..nc[0] {
-                let pair: f64 = (2 * ic..(2 * ic + 2).min(n[0])).map(row).sum();
-                want[ic + nc[0] * (j / 2 + nc[1] * (k / 2))] += pair;
+                let kids = if along[0] {
+                    2 * ic..(2 * ic + 2).min(n[0])
+                } else {
+                    ic..ic + 1
+                };
+                let sum: f64 = kids.map(row).sum();
+                want[ic + nc[0] * (parent(1, j) + nc[1] * parent(2, k))] += sum;
             }
         }
     }
     for (c, w) in coarse.iter().zip(&want) {
         // Op::apply adds the same products in the same order as the stencil's residual, so
         // the two agree to round-off of one subtraction; 1e-12 of the scale bounds it.
-        assert!((c - w).abs() <= 1e-12 * (1.0 + w.abs()), "{c} vs {w}");
+        assert!(
+            (c - w).abs() <= 1e-12 * (1.0 + w.abs()),
+            "{along:?}: {c} vs {w}"
+        );
     }
 }
 
@@ -292,8 +308,7 @@ fn semi_coarsening_solves_elongated_cells_in_fewer_iterations_than_full_coarseni
 
 #[test]
 fn restriction_along_some_axes_sums_each_aggregate() {
-    // The fused restriction on levels that keep x, y or z, against r = b - A x summed
-    // over each aggregate (row by row, x fastest, as the fused kernel adds).
+    // The fused restriction on levels that keep x, y or z.
     let n = [9, 6, 7];
     let (g, op) = two_phase(n);
     let inv = stencil::inverse(&op.diag);
@@ -302,38 +317,11 @@ fn restriction_along_some_axes_sums_each_aggregate() {
     let x: Vec<f64> = (0..a.cells())
         .map(|c| ((c * 13) % 7) as f64 - 3.0)
         .collect();
-    let mut ax = vec![0.0; a.cells()];
-    op.apply(&g, &x, &mut ax);
     for along in [
         [false, true, true],
         [true, false, true],
         [true, true, false],
     ] {
-        let nc = coarsen::coarse_dims(n, along);
-        let mut coarse = vec![0.0; nc.iter().product()];
-        coarsen::restrict_residual(&a, &x, &b, nc, &mut coarse);
-        let parent = |ax: usize, i: usize| if along[ax] { i / 2 } else { i };
-        let mut want = vec![0.0; coarse.len()];
-        for k in 0..n[2] {
-            for j in 0..n[1] {
-                let row = |i: usize| b[i + n[0] * (j + n[1] * k)] - ax[i + n[0] * (j + n[1] * k)];
-                for ic in 0..nc[0] {
-                    let kids = if along[0] {
-                        2 * ic..(2 * ic + 2).min(n[0])
-                    } else {
-                        ic..ic + 1
-                    };
-                    let sum: f64 = kids.map(row).sum();
-                    want[ic + nc[0] * (parent(1, j) + nc[1] * parent(2, k))] += sum;
-                }
-            }
-        }
-        for (c, w) in coarse.iter().zip(&want) {
-            // As in the full coarsening's check: round-off of one subtraction.
-            assert!(
-                (c - w).abs() <= 1e-12 * (1.0 + w.abs()),
-                "{along:?}: {c} vs {w}"
-            );
-        }
+        check_restriction(&a, &op, &g, &x, &b, along);
     }
 }
