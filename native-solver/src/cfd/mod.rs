@@ -19,12 +19,14 @@
 //! and `inletOutlet` for the water fraction: [`open_boundary`].
 //! [`FluidState::water_outflow`] sums the water that crossed them.
 //!
-//! About 440 lines: the model, the state and the sub-stepped `advance` that ties the stages
-//! (momentum, projection, VOF, open boundaries) together; each stage is its own module.
+//! This file holds the model, the state and the sub-stepped `advance` that ties the stages
+//! (momentum, projection, VOF, open boundaries) together; each stage is its own module, and
+//! the staggered grid's face geometry that they share is `faces`.
 
 // Loops over the three axes index several per-axis arrays at once.
 #![allow(clippy::needless_range_loop)]
 
+mod faces;
 pub mod grid;
 pub mod momentum;
 pub mod multigrid;
@@ -36,6 +38,7 @@ mod sides;
 pub mod vof;
 
 use crate::math::Vec3;
+pub(crate) use faces::{face_cells, face_coords, face_mean, inner_faces, InnerFaces};
 use grid::{Boundaries, Boundary, Grid};
 use open_boundary::boundary_outflow;
 pub use pressure::PressureSolver;
@@ -425,7 +428,7 @@ fn substep(
     let pred = momentum::predict(model, state, eps1, &rho, &mu, src, dt);
     // 2. Projection.
     let (mut op, mut b) = projection::assemble(model, state, eps1, ev1, &pred, &rho, dt);
-    let p_now = extrapolated_guess(state, model.pressure_solver);
+    extrapolate_guess(state, model.pressure_solver);
     let solve = pressure::solve(
         &model.grid,
         &mut op,
@@ -436,7 +439,6 @@ fn substep(
         cells.max(200) * 4,
         model.pressure_solver,
     );
-    state.p_previous = p_now;
     stats.pressure = solve;
     stats.pressure_iterations_total += solve.iterations;
     let u = projection::correct(model, state, pred, &rho);
@@ -457,102 +459,19 @@ fn substep(
 
 /// Sets `state.p` to the initial guess of the pressure solve, the pressure extrapolated
 /// linearly in time, 2 p - p_previous (left as p where p_previous is not of the grid),
-/// and returns p. Against starting from p: 5.40 -> 4.71 conjugate gradient iterations a
-/// solve on the settling run (to 0.4 s); the solution is the same to the solve's tolerance.
-/// PCG/DIC starts from p, as it always did: it reproduces earlier versions to the bit
-/// (docs/scene-format.md).
-fn extrapolated_guess(state: &mut FluidState, solver: PressureSolver) -> Vec<f64> {
-    let p = state.p.clone();
-    if solver == PressureSolver::Multigrid && state.p_previous.len() == p.len() {
-        for (x, q) in state.p.iter_mut().zip(&state.p_previous) {
-            *x = 2.0 * *x - q;
+/// and `state.p_previous` to p, in one pass and without a copy. Against starting from p:
+/// 5.40 -> 4.71 conjugate gradient iterations a solve on the settling run (to 0.4 s); the
+/// solution is the same to the solve's tolerance. PCG/DIC starts from p, as it always did:
+/// it reproduces earlier versions to the bit (docs/scene-format.md).
+fn extrapolate_guess(state: &mut FluidState, solver: PressureSolver) {
+    let FluidState { p, p_previous, .. } = state;
+    if solver == PressureSolver::Multigrid && p_previous.len() == p.len() {
+        for (x, q) in p.iter_mut().zip(p_previous.iter_mut()) {
+            let now = *x;
+            *x = 2.0 * now - *q;
+            *q = now;
         }
-    }
-    p
-}
-
-/// Lattice coordinates of face `f` normal to `a`.
-#[inline]
-pub(crate) fn face_coords(g: &Grid, a: usize, f: usize) -> [usize; 3] {
-    let mut m = g.n;
-    m[a] += 1;
-    [f % m[0], (f / m[0]) % m[1], f / (m[0] * m[1])]
-}
-
-/// The cells below and above a face along its axis (None outside the grid).
-#[inline]
-pub(crate) fn face_cells(g: &Grid, a: usize, fc: [usize; 3]) -> (Option<usize>, Option<usize>) {
-    let lo = (fc[a] > 0).then(|| {
-        let mut c = fc;
-        c[a] -= 1;
-        g.idx(c)
-    });
-    let hi = (fc[a] < g.n[a]).then(|| g.idx(fc));
-    (lo, hi)
-}
-
-/// The a-faces of one face row (y = j, z = k of the a-face lattice) that lie between two
-/// cells: face i of `range` has the cell `base + i` above it and `base + i - below`
-/// below it. None where the whole row lies on the boundary (j or k at an end across a).
-#[derive(Debug)]
-pub(crate) struct InnerFaces {
-    range: std::ops::Range<usize>,
-    base: usize,
-    below: usize,
-}
-
-impl InnerFaces {
-    /// The faces of the row that lie between two cells, the cell above the first of them
-    /// and the distance to the cell below each: face `range.start + q` has the cells
-    /// `above + q - below` and `above + q`.
-    #[inline]
-    pub fn run(this: Option<&Self>) -> (std::ops::Range<usize>, usize, usize) {
-        match this {
-            Some(c) => (c.range.clone(), c.base + c.range.start, c.below),
-            None => (0..0, 0, 0),
-        }
-    }
-
-    /// [`face_cells`] of face i of the row: from the strides inside `range`, else from
-    /// the face's coordinates.
-    #[inline]
-    pub fn cells_of(
-        this: Option<&Self>,
-        g: &Grid,
-        a: usize,
-        fc: [usize; 3],
-    ) -> (Option<usize>, Option<usize>) {
-        match this {
-            Some(c) if c.range.contains(&fc[0]) => {
-                let hi = c.base + fc[0];
-                (Some(hi - c.below), Some(hi))
-            }
-            _ => face_cells(g, a, fc),
-        }
-    }
-}
-
-#[inline]
-pub(crate) fn inner_faces(g: &Grid, a: usize, j: usize, k: usize) -> Option<InnerFaces> {
-    let n = g.n;
-    let (range, inside) = match a {
-        0 => (1..n[0], true),
-        1 => (0..n[0], j > 0 && j < n[1]),
-        _ => (0..n[0], k > 0 && k < n[2]),
-    };
-    (inside && !range.is_empty()).then(|| InnerFaces {
-        range,
-        base: n[0] * (j + n[1] * k),
-        below: [1, n[0], n[0] * n[1]][a],
-    })
-}
-
-#[inline]
-pub(crate) fn face_mean(x: &[f64], lo: Option<usize>, hi: Option<usize>) -> f64 {
-    match (lo, hi) {
-        (Some(l), Some(r)) => 0.5 * (x[l] + x[r]),
-        (Some(l), None) => x[l],
-        (None, Some(r)) => x[r],
-        (None, None) => 0.0,
+    } else {
+        p_previous.clone_from(p);
     }
 }
