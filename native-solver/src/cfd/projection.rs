@@ -73,8 +73,8 @@ pub(crate) fn assemble(
         [diag, up[0], up[1], up[2], b]
     };
     // A cell with all six neighbours: `generic`'s terms in its order, the faces' indices
-    // from the row's (f[a]: its -a face; the +a face is `fs[a]` further).
-    let fs = [1, g.n[0], g.n[0] * g.n[1]];
+    // from the row's (f[a]: its -a face; the +a face is `s[a]` further, as the a-face
+    // lattice has the cells' strides along a).
     let inner = |c: usize, f: [usize; 3]| {
         let mut b = -(ev1[c] - state.eps_volume[c]) * vol / dt;
         let (mut diag, mut up) = (0.0, [0.0; 3]);
@@ -84,8 +84,8 @@ pub(crate) fn assemble(
             b += e * u[f[a]] * area[a];
             diag += e * bf[f[a]] * area[a] / g.h[a];
             let e = 0.5 * (eps1[c] + eps1[c + s[a]]);
-            b -= e * u[f[a] + fs[a]] * area[a];
-            let k = e * bf[f[a] + fs[a]] * area[a] / g.h[a];
+            b -= e * u[f[a] + s[a]] * area[a];
+            let k = e * bf[f[a] + s[a]] * area[a] / g.h[a];
             diag += k;
             up[a] = k;
         }
